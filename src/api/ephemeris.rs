@@ -1,0 +1,194 @@
+//! `POST /v1/ephemeris`: states, Earth-fixed positions and look angles on a time grid.
+
+use axum::extract::State;
+use axum::Json;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use super::error::{ApiError, ApiJson, InputError};
+use super::source::{orbit_request, parse_time, EarthName, HasOrbitSource, ModelName, Observer};
+use super::{compute, AppState};
+use crate::ephemeris::{ephemeris, EphemerisPoint};
+use crate::frames::Site;
+use crate::time::{time_grid, Instant};
+
+orbit_request! {
+    /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({
+        "tle": "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537",
+        "start": "2008-09-20T12:00:00Z", "stop": "2008-09-20T13:00:00Z", "step_s": 600,
+        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}
+    }))]
+    pub struct EphemerisRequest {
+        /// First time of the grid (RFC 3339). With `stop` and `step_s`; not with `times`.
+        #[serde(default)]
+        pub start: Option<String>,
+        /// Last time of the grid, included when it falls on the grid.
+        #[serde(default)]
+        pub stop: Option<String>,
+        /// Grid step, seconds (> 0).
+        #[serde(default)]
+        #[schema(exclusive_minimum = 0.0)]
+        pub step_s: Option<f64>,
+        /// Explicit times (RFC 3339), in any order, instead of a grid.
+        #[serde(default)]
+        #[schema(max_items = 100000)]
+        pub times: Option<Vec<String>>,
+        /// A ground observer: adds azimuth, elevation, range and range rate.
+        #[serde(default)]
+        pub observer: Option<Observer>,
+        /// Earth model for latitude, longitude and height (and the observer's vertical).
+        #[serde(default)]
+        pub earth: EarthName,
+    }
+}
+
+/// One sample.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct EphemerisPointDto {
+    /// The time, RFC 3339 UTC.
+    pub time: String,
+    /// Position in TEME, km.
+    pub position_teme_km: [f64; 3],
+    /// Velocity in TEME, km/s.
+    pub velocity_teme_km_s: [f64; 3],
+    /// Position in ECEF (TEME rotated by GMST, no polar motion), km.
+    pub position_ecef_km: [f64; 3],
+    /// Velocity in ECEF, relative to the rotating Earth, km/s.
+    pub velocity_ecef_km_s: [f64; 3],
+    /// Latitude of the sub-satellite point, degrees (geodetic on WGS84, geocentric on the sphere).
+    pub lat_deg: f64,
+    /// Longitude of the sub-satellite point, degrees in [−180, 180).
+    pub lon_deg: f64,
+    /// Height above the ellipsoid (or sphere), km.
+    pub alt_km: f64,
+    /// With an observer: azimuth from north through east, degrees in [0, 360).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub azimuth_deg: Option<f64>,
+    /// With an observer: elevation above the local horizontal, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elevation_deg: Option<f64>,
+    /// With an observer: distance, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_km: Option<f64>,
+    /// With an observer: rate of change of the distance, km/s (positive receding).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_rate_km_s: Option<f64>,
+}
+
+impl From<&EphemerisPoint> for EphemerisPointDto {
+    fn from(p: &EphemerisPoint) -> Self {
+        Self {
+            time: p.time.to_string(),
+            position_teme_km: p.teme.position_km.into(),
+            velocity_teme_km_s: p.teme.velocity_km_s.into(),
+            position_ecef_km: p.ecef.position_km.into(),
+            velocity_ecef_km_s: p.ecef.velocity_km_s.into(),
+            lat_deg: p.subpoint.lat_deg,
+            lon_deg: p.subpoint.lon_deg,
+            alt_km: p.subpoint.alt_km,
+            azimuth_deg: p.look.map(|l| l.azimuth_deg),
+            elevation_deg: p.look.map(|l| l.elevation_deg),
+            range_km: p.look.map(|l| l.range_km),
+            range_rate_km_s: p.look.map(|l| l.range_rate_km_s),
+        }
+    }
+}
+
+/// The ephemeris.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct EphemerisResponse {
+    /// The satellite's name, if known.
+    pub name: Option<String>,
+    /// NORAD catalog number.
+    pub norad_id: u64,
+    /// The model used.
+    pub model: ModelName,
+    /// The Earth model used.
+    pub earth: EarthName,
+    /// Frame of the `_teme` vectors: always "TEME".
+    pub frame: String,
+    /// The samples, in the order of the grid or of `times`.
+    pub points: Vec<EphemerisPointDto>,
+}
+
+impl EphemerisRequest {
+    fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
+        let max = usize::try_from(max_samples).unwrap_or(usize::MAX);
+        match (&self.times, &self.start, &self.stop, self.step_s) {
+            (Some(times), None, None, None) => {
+                if times.len() > max {
+                    return Err(ApiError::invalid(InputError::at(
+                        "/times",
+                        format!("{} times requested; the limit is {max}", times.len()),
+                    )));
+                }
+                if times.is_empty() {
+                    return Err(ApiError::invalid(InputError::at("/times", "give at least one time")));
+                }
+                times.iter().enumerate().map(|(i, t)| parse_time(t, &format!("/times/{i}"))).collect()
+            }
+            (None, Some(start), Some(stop), Some(step_s)) => {
+                let start = parse_time(start, "/start")?;
+                let stop = parse_time(stop, "/stop")?;
+                time_grid(start, stop, step_s, max).map_err(|e| {
+                    let pointer = match e {
+                        crate::time::GridError::BadStep { .. } => "/step_s",
+                        crate::time::GridError::StopBeforeStart { .. } => "/stop",
+                        crate::time::GridError::TooManySamples { .. } => "/step_s",
+                    };
+                    ApiError::grid(&e, pointer)
+                })
+            }
+            (Some(_), ..) => Err(ApiError::invalid(InputError::at("/times", "give either times or start, stop and step_s, not both"))),
+            (None, ..) => Err(ApiError::invalid(InputError::at("", "give start, stop and step_s, or times"))),
+        }
+    }
+}
+
+/// Compute an ephemeris.
+///
+/// States in TEME, Earth-fixed positions (TEME rotated by GMST IAU-82, UT1 = UTC,
+/// no polar motion), sub-satellite latitude, longitude and height, and, with an
+/// observer, look angles. A decayed satellite (|r| < 6378.135 km) is a 422 naming
+/// the first decayed time.
+#[utoipa::path(
+    post,
+    path = "/v1/ephemeris",
+    tag = "propagation",
+    operation_id = "compute_ephemeris",
+    request_body = EphemerisRequest,
+    responses((status = 200, description = "The ephemeris", body = EphemerisResponse)),
+)]
+pub async fn compute_ephemeris(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<EphemerisRequest>,
+) -> Result<Json<EphemerisResponse>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        let times = request.times(limits.max_samples)?;
+        if let Some(observer) = &request.observer {
+            observer.validate("/observer")?;
+        }
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let site = request.observer.map(|o| Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m));
+        let points = ephemeris(&propagator, &times, request.earth.into(), site.as_ref())
+            .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
+        Ok(Json(EphemerisResponse {
+            name: set.name().map(str::to_owned),
+            norad_id: set.norad_id(),
+            model: request.model,
+            earth: request.earth,
+            frame: "TEME".to_owned(),
+            points: points.iter().map(EphemerisPointDto::from).collect(),
+        }))
+    })
+    .await
+}
+
+/// The routes of this resource.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(compute_ephemeris))
+}

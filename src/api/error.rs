@@ -1,0 +1,290 @@
+//! RFC 9457 problem documents: the one error type of the HTTP layer, the JSON
+//! extractor whose rejections use it, and the middleware that makes every other
+//! non-2xx response (the framework's own) a problem document too.
+
+use axum::body::{Body, Bytes};
+use axum::extract::{FromRequest, Request};
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use crate::elements::ElementsError;
+use crate::propagate::PropagationError;
+use crate::time::GridError;
+
+/// The media type of problem documents.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// An RFC 9457 problem document.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(example = json!({
+    "type": "urn:satrack:problem:invalid-element-set",
+    "title": "Invalid element set",
+    "status": 422,
+    "detail": "line 2, column 69: checksum: found 8, expected 7, the computed sum mod 10 of columns 1-68 (digits, '-' = 1)",
+    "errors": [{"pointer": "/tle", "line": 2, "columns": [69, 69], "field": "checksum",
+                "message": "line 2, column 69: checksum: found 8, expected 7, the computed sum mod 10 of columns 1-68 (digits, '-' = 1)"}]
+}))]
+pub struct Problem {
+    /// A URI naming the kind of problem (`urn:satrack:problem:…`, or `about:blank`
+    /// for plain HTTP errors).
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Short summary of the kind of problem.
+    pub title: String,
+    /// The HTTP status code.
+    pub status: u16,
+    /// What went wrong in this request.
+    pub detail: String,
+    /// For input errors: each offending value.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<InputError>,
+}
+
+/// One offending value of a request.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct InputError {
+    /// JSON pointer (RFC 6901) into the request body; "" is the whole body.
+    pub pointer: String,
+    /// For element sets: the 1-based line in the submitted `tle` text.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
+    /// For element sets: first and last 1-based column of the field.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub columns: Option<[usize; 2]>,
+    /// For element sets: the field (TLE field name or OMM key).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+impl InputError {
+    /// An error at `pointer` with `message`.
+    pub fn at(pointer: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { pointer: pointer.into(), line: None, columns: None, field: None, message: message.into() }
+    }
+
+    /// An element-set error under `pointer` (`/tle`, or `/omm` whose key is appended).
+    pub fn element_set(pointer: &str, error: &ElementsError) -> Self {
+        let pointer = if pointer == "/omm" && error.field != "omm" {
+            format!("/omm/{}", escape_pointer(&error.field))
+        } else {
+            pointer.to_owned()
+        };
+        Self {
+            pointer,
+            line: error.line,
+            columns: error.columns.map(|(first, last)| [first, last]),
+            field: Some(error.field.clone()),
+            message: error.to_string(),
+        }
+    }
+}
+
+fn escape_pointer(token: &str) -> String {
+    token.replace('~', "~0").replace('/', "~1")
+}
+
+/// Every error the HTTP layer answers with.
+#[derive(Debug, Clone)]
+pub struct ApiError {
+    status: StatusCode,
+    slug: &'static str,
+    title: &'static str,
+    detail: String,
+    errors: Vec<InputError>,
+    retry_after_s: Option<u64>,
+}
+
+impl ApiError {
+    fn new(status: StatusCode, slug: &'static str, title: &'static str, detail: impl Into<String>) -> Self {
+        Self { status, slug, title, detail: detail.into(), errors: Vec::new(), retry_after_s: None }
+    }
+
+    /// 422: well-formed JSON with values that cannot be used.
+    pub fn invalid(error: InputError) -> Self {
+        let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-request", "Invalid request", error.message.clone());
+        problem.errors.push(error);
+        problem
+    }
+
+    /// 422 for an element set that does not parse.
+    pub fn element_set(pointer: &str, error: &ElementsError) -> Self {
+        let input = InputError::element_set(pointer, error);
+        let mut problem =
+            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-element-set", "Invalid element set", input.message.clone());
+        problem.errors.push(input);
+        problem
+    }
+
+    /// 422 for a propagation that failed (decay, divergence, time span).
+    pub fn propagation(error: &PropagationError, pointer: &str) -> Self {
+        let (slug, title) = match error {
+            PropagationError::Decayed { .. } => ("satellite-decayed", "Satellite decayed"),
+            PropagationError::TooFarFromEpoch { .. } => ("time-out-of-range", "Time too far from the epoch"),
+            PropagationError::Elements { .. } | PropagationError::Diverged { .. } => ("propagation-failed", "Propagation failed"),
+        };
+        let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, slug, title, error.to_string());
+        problem.errors.push(InputError::at(pointer, error.to_string()));
+        problem
+    }
+
+    /// 422 for a time grid that cannot be built.
+    pub fn grid(error: &GridError, pointer: &str) -> Self {
+        Self::invalid(InputError::at(pointer, error.to_string()))
+    }
+
+    /// 400: the body is not JSON.
+    pub fn malformed(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::BAD_REQUEST, "malformed-json", "Malformed JSON", detail)
+    }
+
+    /// 503 with Retry-After: too many requests at once, or a request that ran too long.
+    pub fn unavailable(detail: impl Into<String>, retry_after_s: u64) -> Self {
+        let mut problem = Self::new(StatusCode::SERVICE_UNAVAILABLE, "overloaded", "Service overloaded", detail);
+        problem.retry_after_s = Some(retry_after_s);
+        problem
+    }
+
+    /// 500: a bug; the detail says no more than that.
+    pub fn internal() -> Self {
+        Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "Internal server error", "the request failed because of a server bug; it has been logged")
+    }
+
+    /// Any status, as a plain HTTP problem (`type: about:blank`).
+    pub fn status(status: StatusCode, detail: impl Into<String>) -> Self {
+        Self::new(status, "", status.canonical_reason().unwrap_or("Error"), detail)
+    }
+
+    /// The HTTP status.
+    pub fn status_code(&self) -> StatusCode {
+        self.status
+    }
+
+    fn problem(&self) -> Problem {
+        Problem {
+            kind: if self.slug.is_empty() { "about:blank".to_owned() } else { format!("urn:satrack:problem:{}", self.slug) },
+            title: self.title.to_owned(),
+            status: self.status.as_u16(),
+            detail: self.detail.clone(),
+            errors: self.errors.clone(),
+        }
+    }
+}
+
+/// The detail of a 5xx response, for the logging middleware.
+#[derive(Debug, Clone)]
+pub struct ServerErrorDetail(pub String);
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let body = serde_json::to_vec(&self.problem()).unwrap_or_default();
+        let mut response = (self.status, [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body).into_response();
+        if let Some(seconds) = self.retry_after_s {
+            response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(seconds));
+        }
+        if self.status.is_server_error() {
+            response.extensions_mut().insert(ServerErrorDetail(self.detail));
+        }
+        response
+    }
+}
+
+/// `axum::Json` with problem-document rejections: 415 for another content type,
+/// 413 past the body limit, 400 for malformed JSON (with its line and column),
+/// 422 for JSON of the wrong shape (with a JSON pointer to the value).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ApiJson<T>(pub T);
+
+impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
+    type Rejection = ApiError;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, Self::Rejection> {
+        let json_content = request
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .and_then(|value| value.to_str().ok())
+            .and_then(|value| value.split(';').next())
+            .map(|essence| {
+                let essence = essence.trim().to_ascii_lowercase();
+                essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+            })
+            .unwrap_or(false);
+        if !json_content {
+            return Err(ApiError::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "unsupported-media-type",
+                "Unsupported media type",
+                "send the request body as JSON with Content-Type: application/json",
+            ));
+        }
+        let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
+            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::status(StatusCode::PAYLOAD_TOO_LARGE, "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)")
+            } else {
+                ApiError::malformed(rejection.body_text())
+            }
+        })?;
+        let mut deserializer = serde_json::Deserializer::from_slice(&bytes);
+        let value: T = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
+            let pointer = pointer(error.path());
+            let inner = error.into_inner();
+            match inner.classify() {
+                serde_json::error::Category::Data => ApiError::invalid(InputError::at(pointer, inner.to_string())),
+                _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),
+            }
+        })?;
+        deserializer
+            .end()
+            .map_err(|error| ApiError::malformed(format!("the body is not valid JSON: {error}")))?;
+        Ok(ApiJson(value))
+    }
+}
+
+fn pointer(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Seq { index } => Some(index.to_string()),
+            Segment::Map { key } => Some(escape_pointer(key)),
+            Segment::Enum { .. } | Segment::Unknown => None,
+        })
+        .map(|token| format!("/{token}"))
+        .collect()
+}
+
+/// Makes every error response a problem document (the framework's 404, 405, 413
+/// and others come with plain bodies) and logs server errors.
+pub async fn problem_responses(request: Request, next: Next) -> Response {
+    let method = request.method().clone();
+    let uri = request.uri().path().to_owned();
+    let response = next.run(request).await;
+    let status = response.status();
+    if status.is_server_error() {
+        let detail = response.extensions().get::<ServerErrorDetail>().map(|d| d.0.clone()).unwrap_or_default();
+        tracing::error!(%method, path = %uri, status = status.as_u16(), detail, "request failed");
+    }
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|value| value.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if !(status.is_client_error() || status.is_server_error()) || is_problem {
+        return response;
+    }
+    let detail = match status {
+        StatusCode::NOT_FOUND => format!("no resource at {uri}; see /docs for the API"),
+        StatusCode::METHOD_NOT_ALLOWED => format!("{method} is not allowed on {uri}; see /docs for the API"),
+        StatusCode::PAYLOAD_TOO_LARGE => "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)".to_owned(),
+        _ => status.canonical_reason().unwrap_or("error").to_owned(),
+    };
+    let (mut parts, _) = response.into_parts();
+    let replacement = ApiError::status(status, detail).into_response();
+    parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+    parts.headers.remove(header::CONTENT_LENGTH);
+    let (_, body) = replacement.into_parts();
+    Response::from_parts(parts, Body::new(body))
+}

@@ -1,0 +1,123 @@
+//! The HTTP shell: routing, middleware and documentation around the library.
+//!
+//! [`app`] builds the whole service as an axum `Router`, so tests drive it with
+//! `tower::ServiceExt::oneshot` and no socket. Each resource module exposes a
+//! `router()`; they are merged here, where the limits, the problem documents and
+//! the OpenAPI document are put in place.
+
+pub mod elements;
+pub mod ephemeris;
+pub mod error;
+pub mod openapi;
+pub mod source;
+pub mod system;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::error_handling::HandleErrorLayer;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderValue, Method, StatusCode};
+use axum::response::IntoResponse;
+use axum::Router;
+use tower::ServiceBuilder;
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_swagger_ui::SwaggerUi;
+
+use crate::config::{Config, Limits};
+use error::ApiError;
+
+/// What handlers share: the limits and the finished OpenAPI document.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    /// Per-request work limits.
+    pub limits: Limits,
+    /// The OpenAPI document, pretty-printed.
+    pub openapi: Arc<str>,
+}
+
+/// Runs CPU-bound work off the async workers, so that a long request does not
+/// stall the others; a panic in it becomes a 500.
+pub(crate) async fn compute<T: Send + 'static>(
+    work: impl FnOnce() -> Result<T, ApiError> + Send + 'static,
+) -> Result<T, ApiError> {
+    tokio::task::spawn_blocking(work).await.unwrap_or_else(|_| Err(ApiError::internal()))
+}
+
+fn routes() -> OpenApiRouter<AppState> {
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
+        .merge(elements::router())
+        .merge(ephemeris::router())
+}
+
+/// The OpenAPI document of a server with these limits, pretty-printed (the
+/// committed `openapi/openapi.json` is this for the default limits).
+pub fn openapi_document(limits: &Limits) -> String {
+    let document = routes().merge(system::router()).into_openapi();
+    let mut text = serde_json::to_string_pretty(&openapi::finish(document, limits)).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+fn cors(origins: &[String]) -> Option<CorsLayer> {
+    if origins.is_empty() {
+        return None;
+    }
+    let allow = if origins.iter().any(|o| o == "*") {
+        AllowOrigin::any()
+    } else {
+        AllowOrigin::list(origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()))
+    };
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([axum::http::header::CONTENT_TYPE]),
+    )
+}
+
+/// The whole service.
+pub fn app(config: &Config) -> Router {
+    let limits = config.limits();
+    let state = AppState { limits, openapi: Arc::from(openapi_document(&limits)) };
+    let timeout = Duration::from_secs(config.request_timeout_s);
+    let compute_limits = ServiceBuilder::new()
+        .layer(HandleErrorLayer::new(move |error: tower::BoxError| async move {
+            if error.is::<tower::load_shed::error::Overloaded>() {
+                ApiError::unavailable("too many requests in progress; retry shortly", 1)
+            } else if error.is::<tower::timeout::error::Elapsed>() {
+                ApiError::unavailable(format!("the request took longer than {} s", timeout.as_secs()), 1)
+            } else {
+                ApiError::internal()
+            }
+        }))
+        .load_shed()
+        .layer(tower::limit::GlobalConcurrencyLimitLayer::new(config.concurrency_limit as usize))
+        .timeout(timeout);
+    let (router, _) = routes().layer(compute_limits).merge(system::router()).split_for_parts();
+    let docs = SwaggerUi::new("/docs")
+        .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
+    let router = router
+        .merge(docs)
+        .with_state(state)
+        .fallback(|uri: axum::http::Uri| async move {
+            ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
+        })
+        .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
+        .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()));
+    let router = match cors(&config.cors_origins) {
+        Some(cors) => router.layer(cors),
+        None => router,
+    };
+    router
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(DefaultMakeSpan::new().level(tracing::Level::INFO))
+                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
+        )
+        .layer(axum::middleware::from_fn(error::problem_responses))
+}

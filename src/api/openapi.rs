@@ -1,0 +1,79 @@
+//! The OpenAPI document: utoipa's output, plus what every operation shares (the
+//! problem responses) and this server's limits.
+
+use serde_json::{json, Value};
+use utoipa::OpenApi;
+
+use super::error::{InputError, Problem, PROBLEM_JSON};
+use crate::config::Limits;
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "satrack",
+        description = "Satellite tracking and pointing: element sets (TLE, 3LE, CelesTrak OMM) in; \
+orbital elements, orbit geometry, ground tracks and footprints (GeoJSON), look angles, passes and \
+attitude solutions out.\n\n\
+Conventions: every numeric field ends in its unit (`_deg`, `_km`, `_m`, `_s`, `_km_s`, `_min`, \
+`_rev_per_day`); times are RFC 3339 UTC; longitudes out are in [-180, 180), longitudes in may be \
+in [-180, 360]. SGP4 output is in TEME; ECEF is TEME rotated about Z by GMST (IAU-82) with \
+UT1 = UTC and no polar motion, which leaves metres of frame error and at most 0.0038 degrees of \
+Earth rotation (|UT1 - UTC| <= 0.9 s).\n\n\
+Errors are RFC 9457 problem documents (`application/problem+json`): 400 malformed JSON, \
+413 body too large, 415 not JSON, 422 unusable values (with JSON pointers and, for element \
+sets, line and columns), 503 overloaded (with Retry-After), 404 and 405 for unknown routes \
+and methods.\n\n\
+Every request's work is bounded; this server's limits are in `x-satrack-limits` and in the \
+schemas (`maxItems`, `maximum`).",
+        license(name = "MIT"),
+    ),
+    components(schemas(Problem, InputError)),
+    tags(
+        (name = "elements", description = "Element sets and mean elements (the thesis' Extract_Orbit)"),
+        (name = "propagation", description = "SGP4/SDP4 and two-body states, frames and look angles"),
+        (name = "service", description = "Health and documentation"),
+    )
+)]
+/// The document root: info, tags and the shared schemas.
+pub struct ApiDoc;
+
+fn problem_response(description: &str) -> Value {
+    json!({
+        "description": description,
+        "content": {PROBLEM_JSON: {"schema": {"$ref": "#/components/schemas/Problem"}}}
+    })
+}
+
+/// Adds the shared problem responses and the limits to utoipa's document.
+pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
+    let mut document = serde_json::to_value(document).unwrap_or_default();
+    if let Some(paths) = document.get_mut("paths").and_then(Value::as_object_mut) {
+        for item in paths.values_mut().filter_map(Value::as_object_mut) {
+            for (method, operation) in item.iter_mut() {
+                let Some(responses) = operation.get_mut("responses").and_then(Value::as_object_mut) else { continue };
+                if method == "post" {
+                    responses.insert("400".into(), problem_response("Malformed JSON"));
+                    responses.insert("413".into(), problem_response("Request body larger than max_body_bytes"));
+                    responses.insert("415".into(), problem_response("Content-Type is not application/json"));
+                    responses.insert("422".into(), problem_response("Values that cannot be used, with JSON pointers (and TLE line and columns)"));
+                    let mut overloaded = problem_response("Too many requests in progress, or the request timed out; retry after Retry-After seconds");
+                    overloaded["headers"] = json!({"Retry-After": {"description": "Seconds to wait", "schema": {"type": "integer"}}});
+                    responses.insert("503".into(), overloaded);
+                }
+                responses.insert("500".into(), problem_response("Server bug (logged)"));
+            }
+        }
+    }
+    document["x-satrack-limits"] = serde_json::to_value(limits).unwrap_or_default();
+    set_limit(&mut document, "EphemerisRequest", "times", "maxItems", limits.max_samples);
+    document
+}
+
+fn set_limit(document: &mut Value, schema: &str, property: &str, keyword: &str, value: u64) {
+    if let Some(property) = document
+        .pointer_mut(&format!("/components/schemas/{schema}/properties/{property}"))
+        .and_then(Value::as_object_mut)
+    {
+        property.insert(keyword.to_owned(), json!(value));
+    }
+}

@@ -1,0 +1,193 @@
+//! The orbit source every compute request carries: `tle` or `omm`, `model` and
+//! `strict`, and the shared DTOs for times and Earth models.
+
+use serde::Deserialize;
+use utoipa::ToSchema;
+
+use super::error::{ApiError, InputError};
+use crate::elements::{parse_omm, parse_tle, ElementSet};
+use crate::frames::Earth;
+use crate::propagate::{Model, Propagator};
+use crate::time::Instant;
+
+/// The propagation model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelName {
+    /// SGP4/SDP4 (WGS72 constants, AFSPC compatibility mode), as python-sgp4 and
+    /// Vallado's verification output.
+    #[default]
+    Sgp4,
+    /// The thesis' two-body model: mean elements taken as osculating,
+    /// μ = 398600.4418 km³/s², no perturbations.
+    Kepler,
+}
+
+impl From<ModelName> for Model {
+    fn from(model: ModelName) -> Self {
+        match model {
+            ModelName::Sgp4 => Model::Sgp4,
+            ModelName::Kepler => Model::Kepler,
+        }
+    }
+}
+
+/// The Earth model for latitudes, heights and the local vertical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum EarthName {
+    /// WGS84 ellipsoid: geodetic latitude, ellipsoidal height.
+    #[default]
+    Wgs84,
+    /// The thesis' sphere (R = 6378.137 km): geocentric latitude.
+    Sphere,
+}
+
+impl From<EarthName> for Earth {
+    fn from(earth: EarthName) -> Self {
+        match earth {
+            EarthName::Wgs84 => Earth::Wgs84,
+            EarthName::Sphere => Earth::Sphere,
+        }
+    }
+}
+
+pub(crate) fn default_strict() -> bool {
+    true
+}
+
+/// Declares a request struct with the orbit-source fields first.
+///
+/// The fields are written out in every request (rather than `#[serde(flatten)]`)
+/// so that deserialisation errors keep their exact JSON pointers.
+macro_rules! orbit_request {
+    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $(#[$meta])*
+        pub struct $name {
+            /// A TLE: two lines, or three with a name line first (a `0 ` prefix on the
+            /// name is dropped). `\n` or `\r\n` line ends; blank lines around the set and
+            /// trailing spaces are ignored. Exactly one of `tle` and `omm` is required.
+            #[serde(default)]
+            pub tle: Option<String>,
+            /// A CelesTrak OMM JSON object (the `FORMAT=json` GP data) instead of `tle`.
+            #[serde(default)]
+            #[schema(value_type = Option<Object>)]
+            pub omm: Option<serde_json::Value>,
+            /// The propagation model.
+            #[serde(default)]
+            pub model: $crate::api::source::ModelName,
+            /// `true`: column-exact TLE lines with valid checksums. `false`: fields split on
+            /// white space and checksums not enforced (the thesis' hand-written sets need it).
+            /// Value checks (ranges, NaN, matching catalog numbers) apply either way.
+            #[serde(default = "crate::api::source::default_strict")]
+            #[schema(default = true)]
+            pub strict: bool,
+            $($body)*
+        }
+
+        impl $crate::api::source::HasOrbitSource for $name {
+            fn source(&self) -> $crate::api::source::SourceRef<'_> {
+                $crate::api::source::SourceRef {
+                    tle: self.tle.as_deref(),
+                    omm: self.omm.as_ref(),
+                    model: self.model,
+                    strict: self.strict,
+                }
+            }
+        }
+    };
+}
+pub(crate) use orbit_request;
+
+/// The orbit-source fields of a request.
+#[derive(Debug, Clone, Copy)]
+pub struct SourceRef<'a> {
+    /// TLE text.
+    pub tle: Option<&'a str>,
+    /// OMM object.
+    pub omm: Option<&'a serde_json::Value>,
+    /// Model.
+    pub model: ModelName,
+    /// Strict TLE parsing.
+    pub strict: bool,
+}
+
+/// Requests that carry an orbit source.
+pub trait HasOrbitSource {
+    /// The request's orbit-source fields.
+    fn source(&self) -> SourceRef<'_>;
+}
+
+impl SourceRef<'_> {
+    /// The element set, from exactly one of `tle` and `omm`.
+    ///
+    /// # Errors
+    /// 422 naming `/tle` (line, columns) or `/omm/KEY`.
+    pub fn element_set(&self) -> Result<ElementSet, ApiError> {
+        match (self.tle, self.omm) {
+            (Some(tle), None) => parse_tle(tle, self.strict).map_err(|e| ApiError::element_set("/tle", &e)),
+            (None, Some(omm)) => parse_omm(omm).map_err(|e| ApiError::element_set("/omm", &e)),
+            (Some(_), Some(_)) => Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both"))),
+            (None, None) => Err(ApiError::invalid(InputError::at("", "an orbit source is required: give tle (TLE or 3LE text) or omm (a CelesTrak OMM object)"))),
+        }
+    }
+
+    /// The element set and a propagator for it, bounded to `max_days_from_epoch`.
+    ///
+    /// # Errors
+    /// As [`SourceRef::element_set`], and 422 when the model rejects the elements.
+    pub fn propagator(&self, max_days_from_epoch: u64) -> Result<(ElementSet, Propagator), ApiError> {
+        let set = self.element_set()?;
+        let pointer = if self.tle.is_some() { "/tle" } else { "/omm" };
+        let propagator = Propagator::new(&set, self.model.into())
+            .map_err(|e| ApiError::propagation(&e, pointer))?
+            .with_max_days_from_epoch(max_days_from_epoch as f64);
+        Ok((set, propagator))
+    }
+}
+
+/// Parses an RFC 3339 time field.
+///
+/// # Errors
+/// 422 at `pointer`.
+pub fn parse_time(text: &str, pointer: &str) -> Result<Instant, ApiError> {
+    Instant::parse_rfc3339(text).map_err(|e| ApiError::invalid(InputError::at(pointer, e.to_string())))
+}
+
+/// An observer on the ground (or above it).
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
+pub struct Observer {
+    /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
+    #[schema(minimum = -90.0, maximum = 90.0)]
+    pub lat_deg: f64,
+    /// Longitude, degrees east in [−180, 360].
+    #[schema(minimum = -180.0, maximum = 360.0)]
+    pub lon_deg: f64,
+    /// Height above the ellipsoid (or sphere), metres in [−1000, 100000].
+    #[serde(default)]
+    #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
+    pub alt_m: f64,
+}
+
+impl Observer {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn validate(&self, pointer: &str) -> Result<(), ApiError> {
+        for (name, value, min, max) in [
+            ("lat_deg", self.lat_deg, -90.0, 90.0),
+            ("lon_deg", self.lon_deg, -180.0, 360.0),
+            ("alt_m", self.alt_m, -1_000.0, 100_000.0),
+        ] {
+            if !(min..=max).contains(&value) {
+                return Err(ApiError::invalid(InputError::at(
+                    format!("{pointer}/{name}"),
+                    format!("{name} must be in [{min}, {max}], found {value}"),
+                )));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,146 @@
+//! Service configuration: every flag has a `SATRACK_*` environment variable.
+
+use std::net::SocketAddr;
+
+use clap::{Parser, ValueEnum};
+
+/// Log line format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    #[default]
+    Text,
+    /// One JSON object per line, for log collectors.
+    Json,
+}
+
+/// satrack: satellite tracking and pointing over HTTP/JSON.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "satrack", version, about, long_about = None)]
+pub struct Config {
+    /// Address and port to listen on.
+    #[arg(long, env = "SATRACK_BIND", default_value = "127.0.0.1:8080")]
+    pub bind: SocketAddr,
+
+    /// Log format.
+    #[arg(long, env = "SATRACK_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+
+    /// Largest accepted request body, bytes.
+    #[arg(long, env = "SATRACK_MAX_BODY_BYTES", default_value_t = Limits::DEFAULT.max_body_bytes,
+          value_parser = clap::value_parser!(u64).range(1_024..=1 << 30))]
+    pub max_body_bytes: u64,
+
+    /// Most time samples one request may ask for.
+    #[arg(long, env = "SATRACK_MAX_SAMPLES", default_value_t = Limits::DEFAULT.max_samples,
+          value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub max_samples: u64,
+
+    /// Most element sets in one catalog request.
+    #[arg(long, env = "SATRACK_MAX_CATALOG_SETS", default_value_t = Limits::DEFAULT.max_catalog_sets,
+          value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub max_catalog_sets: u64,
+
+    /// Longest pass search window, days.
+    #[arg(long, env = "SATRACK_MAX_PASS_DAYS", default_value_t = Limits::DEFAULT.max_pass_days,
+          value_parser = clap::value_parser!(u64).range(1..=365))]
+    pub max_pass_days: u64,
+
+    /// Largest |t − epoch| a request may propagate to, days.
+    #[arg(long, env = "SATRACK_MAX_DAYS_FROM_EPOCH", default_value_t = Limits::DEFAULT.max_days_from_epoch,
+          value_parser = clap::value_parser!(u64).range(1..=36_500))]
+    pub max_days_from_epoch: u64,
+
+    /// Compute requests served at once; more are refused with 503 and Retry-After.
+    #[arg(long, env = "SATRACK_CONCURRENCY_LIMIT", default_value_t = 64,
+          value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub concurrency_limit: u64,
+
+    /// Time after which a request is answered with 503, seconds.
+    #[arg(long, env = "SATRACK_REQUEST_TIMEOUT_S", default_value_t = 30,
+          value_parser = clap::value_parser!(u64).range(1..=3_600))]
+    pub request_timeout_s: u64,
+
+    /// Origins allowed by CORS, comma-separated (`*` for any); none by default.
+    #[arg(long, env = "SATRACK_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
+}
+
+impl Default for Config {
+    /// The defaults of every flag, ignoring the environment.
+    fn default() -> Self {
+        Self {
+            bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            log_format: LogFormat::Text,
+            max_body_bytes: Limits::DEFAULT.max_body_bytes,
+            max_samples: Limits::DEFAULT.max_samples,
+            max_catalog_sets: Limits::DEFAULT.max_catalog_sets,
+            max_pass_days: Limits::DEFAULT.max_pass_days,
+            max_days_from_epoch: Limits::DEFAULT.max_days_from_epoch,
+            concurrency_limit: 64,
+            request_timeout_s: 30,
+            cors_origins: Vec::new(),
+        }
+    }
+}
+
+impl Config {
+    /// The per-request work limits of this configuration.
+    pub fn limits(&self) -> Limits {
+        Limits {
+            max_body_bytes: self.max_body_bytes,
+            max_samples: self.max_samples,
+            max_catalog_sets: self.max_catalog_sets,
+            max_pass_days: self.max_pass_days,
+            max_days_from_epoch: self.max_days_from_epoch,
+        }
+    }
+}
+
+/// Bounds on the work of one request, stated in the OpenAPI document.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Limits {
+    /// Largest request body, bytes.
+    pub max_body_bytes: u64,
+    /// Most time samples per request.
+    pub max_samples: u64,
+    /// Most element sets per catalog request.
+    pub max_catalog_sets: u64,
+    /// Longest pass search, days.
+    pub max_pass_days: u64,
+    /// Largest |t − epoch|, days.
+    pub max_days_from_epoch: u64,
+}
+
+impl Limits {
+    /// The defaults (SPEC §4).
+    pub const DEFAULT: Limits = Limits {
+        max_body_bytes: 4 * 1024 * 1024,
+        max_samples: 100_000,
+        max_catalog_sets: 20_000,
+        max_pass_days: 14,
+        max_days_from_epoch: 3_650,
+    };
+}
+
+impl Config {
+    /// Checks what clap cannot: CORS origins.
+    ///
+    /// # Errors
+    /// A message naming the bad value.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.cors_origins.iter().any(|o| o == "*") && self.cors_origins.len() > 1 {
+            return Err("--cors-origins: '*' allows every origin and cannot be combined with others".into());
+        }
+        for origin in self.cors_origins.iter().filter(|o| *o != "*") {
+            let valid = (origin.starts_with("http://") || origin.starts_with("https://"))
+                && !origin.ends_with('/')
+                && axum::http::HeaderValue::from_str(origin).is_ok()
+                && origin.parse::<axum::http::Uri>().is_ok_and(|uri| uri.host().is_some() && uri.path() == "/" && uri.query().is_none());
+            if !valid {
+                return Err(format!("--cors-origins: {origin:?} is not an origin like https://maps.example.org or http://localhost:3000"));
+            }
+        }
+        Ok(())
+    }
+}

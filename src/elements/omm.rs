@@ -1,0 +1,165 @@
+//! CelesTrak OMM JSON objects (the `FORMAT=json` GP data), one object per set.
+//!
+//! Keys follow CCSDS 502.0-B-3 as CelesTrak writes them. Numbers may be JSON
+//! numbers or numeric strings. Errors name the key; the HTTP layer turns that into
+//! a JSON pointer (`/omm/MEAN_MOTION`).
+
+use serde_json::{Map, Value};
+
+use super::{check_values, ElementSet, ElementsError, Place};
+
+/// Earliest and latest epoch years accepted from OMM (TLE years cover 1957–2056).
+const YEARS: std::ops::RangeInclusive<i32> = 1957..=2100;
+
+fn error(key: &str, found: impl Into<String>, expected: impl Into<String>) -> ElementsError {
+    ElementsError::new(None, None, key, found, expected)
+}
+
+fn describe(value: &Value) -> String {
+    let text = value.to_string();
+    crate::time::shorten(&text)
+}
+
+fn number(object: &Map<String, Value>, key: &str, default: Option<f64>) -> Result<f64, ElementsError> {
+    let expected = "a finite number (or a string holding one)";
+    let value = match object.get(key) {
+        None | Some(Value::Null) => return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required"))),
+        Some(value) => value,
+    };
+    let parsed = match value {
+        Value::Number(n) => n.as_f64(),
+        Value::String(s) => s.trim().parse::<f64>().ok(),
+        _ => None,
+    };
+    parsed
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| error(key, describe(value), expected))
+}
+
+fn integer(object: &Map<String, Value>, key: &str, default: Option<u64>, max: u64) -> Result<u64, ElementsError> {
+    let expected = format!("a whole number from 0 to {max} (or a string holding one)");
+    let value = match object.get(key) {
+        None | Some(Value::Null) => return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required"))),
+        Some(value) => value,
+    };
+    let parsed = match value {
+        Value::Number(n) => n.as_u64(),
+        Value::String(s) => s.trim().parse::<u64>().ok(),
+        _ => None,
+    };
+    parsed.filter(|v| *v <= max).ok_or_else(|| error(key, describe(value), expected))
+}
+
+fn text<'a>(object: &'a Map<String, Value>, key: &str) -> Result<Option<&'a str>, ElementsError> {
+    match object.get(key) {
+        None | Some(Value::Null) => Ok(None),
+        Some(Value::String(s)) => Ok(Some(s.as_str())),
+        Some(other) => Err(error(key, describe(other), "a string")),
+    }
+}
+
+/// Parses one CelesTrak OMM JSON object.
+///
+/// Required: `EPOCH`, `MEAN_MOTION`, `ECCENTRICITY`, `INCLINATION`,
+/// `RA_OF_ASC_NODE`, `ARG_OF_PERICENTER`, `MEAN_ANOMALY`, `NORAD_CAT_ID`, `BSTAR`.
+/// Optional, with their defaults: `OBJECT_NAME`, `OBJECT_ID`,
+/// `CLASSIFICATION_TYPE` (U), `EPHEMERIS_TYPE` (0), `ELEMENT_SET_NO` (0),
+/// `REV_AT_EPOCH` (0), `MEAN_MOTION_DOT` (0), `MEAN_MOTION_DDOT` (0).
+/// `EPOCH` is UTC, `YYYY-MM-DDThh:mm:ss[.ffffff]` with an optional `Z`.
+///
+/// # Errors
+/// An [`ElementsError`] whose `field` is the offending key.
+///
+/// # Example
+/// ```
+/// let omm = serde_json::json!({
+///     "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A",
+///     "EPOCH": "2008-09-20T12:25:40.104192", "MEAN_MOTION": 15.72125391,
+///     "ECCENTRICITY": 0.0006703, "INCLINATION": 51.6416, "RA_OF_ASC_NODE": 247.4627,
+///     "ARG_OF_PERICENTER": 130.536, "MEAN_ANOMALY": 325.0288, "NORAD_CAT_ID": 25544,
+///     "BSTAR": -1.1606e-5, "MEAN_MOTION_DOT": -2.182e-5, "MEAN_MOTION_DDOT": 0
+/// });
+/// let set = satrack::elements::parse_omm(&omm)?;
+/// assert_eq!(set.norad_id(), 25544);
+/// assert_eq!(set.epoch_year, 2008);
+/// # Ok::<(), satrack::elements::ElementsError>(())
+/// ```
+pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
+    let object = value
+        .as_object()
+        .ok_or_else(|| error("omm", describe(value), "a CelesTrak OMM JSON object"))?;
+    let epoch_text = text(object, "EPOCH")?
+        .ok_or_else(|| error("EPOCH", "nothing", "a UTC date-time such as 2023-07-04T11:36:21.893472: EPOCH is required"))?;
+    let datetime = chrono::NaiveDateTime::parse_from_str(
+        epoch_text.strip_suffix('Z').unwrap_or(epoch_text),
+        "%Y-%m-%dT%H:%M:%S%.f",
+    )
+    .ok()
+    .filter(|d| YEARS.contains(&chrono::Datelike::year(d)))
+    .ok_or_else(|| {
+        error(
+            "EPOCH",
+            format!("{:?}", crate::time::shorten(epoch_text)),
+            format!(
+                "a UTC date-time such as 2023-07-04T11:36:21.893472 in the years {}-{}",
+                YEARS.start(),
+                YEARS.end()
+            ),
+        )
+    })?;
+    let classification = match text(object, "CLASSIFICATION_TYPE")? {
+        None | Some("U") => sgp4::Classification::Unclassified,
+        Some("C") => sgp4::Classification::Classified,
+        Some("S") => sgp4::Classification::Secret,
+        Some(other) => return Err(error("CLASSIFICATION_TYPE", format!("{other:?}"), "U, C or S")),
+    };
+    let elements = sgp4::Elements {
+        object_name: text(object, "OBJECT_NAME")?.map(|s| s.trim().to_owned()),
+        international_designator: text(object, "OBJECT_ID")?
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(str::to_owned),
+        norad_id: integer(object, "NORAD_CAT_ID", None, 339_999)?,
+        classification,
+        datetime,
+        mean_motion_dot: number(object, "MEAN_MOTION_DOT", Some(0.0))?,
+        mean_motion_ddot: number(object, "MEAN_MOTION_DDOT", Some(0.0))?,
+        drag_term: number(object, "BSTAR", None)?,
+        element_set_number: integer(object, "ELEMENT_SET_NO", Some(0), 9_999)?,
+        inclination: number(object, "INCLINATION", None)?,
+        right_ascension: number(object, "RA_OF_ASC_NODE", None)?,
+        eccentricity: number(object, "ECCENTRICITY", None)?,
+        argument_of_perigee: number(object, "ARG_OF_PERICENTER", None)?,
+        mean_anomaly: number(object, "MEAN_ANOMALY", None)?,
+        mean_motion: number(object, "MEAN_MOTION", None)?,
+        revolution_number: integer(object, "REV_AT_EPOCH", Some(0), 99_999)?,
+        ephemeris_type: integer(object, "EPHEMERIS_TYPE", Some(0), 9)? as u8,
+    };
+    check_values(&elements, |_| Place { line: None, columns: None }).map_err(|mut e| {
+        e.field = omm_key(&e.field).to_owned();
+        e
+    })?;
+    let day = {
+        use chrono::{Datelike, Timelike};
+        f64::from(datetime.ordinal())
+            + (f64::from(datetime.num_seconds_from_midnight()) + f64::from(datetime.nanosecond()) / 1e9)
+                / 86_400.0
+    };
+    ElementSet::new(elements, day).map_err(|message| error("EPOCH", message, "an epoch within 1677-2262"))
+}
+
+/// The OMM key of a value-check field name.
+fn omm_key(field: &str) -> &str {
+    match field {
+        "inclination" => "INCLINATION",
+        "raan" => "RA_OF_ASC_NODE",
+        "arg_perigee" => "ARG_OF_PERICENTER",
+        "mean_anomaly" => "MEAN_ANOMALY",
+        "eccentricity" => "ECCENTRICITY",
+        "mean_motion" => "MEAN_MOTION",
+        "mean_motion_dot" => "MEAN_MOTION_DOT",
+        "mean_motion_ddot" => "MEAN_MOTION_DDOT",
+        "bstar" => "BSTAR",
+        other => other,
+    }
+}

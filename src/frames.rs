@@ -1,0 +1,233 @@
+//! Reference frames: TEME → ECEF, ECEF ⇄ WGS84 geodetic, the thesis' spherical
+//! Earth, and topocentric look angles.
+//!
+//! ECEF here is TEME rotated about Z by GMST (IAU-82), Vallado's `teme2ecef`
+//! without polar motion (a pseudo-Earth-fixed frame whose pole differs from the
+//! ITRF's by the polar motion, at most about 0.5″, ~15 m at the surface).
+
+use nalgebra::{Rotation3, Vector3};
+
+use crate::time::EARTH_ROTATION_RAD_S;
+
+/// A 3-vector in km or km/s, in the frame its name says.
+pub type Vector = Vector3<f64>;
+
+/// WGS84 semi-major axis, km.
+pub const WGS84_A_KM: f64 = 6_378.137;
+/// WGS84 flattening.
+pub const WGS84_F: f64 = 1.0 / 298.257_223_563;
+/// WGS84 first eccentricity squared, e² = f(2 − f).
+pub const WGS84_E2: f64 = WGS84_F * (2.0 - WGS84_F);
+/// Radius of the thesis' spherical Earth, km.
+pub const SPHERE_RADIUS_KM: f64 = 6_378.137;
+
+/// The Earth model for latitudes, heights and the local vertical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Earth {
+    /// WGS84 ellipsoid: geodetic latitude and ellipsoidal height.
+    #[default]
+    Wgs84,
+    /// The thesis' sphere of radius 6378.137 km: geocentric latitude.
+    Sphere,
+}
+
+/// A point given by latitude, longitude and height over the Earth model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geodetic {
+    /// Latitude in degrees: geodetic on WGS84, geocentric on the sphere.
+    pub lat_deg: f64,
+    /// Longitude in degrees, [−180, 180).
+    pub lon_deg: f64,
+    /// Height above the ellipsoid or sphere, km.
+    pub alt_km: f64,
+}
+
+/// Rotates a TEME state into ECEF at sidereal angle `gmst_rad`.
+///
+/// r_ecef = R3(θ) r_teme; v_ecef = R3(θ) v_teme − ω × r_ecef, with
+/// ω = 7.292115146706979e-5 rad/s (Vallado, `teme2ecef`, polar motion omitted).
+pub fn teme_to_ecef(position_km: &Vector, velocity_km_s: &Vector, gmst_rad: f64) -> (Vector, Vector) {
+    let (sin, cos) = gmst_rad.sin_cos();
+    let rotate = |v: &Vector| Vector::new(cos * v.x + sin * v.y, -sin * v.x + cos * v.y, v.z);
+    let r = rotate(position_km);
+    let v = rotate(velocity_km_s) - Vector::new(-EARTH_ROTATION_RAD_S * r.y, EARTH_ROTATION_RAD_S * r.x, 0.0);
+    (r, v)
+}
+
+/// The rotation R3(θ) that takes TEME vectors into ECEF ones.
+pub fn teme_to_ecef_rotation(gmst_rad: f64) -> Rotation3<f64> {
+    Rotation3::from_axis_angle(&Vector::z_axis(), -gmst_rad)
+}
+
+/// Longitude of an ECEF vector in degrees, [−180, 180).
+pub fn longitude_deg(r: &Vector) -> f64 {
+    let lon = r.y.atan2(r.x).to_degrees();
+    if lon >= 180.0 { lon - 360.0 } else { lon }
+}
+
+/// Normalises any longitude in degrees to [−180, 180).
+pub fn normalize_longitude_deg(lon_deg: f64) -> f64 {
+    (lon_deg + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// WGS84 geodetic coordinates of an ECEF position, by Vermeille's closed form
+/// (J. Geodesy 76:451–454, 2002), exact for any point farther than ~43 km from
+/// the Earth's centre — all satellites and ground points.
+///
+/// # Example
+/// ```
+/// use satrack::frames::{ecef_to_geodetic, geodetic_to_ecef};
+/// let r = geodetic_to_ecef(-30.0346, -51.2177, 0.010);
+/// let g = ecef_to_geodetic(&r);
+/// assert!((g.lat_deg + 30.0346).abs() < 1e-12 && (g.alt_km - 0.010).abs() < 1e-9);
+/// ```
+pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
+    const A2: f64 = WGS84_A_KM * WGS84_A_KM;
+    const E4: f64 = WGS84_E2 * WGS84_E2;
+    let rho2 = r.x * r.x + r.y * r.y;
+    let p = rho2 / A2;
+    let q = (1.0 - WGS84_E2) / A2 * r.z * r.z;
+    let rr = (p + q - E4) / 6.0;
+    let s = E4 * p * q / (4.0 * rr * rr * rr);
+    let t = (1.0 + s + (s * (2.0 + s)).sqrt()).cbrt();
+    let u = rr * (1.0 + t + 1.0 / t);
+    let v = (u * u + E4 * q).sqrt();
+    let w = WGS84_E2 * (u + v - q) / (2.0 * v);
+    let k = (u + v + w * w).sqrt() - w;
+    let d = k * rho2.sqrt() / (k + WGS84_E2);
+    let dz = (d * d + r.z * r.z).sqrt();
+    Geodetic {
+        lat_deg: (2.0 * r.z.atan2(d + dz)).to_degrees(),
+        lon_deg: longitude_deg(r),
+        alt_km: (k + WGS84_E2 - 1.0) / k * dz,
+    }
+}
+
+/// ECEF position of a WGS84 geodetic point (latitude and longitude in degrees,
+/// height in km).
+pub fn geodetic_to_ecef(lat_deg: f64, lon_deg: f64, alt_km: f64) -> Vector {
+    let (sin_lat, cos_lat) = lat_deg.to_radians().sin_cos();
+    let (sin_lon, cos_lon) = lon_deg.to_radians().sin_cos();
+    let n = WGS84_A_KM / (1.0 - WGS84_E2 * sin_lat * sin_lat).sqrt();
+    Vector::new(
+        (n + alt_km) * cos_lat * cos_lon,
+        (n + alt_km) * cos_lat * sin_lon,
+        (n * (1.0 - WGS84_E2) + alt_km) * sin_lat,
+    )
+}
+
+impl Earth {
+    /// Latitude, longitude and height of an ECEF position over this Earth model.
+    pub fn subpoint(self, r: &Vector) -> Geodetic {
+        match self {
+            Earth::Wgs84 => ecef_to_geodetic(r),
+            Earth::Sphere => Geodetic {
+                lat_deg: r.z.atan2(r.xy().norm()).to_degrees(),
+                lon_deg: longitude_deg(r),
+                alt_km: r.norm() - SPHERE_RADIUS_KM,
+            },
+        }
+    }
+
+    /// ECEF position of a point at `lat_deg`, `lon_deg`, `alt_km` over this model.
+    pub fn to_ecef(self, lat_deg: f64, lon_deg: f64, alt_km: f64) -> Vector {
+        match self {
+            Earth::Wgs84 => geodetic_to_ecef(lat_deg, lon_deg, alt_km),
+            Earth::Sphere => up_vector(lat_deg, lon_deg) * (SPHERE_RADIUS_KM + alt_km),
+        }
+    }
+}
+
+/// The unit vector at latitude `lat_deg` and longitude `lon_deg` normal to the
+/// model surface: the geodetic up on WGS84, the radial one on the sphere (where
+/// the latitude is geocentric); both take the same form.
+fn up_vector(lat_deg: f64, lon_deg: f64) -> Vector {
+    let (sin_lat, cos_lat) = lat_deg.to_radians().sin_cos();
+    let (sin_lon, cos_lon) = lon_deg.to_radians().sin_cos();
+    Vector::new(cos_lat * cos_lon, cos_lat * sin_lon, sin_lat)
+}
+
+/// Azimuth, elevation, range and range rate of a satellite seen from a site.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LookAngles {
+    /// Azimuth from north through east, degrees in [0, 360).
+    pub azimuth_deg: f64,
+    /// Elevation above the local horizontal plane, degrees.
+    pub elevation_deg: f64,
+    /// Distance from the site, km.
+    pub range_km: f64,
+    /// Rate of change of the range, km/s (positive receding).
+    pub range_rate_km_s: f64,
+}
+
+/// A ground site with its ECEF position and local east-north-up axes, computed
+/// once so that look angles cost a few dot products per sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Site {
+    /// ECEF position, km.
+    pub position_km: Vector,
+    east: Vector,
+    north: Vector,
+    up: Vector,
+}
+
+impl Site {
+    /// The site at `lat_deg`, `lon_deg` and `alt_m` (metres) over `earth`.
+    pub fn new(earth: Earth, lat_deg: f64, lon_deg: f64, alt_m: f64) -> Self {
+        let (sin_lat, cos_lat) = lat_deg.to_radians().sin_cos();
+        let (sin_lon, cos_lon) = lon_deg.to_radians().sin_cos();
+        Self {
+            position_km: earth.to_ecef(lat_deg, lon_deg, alt_m / 1_000.0),
+            east: Vector::new(-sin_lon, cos_lon, 0.0),
+            north: Vector::new(-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat),
+            up: up_vector(lat_deg, lon_deg),
+        }
+    }
+
+    /// The local up unit vector (ECEF).
+    pub fn up(&self) -> Vector {
+        self.up
+    }
+
+    /// Elevation in degrees of an ECEF position seen from this site.
+    pub fn elevation_deg(&self, r_ecef: &Vector) -> f64 {
+        let rho = r_ecef - self.position_km;
+        (self.up.dot(&rho) / rho.norm()).clamp(-1.0, 1.0).asin().to_degrees()
+    }
+
+    /// Look angles of a satellite with ECEF position and velocity.
+    pub fn look_angles(&self, r_ecef: &Vector, v_ecef: &Vector) -> LookAngles {
+        let rho = r_ecef - self.position_km;
+        let range = rho.norm();
+        let (e, n, u) = (self.east.dot(&rho), self.north.dot(&rho), self.up.dot(&rho));
+        LookAngles {
+            azimuth_deg: e.atan2(n).to_degrees().rem_euclid(360.0),
+            elevation_deg: u.atan2(e.hypot(n)).to_degrees(),
+            range_km: range,
+            range_rate_km_s: rho.dot(v_ecef) / range,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poles_and_equator() {
+        let north = ecef_to_geodetic(&Vector::new(0.0, 0.0, 6_356.752_314_245 + 1.0));
+        assert!((north.lat_deg - 90.0).abs() < 1e-12 && (north.alt_km - 1.0).abs() < 1e-9);
+        let equator = ecef_to_geodetic(&Vector::new(-42_164.0, 0.0, 0.0));
+        assert_eq!(equator.lat_deg, 0.0);
+        assert_eq!(equator.lon_deg, -180.0);
+        assert!((equator.alt_km - (42_164.0 - WGS84_A_KM)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn teme_to_ecef_removes_earth_rotation_of_a_co_rotating_point() {
+        let r = Vector::new(42_164.0, 0.0, 0.0);
+        let v = Vector::new(0.0, EARTH_ROTATION_RAD_S * 42_164.0, 0.0);
+        let (_, v_ecef) = teme_to_ecef(&r, &v, 0.3);
+        assert!(v_ecef.norm() < 1e-12);
+    }
+}

@@ -1,0 +1,35 @@
+//! # satrack
+//!
+//! Satellite tracking and pointing: element sets in; orbital elements, orbit
+//! geometry, ground tracks, access areas, look angles, passes and attitude
+//! solutions out. This crate is the domain library, free of any web stack; the
+//! HTTP service (`src/api`, behind the default `server` feature) is a thin shell
+//! around it.
+//!
+//! ## Modules
+//! * [`elements`]: TLE, 3LE and OMM parsing with precise errors (the thesis'
+//!   Extract_Orbit).
+//! * [`time`]: UTC instants, Julian dates, GMST (IAU-82).
+//! * [`propagate`]: SGP4/SDP4 (WGS72, AFSPC mode) and the thesis' two-body model
+//!   behind one interface, with the decay check.
+//! * [`frames`]: TEME → ECEF → WGS84 geodetic or the thesis' spherical Earth, and
+//!   topocentric look angles.
+//!
+//! ## Conventions
+//! * Units are in the names: `_km`, `_km_s`, `_deg`, `_rad`, `_m`, `_s`, `_min`.
+//! * SGP4 output is TEME. ECEF is TEME rotated about Z by GMST (IAU-82) with
+//!   UT1 = UTC and no polar motion: a few metres of frame error, plus at most
+//!   0.0038° of Earth rotation from |UT1 − UTC| ≤ 0.9 s.
+//! * Times are UTC [`time::Instant`]s, nanosecond resolution, leap seconds not counted.
+#![deny(missing_docs)]
+
+pub mod elements;
+pub mod ephemeris;
+pub mod frames;
+pub mod propagate;
+pub mod time;
+
+#[cfg(feature = "server")]
+pub mod api;
+#[cfg(feature = "server")]
+pub mod config;

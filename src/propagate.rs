@@ -1,0 +1,283 @@
+//! Propagation: SGP4/SDP4 and the thesis' two-body model behind one interface.
+//!
+//! * [`Model::Sgp4`] is the `sgp4` crate with WGS72 constants in AFSPC
+//!   compatibility mode, the configuration of Vallado's verification output and
+//!   of python-sgp4. The crate's default (`from_elements`) uses WGS84 and drifts
+//!   from the reference by up to ~1 km within days, so it is not used.
+//! * [`Model::Kepler`] is the thesis' model: the TLE's mean elements taken as
+//!   osculating two-body elements, μ = 398600.4418 km³/s², no perturbations.
+//!
+//! Both return TEME position and velocity. Both are guarded: a time further than
+//! the configured span from the epoch is refused before any work is done (the
+//! SDP4 resonance integrator steps 720 min at a time from the epoch, so the span
+//! bounds its cost), and a position inside the Earth (|r| < 6378.135 km, where
+//! Vallado's code sets error 6) is a decay error — the crate checks neither.
+
+use crate::elements::{ElementSet, MU_KM3_S2};
+use crate::frames::Vector;
+use crate::time::Instant;
+
+/// Radius below which a satellite has decayed, km (WGS72 aₑ, Vallado's error 6).
+pub const DECAY_RADIUS_KM: f64 = 6_378.135;
+/// Default bound on |t − epoch|, days.
+pub const DEFAULT_MAX_DAYS_FROM_EPOCH: f64 = 3_650.0;
+/// Kepler's equation is solved to this |ΔE|, rad.
+const KEPLER_TOLERANCE_RAD: f64 = 1e-12;
+
+/// The propagation model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Model {
+    /// SGP4/SDP4, WGS72, AFSPC compatibility mode.
+    #[default]
+    Sgp4,
+    /// The thesis' two-body model.
+    Kepler,
+}
+
+/// Position and velocity in TEME.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateVector {
+    /// Position, km.
+    pub position_km: Vector,
+    /// Velocity, km/s.
+    pub velocity_km_s: Vector,
+}
+
+/// Why a state could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PropagationError {
+    /// The model cannot be initialised from these elements.
+    #[error("the {model} model cannot use these elements: {reason}")]
+    Elements {
+        /// "sgp4" or "kepler".
+        model: &'static str,
+        /// The model's reason.
+        reason: String,
+    },
+    /// The satellite is inside the Earth at `time`.
+    #[error("satellite decayed: |r| = {radius_km:.3} km < {DECAY_RADIUS_KM} km at {time}")]
+    Decayed {
+        /// The first time found below the decay radius.
+        time: Instant,
+        /// |r| at that time, km.
+        radius_km: f64,
+    },
+    /// SGP4 diverged (eccentricity out of range, negative semi-latus rectum).
+    #[error("propagation failed at {time}: {reason}")]
+    Diverged {
+        /// The time that failed.
+        time: Instant,
+        /// The model's reason.
+        reason: String,
+    },
+    /// The time is further from the epoch than the configured span.
+    #[error("{time} is {days_from_epoch:.1} days from the element set's epoch {epoch}; the limit is {max_days} days")]
+    TooFarFromEpoch {
+        /// The requested time.
+        time: Instant,
+        /// The epoch.
+        epoch: Instant,
+        /// |t − epoch| in days.
+        days_from_epoch: f64,
+        /// The limit in days.
+        max_days: f64,
+    },
+}
+
+/// The thesis' two-body orbit, precomputed for fast evaluation.
+#[derive(Debug, Clone)]
+struct TwoBody {
+    a_km: f64,
+    e: f64,
+    mean_motion_rad_s: f64,
+    mean_anomaly_0_rad: f64,
+    /// Perifocal P (to perigee) and Q axes in TEME.
+    p: Vector,
+    q: Vector,
+}
+
+impl TwoBody {
+    fn new(set: &ElementSet) -> Self {
+        let e = &set.elements;
+        let (raan, i, argp) = (
+            e.right_ascension.to_radians(),
+            e.inclination.to_radians(),
+            e.argument_of_perigee.to_radians(),
+        );
+        // PQW → IJK = R3(−Ω) R1(−i) R3(−ω) (Vallado Eq. 2-100), the thesis' rotations
+        // by RAAN about Z, i about the new X and ω about the new Z.
+        let (so, co) = raan.sin_cos();
+        let (si, ci) = i.sin_cos();
+        let (sw, cw) = argp.sin_cos();
+        Self {
+            a_km: set.semi_major_axis_km(),
+            e: e.eccentricity,
+            mean_motion_rad_s: e.mean_motion * std::f64::consts::TAU / 86_400.0,
+            mean_anomaly_0_rad: e.mean_anomaly.to_radians(),
+            p: Vector::new(co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si),
+            q: Vector::new(-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si),
+        }
+    }
+
+    /// State `dt_s` seconds after the epoch. M = M₀ + n Δt; E − e sin E = M by
+    /// Newton to |ΔE| < 1e-12 rad; r = a(cos E − e) P + a√(1−e²) sin E Q,
+    /// v = √(μa)/r (−sin E P + √(1−e²) cos E Q).
+    fn state(&self, dt_s: f64) -> StateVector {
+        let m = (self.mean_anomaly_0_rad + self.mean_motion_rad_s * dt_s).rem_euclid(std::f64::consts::TAU);
+        let e = self.e;
+        let mut big_e = if e < 0.8 { m } else { std::f64::consts::PI };
+        // Newton converges from these starts for every e < 1 in a handful of steps;
+        // the cap only bounds the work.
+        for _ in 0..64 {
+            let (s, c) = big_e.sin_cos();
+            let delta = (big_e - e * s - m) / (1.0 - e * c);
+            big_e -= delta;
+            if delta.abs() < KEPLER_TOLERANCE_RAD {
+                break;
+            }
+        }
+        let (s, c) = big_e.sin_cos();
+        let root = (1.0 - e * e).sqrt();
+        let r = self.a_km * (1.0 - e * c);
+        let speed = (MU_KM3_S2 * self.a_km).sqrt() / r;
+        StateVector {
+            position_km: self.p * (self.a_km * (c - e)) + self.q * (self.a_km * root * s),
+            velocity_km_s: self.p * (-speed * s) + self.q * (speed * root * c),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Engine {
+    Sgp4(Box<sgp4::Constants>),
+    Kepler(TwoBody),
+}
+
+/// A propagator for one element set.
+#[derive(Debug, Clone)]
+pub struct Propagator {
+    engine: Engine,
+    epoch: Instant,
+    max_days_from_epoch: f64,
+}
+
+impl Propagator {
+    /// Initialises `model` from `set`, bounded to ±3650 days around the epoch.
+    ///
+    /// # Errors
+    /// [`PropagationError::Elements`] when SGP4 rejects the elements (e.g. a
+    /// negative Brouwer mean motion).
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::{elements::parse_tle, propagate::{Model, Propagator}};
+    /// let set = parse_tle("1 00005U 58002B   00179.78495062  .00000023  00000-0  28098-4 0  4753\n\
+    ///                      2 00005  34.2682 348.7242 1859667 331.7664  19.3264 10.82419157413667", true)?;
+    /// let state = Propagator::new(&set, Model::Sgp4)?.at(set.epoch)?;
+    /// // Vallado's tcppver.out, case 00005 at t = 0.
+    /// assert!((state.position_km.x - 7022.46529266).abs() < 1e-6);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn new(set: &ElementSet, model: Model) -> Result<Self, PropagationError> {
+        let engine = match model {
+            Model::Sgp4 => Engine::Sgp4(Box::new(
+                sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).map_err(
+                    |error| PropagationError::Elements { model: "sgp4", reason: error.to_string() },
+                )?,
+            )),
+            Model::Kepler => Engine::Kepler(TwoBody::new(set)),
+        };
+        Ok(Self { engine, epoch: set.epoch, max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH })
+    }
+
+    /// The same propagator with another bound on |t − epoch| in days.
+    pub fn with_max_days_from_epoch(mut self, days: f64) -> Self {
+        self.max_days_from_epoch = days;
+        self
+    }
+
+    /// The element set's epoch.
+    pub fn epoch(&self) -> Instant {
+        self.epoch
+    }
+
+    /// The state at `time`, from scratch (see [`Sampler`] for time grids).
+    ///
+    /// # Errors
+    /// [`PropagationError`] when the time is out of the allowed span, SGP4
+    /// diverges, or the satellite has decayed.
+    pub fn at(&self, time: Instant) -> Result<StateVector, PropagationError> {
+        self.sampler().at(time)
+    }
+
+    /// A sampler that carries the SDP4 resonance integrator from one time to the
+    /// next: for times moving away from the epoch it avoids re-integrating from
+    /// the epoch at every sample (the crate's `propagate` does, so its cost grows
+    /// with |t − epoch|).
+    pub fn sampler(&self) -> Sampler<'_> {
+        Sampler { propagator: self, resonance: self.initial_resonance() }
+    }
+
+    fn initial_resonance(&self) -> Option<sgp4::ResonanceState> {
+        match &self.engine {
+            Engine::Sgp4(constants) => constants.initial_state(),
+            Engine::Kepler(_) => None,
+        }
+    }
+}
+
+/// Evaluates a [`Propagator`] at successive times, reusing the resonance state.
+#[derive(Clone)]
+pub struct Sampler<'a> {
+    propagator: &'a Propagator,
+    resonance: Option<sgp4::ResonanceState>,
+}
+
+impl Sampler<'_> {
+    /// The state at `time`. Any order of times is allowed: the integrator state is
+    /// reset when `time` is not further from the epoch (on the same side) than the
+    /// state, the one case the crate would panic on.
+    ///
+    /// # Errors
+    /// As [`Propagator::at`].
+    pub fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
+        let propagator = self.propagator;
+        let seconds = time.seconds_since(propagator.epoch);
+        let days = seconds.abs() / 86_400.0;
+        if !(days <= propagator.max_days_from_epoch) {
+            return Err(PropagationError::TooFarFromEpoch {
+                time,
+                epoch: propagator.epoch,
+                days_from_epoch: days,
+                max_days: propagator.max_days_from_epoch,
+            });
+        }
+        let state = match &propagator.engine {
+            Engine::Kepler(orbit) => orbit.state(seconds),
+            Engine::Sgp4(constants) => {
+                let minutes = seconds / 60.0;
+                if let Some(state) = &self.resonance {
+                    let t = state.t();
+                    if (t != 0.0 && t.is_sign_positive() != minutes.is_sign_positive()) || minutes.abs() < t.abs() {
+                        self.resonance = constants.initial_state();
+                    }
+                }
+                let prediction = constants
+                    .propagate_from_state(sgp4::MinutesSinceEpoch(minutes), self.resonance.as_mut(), true)
+                    .map_err(|error| PropagationError::Diverged { time, reason: error.to_string() })?;
+                StateVector {
+                    position_km: Vector::from(prediction.position),
+                    velocity_km_s: Vector::from(prediction.velocity),
+                }
+            }
+        };
+        let radius_km = state.position_km.norm();
+        if !radius_km.is_finite() || !state.velocity_km_s.norm().is_finite() {
+            return Err(PropagationError::Diverged { time, reason: "the model produced non-finite values".into() });
+        }
+        if radius_km < DECAY_RADIUS_KM {
+            return Err(PropagationError::Decayed { time, radius_km });
+        }
+        Ok(state)
+    }
+}
