@@ -136,9 +136,13 @@ impl Config {
             let valid = (origin.starts_with("http://") || origin.starts_with("https://"))
                 && !origin.ends_with('/')
                 && axum::http::HeaderValue::from_str(origin).is_ok()
-                && origin.parse::<axum::http::Uri>().is_ok_and(|uri| uri.host().is_some() && uri.path() == "/" && uri.query().is_none());
+                && origin
+                    .parse::<axum::http::Uri>()
+                    .is_ok_and(|uri| uri.host().is_some() && uri.path() == "/" && uri.query().is_none());
             if !valid {
-                return Err(format!("--cors-origins: {origin:?} is not an origin like https://maps.example.org or http://localhost:3000"));
+                return Err(format!(
+                    "--cors-origins: {origin:?} is not an origin like https://maps.example.org or http://localhost:3000"
+                ));
             }
         }
         Ok(())

@@ -1,7 +1,7 @@
 //! Ephemerides: the full chain from a propagator to Earth-fixed positions,
 //! latitude, longitude and height, and look angles from a ground site.
 
-use crate::frames::{teme_to_ecef, Earth, Geodetic, LookAngles, Site};
+use crate::frames::{Earth, Geodetic, LookAngles, Site, teme_to_ecef};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 
@@ -27,7 +27,12 @@ pub struct EphemerisPoint {
 ///
 /// # Errors
 /// The propagator's [`PropagationError`].
-pub fn point(sampler: &mut Sampler<'_>, time: Instant, earth: Earth, site: Option<&Site>) -> Result<EphemerisPoint, PropagationError> {
+pub fn point(
+    sampler: &mut Sampler<'_>,
+    time: Instant,
+    earth: Earth,
+    site: Option<&Site>,
+) -> Result<EphemerisPoint, PropagationError> {
     let teme = sampler.at(time)?;
     let gmst_rad = time.gmst_rad();
     let (position_km, velocity_km_s) = teme_to_ecef(&teme.position_km, &teme.velocity_km_s, gmst_rad);
@@ -56,7 +61,12 @@ pub fn point(sampler: &mut Sampler<'_>, time: Instant, earth: Earth, site: Optio
 /// assert!((points[0].subpoint.alt_km - 350.0).abs() < 30.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn ephemeris(propagator: &Propagator, times: &[Instant], earth: Earth, site: Option<&Site>) -> Result<Vec<EphemerisPoint>, PropagationError> {
+pub fn ephemeris(
+    propagator: &Propagator,
+    times: &[Instant],
+    earth: Earth,
+    site: Option<&Site>,
+) -> Result<Vec<EphemerisPoint>, PropagationError> {
     let mut sampler = propagator.sampler();
     times.iter().map(|&time| point(&mut sampler, time, earth, site)).collect()
 }

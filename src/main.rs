@@ -24,9 +24,7 @@ async fn main() -> std::process::ExitCode {
         }
     };
     tracing::info!("satrack listening on http://{}", config.bind);
-    let served = axum::serve(listener, satrack::api::app(&config))
-        .with_graceful_shutdown(shutdown_signal())
-        .await;
+    let served = axum::serve(listener, satrack::api::app(&config)).with_graceful_shutdown(shutdown_signal()).await;
     match served {
         Ok(()) => {
             tracing::info!("shut down cleanly");

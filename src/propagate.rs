@@ -34,6 +34,19 @@ pub enum Model {
     Kepler,
 }
 
+/// SGP4's operation mode, as Vallado's `opsmode`. The two differ only for
+/// Lyddane deep-space orbits (period ≥ 225 min, inclination < 0.2 rad) whose
+/// perturbed node crosses 0: AFSPC code adds 2π to a negative node there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Opsmode {
+    /// `'a'`, AFSPC compatibility: what operational AFSPC software computes.
+    #[default]
+    Afspc,
+    /// `'i'`, improved: the mode Vallado's published verification output
+    /// (tcppver.out) was made with, and python-sgp4's default.
+    Improved,
+}
+
 /// Position and velocity in TEME.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StateVector {
@@ -99,11 +112,8 @@ struct TwoBody {
 impl TwoBody {
     fn new(set: &ElementSet) -> Self {
         let e = &set.elements;
-        let (raan, i, argp) = (
-            e.right_ascension.to_radians(),
-            e.inclination.to_radians(),
-            e.argument_of_perigee.to_radians(),
-        );
+        let (raan, i, argp) =
+            (e.right_ascension.to_radians(), e.inclination.to_radians(), e.argument_of_perigee.to_radians());
         // PQW → IJK = R3(−Ω) R1(−i) R3(−ω) (Vallado Eq. 2-100), the thesis' rotations
         // by RAAN about Z, i about the new X and ω about the new Z.
         let (so, co) = raan.sin_cos();
@@ -159,6 +169,7 @@ pub struct Propagator {
     engine: Engine,
     epoch: Instant,
     max_days_from_epoch: f64,
+    opsmode: Opsmode,
 }
 
 impl Propagator {
@@ -181,13 +192,18 @@ impl Propagator {
     pub fn new(set: &ElementSet, model: Model) -> Result<Self, PropagationError> {
         let engine = match model {
             Model::Sgp4 => Engine::Sgp4(Box::new(
-                sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).map_err(
-                    |error| PropagationError::Elements { model: "sgp4", reason: error.to_string() },
-                )?,
+                sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements)
+                    .map_err(|error| PropagationError::Elements { model: "sgp4", reason: error.to_string() })?,
             )),
             Model::Kepler => Engine::Kepler(TwoBody::new(set)),
         };
-        Ok(Self { engine, epoch: set.epoch, max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH })
+        Ok(Self { engine, epoch: set.epoch, max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH, opsmode: Opsmode::Afspc })
+    }
+
+    /// The same propagator in another SGP4 operation mode (no effect on Kepler).
+    pub fn with_opsmode(mut self, opsmode: Opsmode) -> Self {
+        self.opsmode = opsmode;
+        self
     }
 
     /// The same propagator with another bound on |t − epoch| in days.
@@ -244,7 +260,8 @@ impl Sampler<'_> {
         let propagator = self.propagator;
         let seconds = time.seconds_since(propagator.epoch);
         let days = seconds.abs() / 86_400.0;
-        if !(days <= propagator.max_days_from_epoch) {
+        // `days` is finite (it comes from integer nanoseconds), so `>` is complete.
+        if days > propagator.max_days_from_epoch {
             return Err(PropagationError::TooFarFromEpoch {
                 time,
                 epoch: propagator.epoch,
@@ -263,7 +280,11 @@ impl Sampler<'_> {
                     }
                 }
                 let prediction = constants
-                    .propagate_from_state(sgp4::MinutesSinceEpoch(minutes), self.resonance.as_mut(), true)
+                    .propagate_from_state(
+                        sgp4::MinutesSinceEpoch(minutes),
+                        self.resonance.as_mut(),
+                        propagator.opsmode == Opsmode::Afspc,
+                    )
                     .map_err(|error| PropagationError::Diverged { time, reason: error.to_string() })?;
                 StateVector {
                     position_km: Vector::from(prediction.position),

@@ -72,20 +72,13 @@ impl Instant {
     /// # Ok::<(), satrack::time::TimeError>(())
     /// ```
     pub fn parse_rfc3339(text: &str) -> Result<Self, TimeError> {
-        let parsed = DateTime::parse_from_rfc3339(text).map_err(|_| TimeError::NotRfc3339 {
-            found: shorten(text),
-        })?;
-        Self::from_datetime(&parsed.naive_utc()).ok_or_else(|| TimeError::OutOfRange {
-            found: shorten(text),
-        })
+        let parsed = DateTime::parse_from_rfc3339(text).map_err(|_| TimeError::NotRfc3339 { found: shorten(text) })?;
+        Self::from_datetime(&parsed.naive_utc()).ok_or_else(|| TimeError::OutOfRange { found: shorten(text) })
     }
 
     /// The instant of a naive UTC date-time, or `None` outside 1677–2262.
     pub fn from_datetime(datetime: &NaiveDateTime) -> Option<Self> {
-        datetime
-            .and_utc()
-            .timestamp_nanos_opt()
-            .map(Self::from_unix_nanos)
+        datetime.and_utc().timestamp_nanos_opt().map(Self::from_unix_nanos)
     }
 
     /// This instant as a chrono UTC date-time.
@@ -100,9 +93,7 @@ impl Instant {
         if !nanos.is_finite() || nanos.abs() > 9.0e18 {
             return None;
         }
-        self.unix_nanos
-            .checked_add(nanos.round() as i64)
-            .map(Self::from_unix_nanos)
+        self.unix_nanos.checked_add(nanos.round() as i64).map(Self::from_unix_nanos)
     }
 
     /// Seconds from `earlier` to `self` (negative when `self` is earlier).
@@ -116,10 +107,7 @@ impl Instant {
     pub fn julian_date(self) -> (f64, f64) {
         let days = self.unix_nanos.div_euclid(NANOS_PER_DAY);
         let rest = self.unix_nanos.rem_euclid(NANOS_PER_DAY);
-        (
-            JD_UNIX_EPOCH + days as f64,
-            rest as f64 / NANOS_PER_DAY as f64,
-        )
+        (JD_UNIX_EPOCH + days as f64, rest as f64 / NANOS_PER_DAY as f64)
     }
 
     /// Greenwich mean sidereal time in radians, [0, 2π), by IAU-82 with UT1 = UTC.
@@ -146,20 +134,15 @@ impl Instant {
         let day_fraction = rest as f64 / NANOS_PER_DAY as f64 - 0.5;
         let t = (whole_days_since_j2000 + day_fraction) / 36_525.0;
         let seconds_of_day = 86_400.0 * day_fraction; // the 876600 h · T term, mod 1 day
-        let theta_s =
-            67_310.548_41 + seconds_of_day + t * (8_640_184.812_866 + t * (0.093_104 - t * 6.2e-6));
+        let theta_s = 67_310.548_41 + seconds_of_day + t * (8_640_184.812_866 + t * (0.093_104 - t * 6.2e-6));
         (theta_s / 240.0).to_radians().rem_euclid(std::f64::consts::TAU)
     }
 
     /// The calendar year (four digits) and day of year with fraction (1.0 = January 1, 0h).
     pub fn year_and_day(self) -> (i32, f64) {
         let datetime = self.to_datetime();
-        let seconds = f64::from(datetime.num_seconds_from_midnight())
-            + f64::from(datetime.nanosecond()) / 1e9;
-        (
-            datetime.year(),
-            f64::from(datetime.ordinal()) + seconds / 86_400.0,
-        )
+        let seconds = f64::from(datetime.num_seconds_from_midnight()) + f64::from(datetime.nanosecond()) / 1e9;
+        (datetime.year(), f64::from(datetime.ordinal()) + seconds / 86_400.0)
     }
 }
 
@@ -218,7 +201,10 @@ pub fn time_grid(start: Instant, stop: Instant, step_s: f64, max_samples: usize)
     // A stop within 1 ns of a grid point counts as on the grid.
     let intervals = ((span_ns + 1.0) / step_ns).floor();
     if intervals + 1.0 > max_samples as f64 {
-        return Err(GridError::TooManySamples { count: (intervals + 1.0).min(u64::MAX as f64) as u64, max: max_samples });
+        return Err(GridError::TooManySamples {
+            count: (intervals + 1.0).min(u64::MAX as f64) as u64,
+            max: max_samples,
+        });
     }
     Ok((0..=intervals as u64)
         .map(|k| Instant::from_unix_nanos(start.unix_nanos + (k as f64 * step_ns).round() as i64))

@@ -1,14 +1,14 @@
 //! `POST /v1/elements`: the thesis' Extract_Orbit.
 
-use axum::extract::State;
 use axum::Json;
+use axum::extract::State;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::error::{ApiError, ApiJson};
-use super::source::{orbit_request, HasOrbitSource};
-use super::{compute, AppState};
+use super::source::{HasOrbitSource, orbit_request};
+use super::{AppState, compute};
 use crate::elements::ElementSet;
 
 orbit_request! {

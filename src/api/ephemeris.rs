@@ -1,17 +1,17 @@
 //! `POST /v1/ephemeris`: states, Earth-fixed positions and look angles on a time grid.
 
-use axum::extract::State;
 use axum::Json;
+use axum::extract::State;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::error::{ApiError, ApiJson, InputError};
-use super::source::{orbit_request, parse_time, EarthName, HasOrbitSource, ModelName, Observer};
-use super::{compute, AppState};
-use crate::ephemeris::{ephemeris, EphemerisPoint};
+use super::source::{EarthName, HasOrbitSource, ModelName, Observer, orbit_request, parse_time};
+use super::{AppState, compute};
+use crate::ephemeris::{EphemerisPoint, ephemeris};
 use crate::frames::Site;
-use crate::time::{time_grid, Instant};
+use crate::time::{Instant, time_grid};
 
 orbit_request! {
     /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
@@ -142,7 +142,10 @@ impl EphemerisRequest {
                     ApiError::grid(&e, pointer)
                 })
             }
-            (Some(_), ..) => Err(ApiError::invalid(InputError::at("/times", "give either times or start, stop and step_s, not both"))),
+            (Some(_), ..) => Err(ApiError::invalid(InputError::at(
+                "/times",
+                "give either times or start, stop and step_s, not both",
+            ))),
             (None, ..) => Err(ApiError::invalid(InputError::at("", "give start, stop and step_s, or times"))),
         }
     }

@@ -4,11 +4,11 @@
 
 use axum::body::{Body, Bytes};
 use axum::extract::{FromRequest, Request};
-use axum::http::{header, HeaderValue, StatusCode};
+use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
-use serde::de::DeserializeOwned;
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
 use crate::elements::ElementsError;
@@ -107,7 +107,8 @@ impl ApiError {
 
     /// 422: well-formed JSON with values that cannot be used.
     pub fn invalid(error: InputError) -> Self {
-        let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-request", "Invalid request", error.message.clone());
+        let mut problem =
+            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-request", "Invalid request", error.message.clone());
         problem.errors.push(error);
         problem
     }
@@ -115,8 +116,12 @@ impl ApiError {
     /// 422 for an element set that does not parse.
     pub fn element_set(pointer: &str, error: &ElementsError) -> Self {
         let input = InputError::element_set(pointer, error);
-        let mut problem =
-            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-element-set", "Invalid element set", input.message.clone());
+        let mut problem = Self::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-element-set",
+            "Invalid element set",
+            input.message.clone(),
+        );
         problem.errors.push(input);
         problem
     }
@@ -126,7 +131,9 @@ impl ApiError {
         let (slug, title) = match error {
             PropagationError::Decayed { .. } => ("satellite-decayed", "Satellite decayed"),
             PropagationError::TooFarFromEpoch { .. } => ("time-out-of-range", "Time too far from the epoch"),
-            PropagationError::Elements { .. } | PropagationError::Diverged { .. } => ("propagation-failed", "Propagation failed"),
+            PropagationError::Elements { .. } | PropagationError::Diverged { .. } => {
+                ("propagation-failed", "Propagation failed")
+            }
         };
         let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, slug, title, error.to_string());
         problem.errors.push(InputError::at(pointer, error.to_string()));
@@ -152,7 +159,12 @@ impl ApiError {
 
     /// 500: a bug; the detail says no more than that.
     pub fn internal() -> Self {
-        Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", "Internal server error", "the request failed because of a server bug; it has been logged")
+        Self::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "internal",
+            "Internal server error",
+            "the request failed because of a server bug; it has been logged",
+        )
     }
 
     /// Any status, as a plain HTTP problem (`type: about:blank`).
@@ -167,7 +179,11 @@ impl ApiError {
 
     fn problem(&self) -> Problem {
         Problem {
-            kind: if self.slug.is_empty() { "about:blank".to_owned() } else { format!("urn:satrack:problem:{}", self.slug) },
+            kind: if self.slug.is_empty() {
+                "about:blank".to_owned()
+            } else {
+                format!("urn:satrack:problem:{}", self.slug)
+            },
             title: self.title.to_owned(),
             status: self.status.as_u16(),
             detail: self.detail.clone(),
@@ -183,7 +199,8 @@ pub struct ServerErrorDetail(pub String);
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let body = serde_json::to_vec(&self.problem()).unwrap_or_default();
-        let mut response = (self.status, [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body).into_response();
+        let mut response =
+            (self.status, [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body).into_response();
         if let Some(seconds) = self.retry_after_s {
             response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(seconds));
         }
@@ -224,7 +241,10 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
         }
         let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
             if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                ApiError::status(StatusCode::PAYLOAD_TOO_LARGE, "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)")
+                ApiError::status(
+                    StatusCode::PAYLOAD_TOO_LARGE,
+                    "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)",
+                )
             } else {
                 ApiError::malformed(rejection.body_text())
             }
@@ -238,9 +258,7 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
                 _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),
             }
         })?;
-        deserializer
-            .end()
-            .map_err(|error| ApiError::malformed(format!("the body is not valid JSON: {error}")))?;
+        deserializer.end().map_err(|error| ApiError::malformed(format!("the body is not valid JSON: {error}")))?;
         Ok(ApiJson(value))
     }
 }
@@ -278,7 +296,9 @@ pub async fn problem_responses(request: Request, next: Next) -> Response {
     let detail = match status {
         StatusCode::NOT_FOUND => format!("no resource at {uri}; see /docs for the API"),
         StatusCode::METHOD_NOT_ALLOWED => format!("{method} is not allowed on {uri}; see /docs for the API"),
-        StatusCode::PAYLOAD_TOO_LARGE => "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)".to_owned(),
+        StatusCode::PAYLOAD_TOO_LARGE => {
+            "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)".to_owned()
+        }
         _ => status.canonical_reason().unwrap_or("error").to_owned(),
     };
     let (mut parts, _) = response.into_parts();

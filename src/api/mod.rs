@@ -15,11 +15,11 @@ pub mod system;
 use std::sync::Arc;
 use std::time::Duration;
 
+use axum::Router;
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::IntoResponse;
-use axum::Router;
 use tower::ServiceBuilder;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
@@ -49,9 +49,7 @@ pub(crate) async fn compute<T: Send + 'static>(
 }
 
 fn routes() -> OpenApiRouter<AppState> {
-    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
-        .merge(elements::router())
-        .merge(ephemeris::router())
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi()).merge(elements::router()).merge(ephemeris::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the
@@ -80,33 +78,32 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
     )
 }
 
-/// The whole service.
-pub fn app(config: &Config) -> Router {
-    let limits = config.limits();
-    let state = AppState { limits, openapi: Arc::from(openapi_document(&limits)) };
+/// Bounds a router's requests: at most `concurrency_limit` at once (more are
+/// shed at once with 503 and Retry-After rather than queued) and each answered
+/// within `request_timeout_s` (else 503).
+pub fn guarded<S: Clone + Send + Sync + 'static>(router: Router<S>, config: &Config) -> Router<S> {
     let timeout = Duration::from_secs(config.request_timeout_s);
-    let compute_limits = ServiceBuilder::new()
-        .layer(HandleErrorLayer::new(move |error: tower::BoxError| async move {
-            if error.is::<tower::load_shed::error::Overloaded>() {
-                ApiError::unavailable("too many requests in progress; retry shortly", 1)
-            } else if error.is::<tower::timeout::error::Elapsed>() {
-                ApiError::unavailable(format!("the request took longer than {} s", timeout.as_secs()), 1)
-            } else {
-                ApiError::internal()
-            }
-        }))
-        .load_shed()
-        .layer(tower::limit::GlobalConcurrencyLimitLayer::new(config.concurrency_limit as usize))
-        .timeout(timeout);
-    let (router, _) = routes().layer(compute_limits).merge(system::router()).split_for_parts();
-    let docs = SwaggerUi::new("/docs")
-        .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
+    router.layer(
+        ServiceBuilder::new()
+            .layer(HandleErrorLayer::new(move |error: tower::BoxError| async move {
+                if error.is::<tower::load_shed::error::Overloaded>() {
+                    ApiError::unavailable("too many requests in progress; retry shortly", 1)
+                } else if error.is::<tower::timeout::error::Elapsed>() {
+                    ApiError::unavailable(format!("the request took longer than {} s", timeout.as_secs()), 1)
+                } else {
+                    ApiError::internal()
+                }
+            }))
+            .load_shed()
+            .layer(tower::limit::GlobalConcurrencyLimitLayer::new(config.concurrency_limit as usize))
+            .timeout(timeout),
+    )
+}
+
+/// The layers every route gets: body limit, panic catching (500), CORS, request
+/// tracing, and problem documents for every error response.
+pub fn finish(router: Router, config: &Config) -> Router {
     let router = router
-        .merge(docs)
-        .with_state(state)
-        .fallback(|uri: axum::http::Uri| async move {
-            ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
-        })
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
         .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()));
     let router = match cors(&config.cors_origins) {
@@ -120,4 +117,20 @@ pub fn app(config: &Config) -> Router {
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(axum::middleware::from_fn(error::problem_responses))
+}
+
+/// The whole service.
+pub fn app(config: &Config) -> Router {
+    let limits = config.limits();
+    let state = AppState { limits, openapi: Arc::from(openapi_document(&limits)) };
+    let (compute, _) = routes().split_for_parts();
+    let (system, _) = system::router().split_for_parts();
+    let docs = SwaggerUi::new("/docs")
+        .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
+    let router = guarded(compute, config).merge(system).merge(docs).with_state(state).fallback(
+        |uri: axum::http::Uri| async move {
+            ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
+        },
+    );
+    finish(router, config)
 }

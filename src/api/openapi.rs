@@ -1,10 +1,10 @@
 //! The OpenAPI document: utoipa's output, plus what every operation shares (the
 //! problem responses) and this server's limits.
 
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 use utoipa::OpenApi;
 
-use super::error::{InputError, Problem, PROBLEM_JSON};
+use super::error::{InputError, PROBLEM_JSON, Problem};
 use crate::config::Limits;
 
 #[derive(OpenApi)]
@@ -55,9 +55,15 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
                     responses.insert("400".into(), problem_response("Malformed JSON"));
                     responses.insert("413".into(), problem_response("Request body larger than max_body_bytes"));
                     responses.insert("415".into(), problem_response("Content-Type is not application/json"));
-                    responses.insert("422".into(), problem_response("Values that cannot be used, with JSON pointers (and TLE line and columns)"));
-                    let mut overloaded = problem_response("Too many requests in progress, or the request timed out; retry after Retry-After seconds");
-                    overloaded["headers"] = json!({"Retry-After": {"description": "Seconds to wait", "schema": {"type": "integer"}}});
+                    responses.insert(
+                        "422".into(),
+                        problem_response("Values that cannot be used, with JSON pointers (and TLE line and columns)"),
+                    );
+                    let mut overloaded = problem_response(
+                        "Too many requests in progress, or the request timed out; retry after Retry-After seconds",
+                    );
+                    overloaded["headers"] =
+                        json!({"Retry-After": {"description": "Seconds to wait", "schema": {"type": "integer"}}});
                     responses.insert("503".into(), overloaded);
                 }
                 responses.insert("500".into(), problem_response("Server bug (logged)"));

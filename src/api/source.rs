@@ -5,7 +5,7 @@ use serde::Deserialize;
 use utoipa::ToSchema;
 
 use super::error::{ApiError, InputError};
-use crate::elements::{parse_omm, parse_tle, ElementSet};
+use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::frames::Earth;
 use crate::propagate::{Model, Propagator};
 use crate::time::Instant;
@@ -127,8 +127,13 @@ impl SourceRef<'_> {
         match (self.tle, self.omm) {
             (Some(tle), None) => parse_tle(tle, self.strict).map_err(|e| ApiError::element_set("/tle", &e)),
             (None, Some(omm)) => parse_omm(omm).map_err(|e| ApiError::element_set("/omm", &e)),
-            (Some(_), Some(_)) => Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both"))),
-            (None, None) => Err(ApiError::invalid(InputError::at("", "an orbit source is required: give tle (TLE or 3LE text) or omm (a CelesTrak OMM object)"))),
+            (Some(_), Some(_)) => {
+                Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both")))
+            }
+            (None, None) => Err(ApiError::invalid(InputError::at(
+                "",
+                "an orbit source is required: give tle (TLE or 3LE text) or omm (a CelesTrak OMM object)",
+            ))),
         }
     }
 

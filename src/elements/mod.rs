@@ -19,7 +19,8 @@ mod tle;
 use std::fmt;
 
 pub use omm::parse_omm;
-pub use tle::{parse_catalog, parse_tle, CatalogEntry};
+pub use tle::strict::checksum as tle_checksum;
+pub use tle::{CatalogEntry, parse_catalog, parse_tle};
 
 use crate::time::Instant;
 
@@ -50,12 +51,7 @@ impl ElementSet {
         let epoch = Instant::from_datetime(&elements.datetime)
             .ok_or_else(|| format!("epoch {} is out of range", elements.datetime))?;
         let (epoch_year, _) = epoch.year_and_day();
-        Ok(Self {
-            elements,
-            epoch,
-            epoch_year,
-            epoch_day,
-        })
+        Ok(Self { elements, epoch, epoch_year, epoch_day })
     }
 
     /// The satellite's name, if the set carried one.
@@ -157,13 +153,7 @@ impl ElementsError {
         found: impl Into<String>,
         expected: impl Into<String>,
     ) -> Self {
-        Self {
-            line,
-            columns,
-            field: field.into(),
-            found: found.into(),
-            expected: expected.into(),
-        }
+        Self { line, columns, field: field.into(), found: found.into(), expected: expected.into() }
     }
 }
 
@@ -180,11 +170,7 @@ impl fmt::Display for ElementsError {
             }
             f.write_str(": ")?;
         }
-        write!(
-            f,
-            "{}: found {}, expected {}",
-            self.field, self.found, self.expected
-        )
+        write!(f, "{}: found {}, expected {}", self.field, self.found, self.expected)
     }
 }
 
@@ -196,22 +182,14 @@ pub(crate) struct Place {
 }
 
 impl Place {
-    fn error(
-        &self,
-        field: &str,
-        found: impl Into<String>,
-        expected: impl Into<String>,
-    ) -> ElementsError {
+    fn error(&self, field: &str, found: impl Into<String>, expected: impl Into<String>) -> ElementsError {
         ElementsError::new(self.line, self.columns, field, found, expected)
     }
 }
 
 /// The value checks that apply whatever the encoding: every number finite, angles
 /// within their ranges, eccentricity in [0, 1), mean motion positive.
-pub(crate) fn check_values(
-    elements: &sgp4::Elements,
-    place_of: impl Fn(&str) -> Place,
-) -> Result<(), ElementsError> {
+pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) -> Place) -> Result<(), ElementsError> {
     let ranges: [(&str, f64, f64, bool, &str); 6] = [
         ("inclination", elements.inclination, 180.0, true, "degrees in [0, 180]"),
         ("raan", elements.right_ascension, 360.0, true, "degrees in [0, 360]"),

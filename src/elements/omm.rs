@@ -6,7 +6,7 @@
 
 use serde_json::{Map, Value};
 
-use super::{check_values, ElementSet, ElementsError, Place};
+use super::{ElementSet, ElementsError, Place, check_values};
 
 /// Earliest and latest epoch years accepted from OMM (TLE years cover 1957–2056).
 const YEARS: std::ops::RangeInclusive<i32> = 1957..=2100;
@@ -23,7 +23,9 @@ fn describe(value: &Value) -> String {
 fn number(object: &Map<String, Value>, key: &str, default: Option<f64>) -> Result<f64, ElementsError> {
     let expected = "a finite number (or a string holding one)";
     let value = match object.get(key) {
-        None | Some(Value::Null) => return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required"))),
+        None | Some(Value::Null) => {
+            return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required")));
+        }
         Some(value) => value,
     };
     let parsed = match value {
@@ -31,15 +33,15 @@ fn number(object: &Map<String, Value>, key: &str, default: Option<f64>) -> Resul
         Value::String(s) => s.trim().parse::<f64>().ok(),
         _ => None,
     };
-    parsed
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| error(key, describe(value), expected))
+    parsed.filter(|v| v.is_finite()).ok_or_else(|| error(key, describe(value), expected))
 }
 
 fn integer(object: &Map<String, Value>, key: &str, default: Option<u64>, max: u64) -> Result<u64, ElementsError> {
     let expected = format!("a whole number from 0 to {max} (or a string holding one)");
     let value = match object.get(key) {
-        None | Some(Value::Null) => return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required"))),
+        None | Some(Value::Null) => {
+            return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required")));
+        }
         Some(value) => value,
     };
     let parsed = match value {
@@ -85,11 +87,10 @@ fn text<'a>(object: &'a Map<String, Value>, key: &str) -> Result<Option<&'a str>
 /// # Ok::<(), satrack::elements::ElementsError>(())
 /// ```
 pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
-    let object = value
-        .as_object()
-        .ok_or_else(|| error("omm", describe(value), "a CelesTrak OMM JSON object"))?;
-    let epoch_text = text(object, "EPOCH")?
-        .ok_or_else(|| error("EPOCH", "nothing", "a UTC date-time such as 2023-07-04T11:36:21.893472: EPOCH is required"))?;
+    let object = value.as_object().ok_or_else(|| error("omm", describe(value), "a CelesTrak OMM JSON object"))?;
+    let epoch_text = text(object, "EPOCH")?.ok_or_else(|| {
+        error("EPOCH", "nothing", "a UTC date-time such as 2023-07-04T11:36:21.893472: EPOCH is required")
+    })?;
     let datetime = chrono::NaiveDateTime::parse_from_str(
         epoch_text.strip_suffix('Z').unwrap_or(epoch_text),
         "%Y-%m-%dT%H:%M:%S%.f",
@@ -142,8 +143,7 @@ pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
     let day = {
         use chrono::{Datelike, Timelike};
         f64::from(datetime.ordinal())
-            + (f64::from(datetime.num_seconds_from_midnight()) + f64::from(datetime.nanosecond()) / 1e9)
-                / 86_400.0
+            + (f64::from(datetime.num_seconds_from_midnight()) + f64::from(datetime.nanosecond()) / 1e9) / 86_400.0
     };
     ElementSet::new(elements, day).map_err(|message| error("EPOCH", message, "an epoch within 1677-2262"))
 }

@@ -2,7 +2,7 @@
 //! column-exact validation (then the `sgp4` crate's own parser), and lenient
 //! whitespace-separated reading for hand-written sets.
 
-use super::{check_values, epoch_datetime, epoch_day_expected, ElementSet, ElementsError, Place};
+use super::{ElementSet, ElementsError, Place, check_values, epoch_datetime, epoch_day_expected};
 use crate::time::shorten;
 
 /// Line length of a column-exact TLE line.
@@ -20,11 +20,17 @@ pub struct CatalogEntry {
     pub result: Result<ElementSet, ElementsError>,
 }
 
+/// What the strict and lenient readers return: the elements, the epoch day as
+/// written, and where each value-checked field stands.
+type Parsed = (sgp4::Elements, f64, Vec<(&'static str, Place)>);
+
 /// A non-blank input line with trailing white space removed.
 #[derive(Debug, Clone, Copy)]
 struct Line<'a> {
     number: usize,
     text: &'a str,
+    /// Length before trailing white space was removed (a CR excepted).
+    padded_len: usize,
 }
 
 fn non_blank_lines(text: &str) -> Vec<Line<'_>> {
@@ -33,6 +39,7 @@ fn non_blank_lines(text: &str) -> Vec<Line<'_>> {
         .map(|(index, raw)| Line {
             number: index + 1,
             text: raw.trim_end(),
+            padded_len: raw.strip_suffix('\r').unwrap_or(raw).len(),
         })
         .filter(|line| !line.text.is_empty())
         .collect()
@@ -90,9 +97,8 @@ pub fn parse_tle(text: &str, strict: bool) -> Result<ElementSet, ElementsError> 
 /// no set is reported as an entry of its own, and parsing goes on after it.
 pub fn parse_catalog(text: &str, strict: bool) -> Vec<CatalogEntry> {
     let lines = non_blank_lines(text);
-    let starts = |line: Option<&Line<'_>>, digit: u8| {
-        line.is_some_and(|line| line.text.as_bytes().first() == Some(&digit))
-    };
+    let starts =
+        |line: Option<&Line<'_>>, digit: u8| line.is_some_and(|line| line.text.as_bytes().first() == Some(&digit));
     let mut entries = Vec::new();
     let mut i = 0;
     while i < lines.len() {
@@ -114,11 +120,7 @@ pub fn parse_catalog(text: &str, strict: bool) -> Vec<CatalogEntry> {
                 )),
             )
         };
-        entries.push(CatalogEntry {
-            index,
-            first_line: lines[i].number,
-            result,
-        });
+        entries.push(CatalogEntry { index, first_line: lines[i].number, result });
         i += consumed;
     }
     entries
@@ -131,24 +133,17 @@ fn parse_set(
     strict: bool,
 ) -> Result<ElementSet, ElementsError> {
     let name = name.map(|line| parse_name(line, strict)).transpose()?;
-    let (elements, epoch_day, places) = if strict {
-        strict::parse(name, line1, line2)?
-    } else {
-        lenient::parse(name, line1, line2)?
-    };
+    let (elements, epoch_day, places) =
+        if strict { strict::parse(name, line1, line2)? } else { lenient::parse(name, line1, line2)? };
     check_values(&elements, |field| {
         places
             .iter()
             .find(|(name, _)| *name == field)
             .map(|(_, place)| place.clone())
-            .unwrap_or(Place {
-                line: Some(line2.number),
-                columns: None,
-            })
+            .unwrap_or(Place { line: Some(line2.number), columns: None })
     })?;
-    ElementSet::new(elements, epoch_day).map_err(|message| {
-        ElementsError::new(Some(line1.number), None, "epoch", message, "an epoch within 1677-2262")
-    })
+    ElementSet::new(elements, epoch_day)
+        .map_err(|message| ElementsError::new(Some(line1.number), None, "epoch", message, "an epoch within 1677-2262"))
 }
 
 fn parse_name(line: Line<'_>, strict: bool) -> Result<String, ElementsError> {
@@ -162,12 +157,7 @@ fn parse_name(line: Line<'_>, strict: bool) -> Result<String, ElementsError> {
 /// Every character printable ASCII: no control characters, no non-ASCII (a
 /// non-breaking space pasted from a web page is the usual culprit).
 fn check_characters(line: Line<'_>, field: &str) -> Result<(), ElementsError> {
-    match line
-        .text
-        .chars()
-        .enumerate()
-        .find(|(_, c)| !(' '..='~').contains(c))
-    {
+    match line.text.chars().enumerate().find(|(_, c)| !(' '..='~').contains(c)) {
         None => Ok(()),
         Some((index, c)) => Err(ElementsError::new(
             Some(line.number),
@@ -181,11 +171,7 @@ fn check_characters(line: Line<'_>, field: &str) -> Result<(), ElementsError> {
 
 /// 2-digit TLE years: 57–99 are 1957–1999, 00–56 are 2000–2056.
 fn full_year(two_digits: u32) -> i32 {
-    if two_digits < 57 {
-        2000 + two_digits as i32
-    } else {
-        1900 + two_digits as i32
-    }
+    if two_digits < 57 { 2000 + two_digits as i32 } else { 1900 + two_digits as i32 }
 }
 
 /// `[+-]?digits[.digits]` with at least one digit: no exponent, NaN or infinity.
@@ -220,7 +206,7 @@ fn parse_catalog_number(text: &str) -> Option<u64> {
 const CATALOG_EXPECTED: &str =
     "a catalog number: up to 5 digits, or Alpha-5 (a capital letter other than I and O, then 4 digits)";
 
-mod strict {
+pub(crate) mod strict {
     //! Column-exact validation: every field is checked against its format here, so
     //! that the crate's parser, called last, only ever sees well-formed lines.
 
@@ -255,13 +241,7 @@ mod strict {
         expected: &'static str,
     }
 
-    const fn field(
-        name: &'static str,
-        first: usize,
-        last: usize,
-        format: Format,
-        expected: &'static str,
-    ) -> Field {
+    const fn field(name: &'static str, first: usize, last: usize, format: Format, expected: &'static str) -> Field {
         Field { name, first, last, format, expected }
     }
 
@@ -343,11 +323,23 @@ mod strict {
     fn check_line(line: Line<'_>, fields: &[Field]) -> Result<(), ElementsError> {
         check_characters(line, "character")?;
         let text = line.text;
-        if text.len() != LINE_LENGTH {
-            let first = text.len().min(LINE_LENGTH) + 1;
+        if text.len() == LINE_LENGTH - 1 && line.padded_len >= LINE_LENGTH {
+            let computed = checksum(text.as_bytes());
             return Err(ElementsError::new(
                 Some(line.number),
-                Some((first.min(LINE_LENGTH), text.len().max(LINE_LENGTH))),
+                Some((LINE_LENGTH, LINE_LENGTH)),
+                "checksum",
+                "' ' (a blank)",
+                format!("the digit {computed}, the sum mod 10 of columns 1-68 (digits, '-' = 1)"),
+            ));
+        }
+        if text.len() != LINE_LENGTH {
+            // The columns that are missing, or the ones past column 69.
+            let columns =
+                if text.len() > LINE_LENGTH { (LINE_LENGTH + 1, text.len()) } else { (text.len() + 1, LINE_LENGTH) };
+            return Err(ElementsError::new(
+                Some(line.number),
+                Some(columns),
                 "line length",
                 format!("{} characters", text.len()),
                 format!("exactly {LINE_LENGTH} characters (use strict: false for hand-written sets)"),
@@ -393,8 +385,9 @@ mod strict {
         Ok(())
     }
 
-    /// The NORAD checksum: digits count their value, '-' counts 1, all else 0.
-    pub(super) fn checksum(columns: &[u8]) -> u8 {
+    /// The NORAD checksum of columns 1–68: the sum of the digits, '-' counting 1
+    /// and everything else 0, modulo 10 (thesis Table 2).
+    pub fn checksum(columns: &[u8]) -> u8 {
         let sum: u32 = columns
             .iter()
             .map(|&b| match b {
@@ -406,11 +399,7 @@ mod strict {
         (sum % 10) as u8
     }
 
-    pub(super) fn parse(
-        name: Option<String>,
-        line1: Line<'_>,
-        line2: Line<'_>,
-    ) -> Result<(sgp4::Elements, f64, Vec<(&'static str, Place)>), ElementsError> {
+    pub(super) fn parse(name: Option<String>, line1: Line<'_>, line2: Line<'_>) -> Result<Parsed, ElementsError> {
         check_line(line1, LINE1)?;
         check_line(line2, LINE2)?;
         let catalog = |line: Line<'_>| parse_catalog_number(line.text[2..7].trim_start());
@@ -441,23 +430,18 @@ mod strict {
         if bytes1[62] == b' ' {
             bytes1[62] = b'0';
         }
-        let mut elements = sgp4::Elements::from_tle(name, &bytes1, line2.text.as_bytes()).map_err(
-            |error| {
-                ElementsError::new(
-                    Some(line1.number),
-                    None,
-                    "element set",
-                    error.to_string(),
-                    "a set the SGP4 parser accepts",
-                )
-            },
-        )?;
+        let mut elements = sgp4::Elements::from_tle(name, &bytes1, line2.text.as_bytes()).map_err(|error| {
+            ElementsError::new(
+                Some(line1.number),
+                None,
+                "element set",
+                error.to_string(),
+                "a set the SGP4 parser accepts",
+            )
+        })?;
         // Exact to the nanosecond; the crate's own conversion may be 1 ns off.
         elements.datetime = datetime;
-        let place = |line: Line<'_>, first, last| Place {
-            line: Some(line.number),
-            columns: Some((first, last)),
-        };
+        let place = |line: Line<'_>, first, last| Place { line: Some(line.number), columns: Some((first, last)) };
         let places = vec![
             ("inclination", place(line2, 9, 16)),
             ("raan", place(line2, 18, 25)),
@@ -513,11 +497,8 @@ mod lenient {
 
     impl<'a> Reader<'a> {
         fn new(line: Line<'a>) -> Result<Self, ElementsError> {
-            if let Some((index, c)) = line
-                .text
-                .chars()
-                .enumerate()
-                .find(|(_, c)| !c.is_ascii() || (c.is_ascii_control() && *c != '\t'))
+            if let Some((index, c)) =
+                line.text.chars().enumerate().find(|(_, c)| !c.is_ascii() || (c.is_ascii_control() && *c != '\t'))
             {
                 return Err(ElementsError::new(
                     Some(line.number),
@@ -539,13 +520,7 @@ mod lenient {
                     format!("{:?}", shorten(token.text)),
                     expected,
                 ),
-                None => ElementsError::new(
-                    Some(self.line.number),
-                    None,
-                    field,
-                    "the end of the line",
-                    expected,
-                ),
+                None => ElementsError::new(Some(self.line.number), None, field, "the end of the line", expected),
             }
         }
 
@@ -556,10 +531,7 @@ mod lenient {
         fn take(&mut self, field: &'static str, expected: &str) -> Result<Token<'a>, ElementsError> {
             let token = self.peek().ok_or_else(|| self.error(None, field, expected))?;
             self.next += 1;
-            self.places.push((
-                field,
-                Place { line: Some(self.line.number), columns: Some((token.first, token.last)) },
-            ));
+            self.places.push((field, Place { line: Some(self.line.number), columns: Some((token.first, token.last)) }));
             Ok(token)
         }
 
@@ -614,19 +586,12 @@ mod lenient {
             return Err(reader.error(Some(token), field, expected));
         }
         let number = &token.text[..token.text.len() - 1];
-        if number.is_empty() {
-            Ok(0)
-        } else {
-            number.parse().map_err(|_| reader.error(Some(token), field, expected))
-        }
+        if number.is_empty() { Ok(0) } else { number.parse().map_err(|_| reader.error(Some(token), field, expected)) }
     }
 
     fn line_number(reader: &mut Reader<'_>, digit: &'static str) -> Result<(), ElementsError> {
-        let expected = if digit == "1" {
-            "'1' (line 1 must come before line 2)"
-        } else {
-            "'2' (line 2 must follow line 1)"
-        };
+        let expected =
+            if digit == "1" { "'1' (line 1 must come before line 2)" } else { "'2' (line 2 must follow line 1)" };
         let token = reader.take("line number", expected)?;
         if token.text != digit {
             return Err(reader.error(Some(token), "line number", expected));
@@ -634,11 +599,7 @@ mod lenient {
         Ok(())
     }
 
-    pub(super) fn parse(
-        name: Option<String>,
-        line1: Line<'_>,
-        line2: Line<'_>,
-    ) -> Result<(sgp4::Elements, f64, Vec<(&'static str, Place)>), ElementsError> {
+    pub(super) fn parse(name: Option<String>, line1: Line<'_>, line2: Line<'_>) -> Result<Parsed, ElementsError> {
         let mut r1 = Reader::new(line1)?;
         let mut r2 = Reader::new(line2)?;
         line_number(&mut r1, "1")?;
@@ -651,8 +612,8 @@ mod lenient {
             Some(b'S') => (&token.text[..token.text.len() - 1], sgp4::Classification::Secret),
             _ => (token.text, sgp4::Classification::Unclassified),
         };
-        let norad_id = parse_catalog_number(number)
-            .ok_or_else(|| r1.error(Some(token), "catalog number", CATALOG_EXPECTED))?;
+        let norad_id =
+            parse_catalog_number(number).ok_or_else(|| r1.error(Some(token), "catalog number", CATALOG_EXPECTED))?;
 
         let designator = match r1.peek() {
             Some(token) if !token.text.contains('.') => {
@@ -666,7 +627,7 @@ mod lenient {
                             Some(token),
                             "international designator",
                             "launch year (2 digits), launch number and piece, e.g. 98067A",
-                        ))
+                        ));
                     }
                 }
             }
@@ -692,13 +653,11 @@ mod lenient {
             [only] if only.text.len() == 1 => (only.text.parse().unwrap_or(0), 0),
             [only] => (0, without_checksum(&r1, only, "element set number")?),
             [kind, number] => {
-                let kind = kind.text.parse::<u8>().map_err(|_| {
-                    r1.error(Some(kind), "ephemeris type", "a digit")
-                })?;
+                let kind = kind.text.parse::<u8>().map_err(|_| r1.error(Some(kind), "ephemeris type", "a digit"))?;
                 (kind, without_checksum(&r1, number, "element set number")?)
             }
             [_, _, extra, ..] => {
-                return Err(r1.error(Some(extra), "line 1", "no more fields after the element set number"))
+                return Err(r1.error(Some(extra), "line 1", "no more fields after the element set number"));
             }
         };
 
@@ -706,11 +665,7 @@ mod lenient {
         let norad_id_2 = parse_catalog_number(token.text)
             .ok_or_else(|| r2.error(Some(token), "catalog number", CATALOG_EXPECTED))?;
         if norad_id_2 != norad_id {
-            return Err(r2.error(
-                Some(token),
-                "catalog number",
-                &format!("{norad_id}, the catalog number of line 1"),
-            ));
+            return Err(r2.error(Some(token), "catalog number", &format!("{norad_id}, the catalog number of line 1")));
         }
         let degrees = "a decimal number of degrees";
         let inclination = r2.decimal("inclination", degrees)?;
@@ -735,7 +690,10 @@ mod lenient {
         let (motion_text, rest) = match token.text.split_once('.') {
             Some((whole, fraction)) if fraction.len() > 8 => {
                 let cut = whole.len() + 1 + 8;
-                (&token.text[..cut], Some(Token { text: &token.text[cut..], first: token.first + cut, last: token.last }))
+                (
+                    &token.text[..cut],
+                    Some(Token { text: &token.text[cut..], first: token.first + cut, last: token.last }),
+                )
             }
             _ => (token.text, None),
         };
@@ -745,7 +703,7 @@ mod lenient {
             (None, _) => 0,
             (Some(number), None) => without_checksum(&r2, number, "revolution number")?,
             (Some(_), Some(extra)) => {
-                return Err(r2.error(Some(extra), "line 2", "no more fields after the revolution number"))
+                return Err(r2.error(Some(extra), "line 2", "no more fields after the revolution number"));
             }
         };
 

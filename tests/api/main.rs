@@ -1,1 +1,10 @@
-fn main(){}
+//! The integration tests: the service through `app().oneshot(…)`, and the library
+//! against committed reference fixtures (tests/fixtures, made by generate.py).
+
+mod common;
+mod elements;
+mod malformed;
+mod openapi;
+mod propagation;
+mod properties;
+mod service;

@@ -1,0 +1,100 @@
+//! Helpers shared by the test modules.
+
+use std::path::PathBuf;
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use http_body_util::BodyExt;
+use serde_json::Value;
+use tower::ServiceExt;
+
+use satrack::config::Config;
+
+/// The service with the default configuration.
+pub fn app() -> Router {
+    satrack::api::app(&Config::default())
+}
+
+/// A response: status, content type and body.
+pub struct Reply {
+    pub status: StatusCode,
+    pub content_type: String,
+    pub headers: axum::http::HeaderMap,
+    pub body: Vec<u8>,
+}
+
+impl Reply {
+    pub fn json(&self) -> Value {
+        serde_json::from_slice(&self.body)
+            .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&self.body)))
+    }
+}
+
+pub async fn send(request: Request<Body>) -> Reply {
+    let response = app().oneshot(request).await.expect("the router is infallible");
+    let status = response.status();
+    let headers = response.headers().clone();
+    let content_type = headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or_default().to_owned();
+    let body = response.into_body().collect().await.expect("body").to_bytes().to_vec();
+    Reply { status, content_type, headers, body }
+}
+
+pub async fn post_raw(path: &str, content_type: &str, body: impl Into<Body>) -> Reply {
+    send(Request::post(path).header(header::CONTENT_TYPE, content_type).body(body.into()).unwrap()).await
+}
+
+pub async fn post(path: &str, body: &Value) -> Reply {
+    post_raw(path, "application/json", body.to_string()).await
+}
+
+pub async fn get(path: &str) -> Reply {
+    send(Request::get(path).body(Body::empty()).unwrap()).await
+}
+
+pub fn fixture_path(relative: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(relative)
+}
+
+pub fn fixture_text(relative: &str) -> String {
+    std::fs::read_to_string(fixture_path(relative)).unwrap_or_else(|e| panic!("{relative}: {e}"))
+}
+
+pub fn fixture_json(relative: &str) -> Value {
+    serde_json::from_str(&fixture_text(relative)).unwrap_or_else(|e| panic!("{relative}: {e}"))
+}
+
+pub fn f(value: &Value) -> f64 {
+    value.as_f64().unwrap_or_else(|| panic!("not a number: {value}"))
+}
+
+pub fn vec3(value: &Value) -> [f64; 3] {
+    [f(&value[0]), f(&value[1]), f(&value[2])]
+}
+
+pub fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Smallest difference between two angles in degrees, modulo 360.
+pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+/// The thesis' eight hand-written sets, (name, three-line text).
+pub fn thesis_sets() -> Vec<(String, String)> {
+    let text = fixture_text("thesis.tle");
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    lines.chunks(3).map(|c| (c[0].trim().to_owned(), c.join("\n"))).collect()
+}
+
+/// Asserts a problem document with this status and returns it.
+pub fn assert_problem(reply: &Reply, status: StatusCode) -> Value {
+    assert_eq!(reply.status, status, "body: {}", String::from_utf8_lossy(&reply.body));
+    assert_eq!(reply.content_type, "application/problem+json");
+    let problem = reply.json();
+    assert_eq!(problem["status"], status.as_u16());
+    assert!(problem["type"].is_string() && problem["title"].is_string() && problem["detail"].is_string(), "{problem}");
+    problem
+}

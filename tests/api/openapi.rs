@@ -1,0 +1,108 @@
+//! The OpenAPI document is pinned, served as committed, and documented in full;
+//! the Swagger UI loads from the binary alone.
+
+use axum::http::StatusCode;
+
+use satrack::config::Limits;
+
+use crate::common::*;
+
+fn committed_path() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("openapi/openapi.json")
+}
+
+#[test]
+fn committed_spec_is_current() {
+    let generated = satrack::api::openapi_document(&Limits::DEFAULT);
+    if std::env::var_os("UPDATE_OPENAPI").is_some() {
+        std::fs::write(committed_path(), &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(committed_path()).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "openapi/openapi.json is out of date: run `UPDATE_OPENAPI=1 cargo test committed_spec_is_current` and commit it"
+    );
+}
+
+#[tokio::test]
+async fn served_spec_is_the_committed_file() {
+    let reply = get("/openapi.json").await;
+    assert_eq!(reply.status, StatusCode::OK);
+    assert_eq!(reply.content_type, "application/json");
+    let committed = std::fs::read(committed_path()).unwrap();
+    assert!(reply.body == committed, "GET /openapi.json differs from openapi/openapi.json");
+}
+
+#[tokio::test]
+async fn every_operation_is_documented_with_its_errors() {
+    let spec = get("/openapi.json").await.json();
+    assert_eq!(spec["openapi"].as_str().unwrap().get(..3), Some("3.1"));
+    assert_eq!(spec["x-satrack-limits"]["max_body_bytes"], 4 * 1024 * 1024);
+    assert_eq!(spec["components"]["schemas"]["EphemerisRequest"]["properties"]["times"]["maxItems"], 100_000);
+    let paths = spec["paths"].as_object().unwrap();
+    for path in ["/v1/elements", "/v1/ephemeris", "/healthz", "/openapi.json"] {
+        assert!(paths.contains_key(path), "{path} is not documented");
+    }
+    for (path, item) in paths {
+        for (method, operation) in item.as_object().unwrap() {
+            let id = operation["operationId"].as_str().unwrap();
+            assert!(id.contains('_'), "{method} {path}: operation id {id} is not <verb>_<resource>");
+            assert!(operation["tags"].as_array().is_some_and(|t| !t.is_empty()), "{method} {path}: no tag");
+            assert!(
+                operation["summary"].is_string() && operation["description"].is_string(),
+                "{method} {path}: no docs"
+            );
+            let responses = operation["responses"].as_object().unwrap();
+            let expected: &[&str] =
+                if method == "post" { &["200", "400", "413", "415", "422", "500", "503"] } else { &["200", "500"] };
+            for status in expected {
+                assert!(responses.contains_key(*status), "{method} {path}: no {status} response");
+            }
+            if method == "post" {
+                let body = &operation["requestBody"]["content"]["application/json"]["schema"]["$ref"];
+                let name = body.as_str().unwrap().rsplit('/').next().unwrap();
+                assert!(spec["components"]["schemas"][name]["example"].is_object(), "{path}: no example request");
+            }
+        }
+    }
+}
+
+#[tokio::test]
+async fn documented_examples_are_accepted() {
+    let spec = get("/openapi.json").await.json();
+    for (path, name) in [("/v1/elements", "ElementsRequest"), ("/v1/ephemeris", "EphemerisRequest")] {
+        let example = &spec["components"]["schemas"][name]["example"];
+        let reply = post(path, example).await;
+        assert_eq!(reply.status, StatusCode::OK, "{path}: {}", String::from_utf8_lossy(&reply.body));
+    }
+}
+
+#[tokio::test]
+async fn swagger_ui_loads_without_external_urls() {
+    let reply = get("/docs/").await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let html = String::from_utf8(reply.body).unwrap();
+    let initializer = String::from_utf8(get("/docs/swagger-initializer.js").await.body).unwrap();
+    for text in [&html, &initializer] {
+        assert!(
+            !text.contains("http://") && !text.contains("https://") && !text.contains("//cdn"),
+            "external URL in {text}"
+        );
+    }
+    assert!(initializer.contains("\"/openapi.json\""), "{initializer}");
+    assert!(initializer.contains("\"validatorUrl\": \"none\""), "the validator badge would call an external service");
+    let assets: Vec<&str> =
+        html.split(['"', '\'']).filter(|s| s.ends_with(".js") || s.ends_with(".css") || s.ends_with(".png")).collect();
+    assert!(assets.len() >= 4, "{assets:?}");
+    for asset in assets {
+        let path = format!("/docs/{}", asset.trim_start_matches("./"));
+        assert_eq!(get(&path).await.status, StatusCode::OK, "{path}");
+    }
+}
+
+#[tokio::test]
+async fn health() {
+    let reply = get("/healthz").await;
+    assert_eq!(reply.status, StatusCode::OK);
+    assert_eq!(reply.json(), serde_json::json!({"status": "ok"}));
+}
