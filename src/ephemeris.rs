@@ -27,6 +27,7 @@ pub struct EphemerisPoint {
 ///
 /// # Errors
 /// The propagator's [`PropagationError`].
+#[inline]
 pub fn point(
     sampler: &mut Sampler<'_>,
     time: Instant,

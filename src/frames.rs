@@ -46,6 +46,7 @@ pub struct Geodetic {
 ///
 /// r_ecef = R3(θ) r_teme; v_ecef = R3(θ) v_teme − ω × r_ecef, with
 /// ω = 7.292115146706979e-5 rad/s (Vallado, `teme2ecef`, polar motion omitted).
+#[inline]
 pub fn teme_to_ecef(position_km: &Vector, velocity_km_s: &Vector, gmst_rad: f64) -> (Vector, Vector) {
     let (sin, cos) = gmst_rad.sin_cos();
     let rotate = |v: &Vector| Vector::new(cos * v.x + sin * v.y, -sin * v.x + cos * v.y, v.z);
@@ -60,6 +61,7 @@ pub fn teme_to_ecef_rotation(gmst_rad: f64) -> Rotation3<f64> {
 }
 
 /// Longitude of an ECEF vector in degrees, [−180, 180).
+#[inline]
 pub fn longitude_deg(r: &Vector) -> f64 {
     let lon = r.y.atan2(r.x).to_degrees();
     if lon >= 180.0 { lon - 360.0 } else { lon }
@@ -81,6 +83,7 @@ pub fn normalize_longitude_deg(lon_deg: f64) -> f64 {
 /// let g = ecef_to_geodetic(&r);
 /// assert!((g.lat_deg + 30.0346).abs() < 1e-12 && (g.alt_km - 0.010).abs() < 1e-9);
 /// ```
+#[inline]
 pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
     const A2: f64 = WGS84_A_KM * WGS84_A_KM;
     const E4: f64 = WGS84_E2 * WGS84_E2;
@@ -97,7 +100,9 @@ pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
     let d = k * rho2.sqrt() / (k + WGS84_E2);
     let dz = (d * d + r.z * r.z).sqrt();
     Geodetic {
-        lat_deg: (2.0 * r.z.atan2(d + dz)).to_degrees(),
+        // Vermeille writes 2 atan(z / (d + dz)) to avoid dividing by d = 0 at the
+        // poles; atan2 needs no such care and is the same angle.
+        lat_deg: r.z.atan2(d).to_degrees(),
         lon_deg: longitude_deg(r),
         alt_km: (k + WGS84_E2 - 1.0) / k * dz,
     }
@@ -118,6 +123,7 @@ pub fn geodetic_to_ecef(lat_deg: f64, lon_deg: f64, alt_km: f64) -> Vector {
 
 impl Earth {
     /// Latitude, longitude and height of an ECEF position over this Earth model.
+    #[inline]
     pub fn subpoint(self, r: &Vector) -> Geodetic {
         match self {
             Earth::Wgs84 => ecef_to_geodetic(r),
@@ -196,6 +202,7 @@ impl Site {
     }
 
     /// Look angles of a satellite with ECEF position and velocity.
+    #[inline]
     pub fn look_angles(&self, r_ecef: &Vector, v_ecef: &Vector) -> LookAngles {
         let rho = r_ecef - self.position_km;
         let range = rho.norm();

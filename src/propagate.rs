@@ -256,6 +256,7 @@ impl Sampler<'_> {
     ///
     /// # Errors
     /// As [`Propagator::at`].
+    #[inline]
     pub fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
         let propagator = self.propagator;
         let seconds = time.seconds_since(propagator.epoch);
@@ -292,12 +293,13 @@ impl Sampler<'_> {
                 }
             }
         };
-        let radius_km = state.position_km.norm();
-        if !radius_km.is_finite() || !state.velocity_km_s.norm().is_finite() {
+        // A NaN or infinity anywhere makes these sums non-finite.
+        let radius_squared = state.position_km.norm_squared();
+        if !(radius_squared + state.velocity_km_s.sum()).is_finite() {
             return Err(PropagationError::Diverged { time, reason: "the model produced non-finite values".into() });
         }
-        if radius_km < DECAY_RADIUS_KM {
-            return Err(PropagationError::Decayed { time, radius_km });
+        if radius_squared < DECAY_RADIUS_KM * DECAY_RADIUS_KM {
+            return Err(PropagationError::Decayed { time, radius_km: radius_squared.sqrt() });
         }
         Ok(state)
     }

@@ -97,9 +97,13 @@ impl Instant {
     }
 
     /// Seconds from `earlier` to `self` (negative when `self` is earlier).
+    #[inline]
     pub fn seconds_since(self, earlier: Instant) -> f64 {
-        // The difference is exact in i128; only the final conversion rounds.
-        (i128::from(self.unix_nanos) - i128::from(earlier.unix_nanos)) as f64 / 1e9
+        // The difference is exact in integers; only the final conversion rounds.
+        match self.unix_nanos.checked_sub(earlier.unix_nanos) {
+            Some(nanos) => nanos as f64 / 1e9,
+            None => (i128::from(self.unix_nanos) - i128::from(earlier.unix_nanos)) as f64 / 1e9,
+        }
     }
 
     /// The Julian date in two parts, `(whole, fraction)`: `whole` is the Julian date
@@ -126,6 +130,7 @@ impl Instant {
     /// assert!((t.gmst_rad().to_degrees() - 152.578788).abs() < 1e-6);
     /// # Ok::<(), satrack::time::TimeError>(())
     /// ```
+    #[inline]
     pub fn gmst_rad(self) -> f64 {
         let days = self.unix_nanos.div_euclid(NANOS_PER_DAY);
         let rest = self.unix_nanos.rem_euclid(NANOS_PER_DAY);
@@ -135,7 +140,10 @@ impl Instant {
         let t = (whole_days_since_j2000 + day_fraction) / 36_525.0;
         let seconds_of_day = 86_400.0 * day_fraction; // the 876600 h · T term, mod 1 day
         let theta_s = 67_310.548_41 + seconds_of_day + t * (8_640_184.812_866 + t * (0.093_104 - t * 6.2e-6));
-        (theta_s / 240.0).to_radians().rem_euclid(std::f64::consts::TAU)
+        // Reduce in sidereal seconds with floor (`%` would call the much slower fmod).
+        let theta_s = theta_s - 86_400.0 * (theta_s / 86_400.0).floor();
+        let theta = theta_s * (std::f64::consts::TAU / 86_400.0);
+        if theta >= std::f64::consts::TAU { 0.0 } else { theta }
     }
 
     /// The calendar year (four digits) and day of year with fraction (1.0 = January 1, 0h).

@@ -7,7 +7,7 @@ use utoipa::ToSchema;
 use super::error::{ApiError, InputError};
 use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::frames::Earth;
-use crate::propagate::{Model, Propagator};
+use crate::propagate::{Model, Opsmode, Propagator};
 use crate::time::Instant;
 
 /// The propagation model.
@@ -28,6 +28,27 @@ impl From<ModelName> for Model {
         match model {
             ModelName::Sgp4 => Model::Sgp4,
             ModelName::Kepler => Model::Kepler,
+        }
+    }
+}
+
+/// SGP4's operation mode (Vallado's `opsmode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, ToSchema)]
+pub enum OpsmodeName {
+    /// AFSPC compatibility (`'a'`).
+    #[default]
+    #[serde(rename = "a")]
+    Afspc,
+    /// Improved (`'i'`): python-sgp4's default and the mode of Vallado's tcppver.out.
+    #[serde(rename = "i")]
+    Improved,
+}
+
+impl From<OpsmodeName> for Opsmode {
+    fn from(mode: OpsmodeName) -> Self {
+        match mode {
+            OpsmodeName::Afspc => Opsmode::Afspc,
+            OpsmodeName::Improved => Opsmode::Improved,
         }
     }
 }
@@ -82,6 +103,11 @@ macro_rules! orbit_request {
             #[serde(default = "crate::api::source::default_strict")]
             #[schema(default = true)]
             pub strict: bool,
+            /// SGP4 operation mode: `"a"` (AFSPC, the default) or `"i"` (improved). They
+            /// differ only for deep-space orbits below 0.2 rad inclination whose node
+            /// crosses 0; ignored by the kepler model.
+            #[serde(default)]
+            pub opsmode: $crate::api::source::OpsmodeName,
             $($body)*
         }
 
@@ -92,6 +118,7 @@ macro_rules! orbit_request {
                     omm: self.omm.as_ref(),
                     model: self.model,
                     strict: self.strict,
+                    opsmode: self.opsmode,
                 }
             }
         }
@@ -110,6 +137,8 @@ pub struct SourceRef<'a> {
     pub model: ModelName,
     /// Strict TLE parsing.
     pub strict: bool,
+    /// SGP4 operation mode.
+    pub opsmode: OpsmodeName,
 }
 
 /// Requests that carry an orbit source.
@@ -146,6 +175,7 @@ impl SourceRef<'_> {
         let pointer = if self.tle.is_some() { "/tle" } else { "/omm" };
         let propagator = Propagator::new(&set, self.model.into())
             .map_err(|e| ApiError::propagation(&e, pointer))?
+            .with_opsmode(self.opsmode.into())
             .with_max_days_from_epoch(max_days_from_epoch as f64);
         Ok((set, propagator))
     }

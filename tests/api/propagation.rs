@@ -378,3 +378,22 @@ async fn ephemeris_limits_and_bad_values() {
     );
     assert!(post_raw("/v1/ephemeris", "application/json", text).await.status.is_client_error());
 }
+
+#[tokio::test]
+async fn opsmode_selects_the_lyddane_variant() {
+    // 23599 at 420 min: tcppver.out (opsmode 'i') gives x = 4082.28135104 km; the
+    // AFSPC mode moves it by 0.9 km.
+    let tle = "1 23599U 95029B   06171.76535463  .00085586  12891-6  12956-2 0  2905\n2 23599   6.9327   0.2849 5782022 274.4436  25.2425  4.47796565123555";
+    let epoch = parse_tle(tle, true).unwrap().epoch;
+    let time = epoch.checked_add_seconds(420.0 * 60.0).unwrap().to_string();
+    let x = |opsmode: &str| {
+        let body = json!({"tle": tle, "times": [time], "opsmode": opsmode});
+        async move { f(&post("/v1/ephemeris", &body).await.json()["points"][0]["position_teme_km"][0]) }
+    };
+    assert!((x("i").await - 4082.28135104).abs() < 1e-6);
+    assert!((x("a").await - 4082.28135104).abs() > 0.5);
+    let default =
+        f(&post("/v1/ephemeris", &json!({"tle": tle, "times": [time]})).await.json()["points"][0]["position_teme_km"]
+            [0]);
+    assert_eq!(default, x("a").await);
+}

@@ -1,0 +1,78 @@
+//! Cost per sample of the raw `sgp4` crate next to satrack's chain, so that the
+//! overhead of everything around propagation shows as a ratio.
+//!
+//! * `raw_sgp4`: the crate's `propagate_afspc_compatibility_mode` alone.
+//! * `satrack_teme`: satrack's sampler (guards, decay check, resonance state).
+//! * `full_point`: propagate + GMST + TEME→ECEF + WGS84 geodetic (an ephemeris point).
+//! * `full_point_with_observer`: the same plus look angles from a site.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use satrack::elements::parse_tle;
+use satrack::ephemeris::point;
+use satrack::frames::{Earth, Site};
+use satrack::propagate::{Model, Propagator};
+
+const CASES: [(&str, &str); 2] = [
+    (
+        "leo_iss",
+        "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+         2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+    ),
+    (
+        "deep_gps",
+        "1 41019U 15062A   23185.34937224 -.00000035  00000+0  00000+0 0  9999\n\
+         2 41019  56.1073  72.7422 0087088 221.4946 137.8968  2.00562186 56195",
+    ),
+];
+
+/// One day of samples, one a minute.
+const SAMPLES: usize = 1_440;
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("per_sample");
+    group.throughput(Throughput::Elements(SAMPLES as u64));
+    for (name, text) in CASES {
+        let set = parse_tle(text, true).unwrap();
+        let constants = sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let times: Vec<_> = (0..SAMPLES).map(|k| set.epoch.checked_add_seconds(60.0 * k as f64).unwrap()).collect();
+        group.bench_function(BenchmarkId::new("raw_sgp4", name), |b| {
+            b.iter(|| {
+                for k in 0..SAMPLES {
+                    black_box(constants.propagate_afspc_compatibility_mode(sgp4::MinutesSinceEpoch(k as f64)).unwrap());
+                }
+            })
+        });
+        group.bench_function(BenchmarkId::new("satrack_teme", name), |b| {
+            b.iter(|| {
+                let mut sampler = propagator.sampler();
+                for &t in &times {
+                    black_box(sampler.at(t).unwrap());
+                }
+            })
+        });
+        group.bench_function(BenchmarkId::new("full_point", name), |b| {
+            b.iter(|| {
+                let mut sampler = propagator.sampler();
+                for &t in &times {
+                    black_box(point(&mut sampler, t, Earth::Wgs84, None).unwrap());
+                }
+            })
+        });
+        group.bench_function(BenchmarkId::new("full_point_with_observer", name), |b| {
+            b.iter(|| {
+                let mut sampler = propagator.sampler();
+                for &t in &times {
+                    black_box(point(&mut sampler, t, Earth::Wgs84, Some(&site)).unwrap());
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
