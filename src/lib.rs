@@ -23,9 +23,12 @@
 //! * Times are UTC [`time::Instant`]s, nanosecond resolution, leap seconds not counted.
 #![deny(missing_docs)]
 
+pub mod attitude;
 pub mod elements;
 pub mod ephemeris;
 pub mod frames;
+pub mod geo;
+pub mod orbit;
 pub mod propagate;
 pub mod time;
 

@@ -251,8 +251,14 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
         })?;
         let mut deserializer = serde_json::Deserializer::from_slice(&bytes);
         let value: T = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
-            let pointer = pointer(error.path());
+            let mut pointer = pointer(error.path());
             let inner = error.into_inner();
+            // serde reports a missing field at its parent; point at the field itself.
+            if let Some(field) =
+                inner.to_string().strip_prefix("missing field `").and_then(|rest| rest.split('`').next())
+            {
+                pointer = format!("{pointer}/{}", escape_pointer(field));
+            }
             match inner.classify() {
                 serde_json::error::Category::Data => ApiError::invalid(InputError::at(pointer, inner.to_string())),
                 _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),

@@ -5,9 +5,11 @@
 //! `router()`; they are merged here, where the limits, the problem documents and
 //! the OpenAPI document are put in place.
 
+pub mod attitude;
 pub mod elements;
 pub mod ephemeris;
 pub mod error;
+pub mod geometry;
 pub mod openapi;
 pub mod source;
 pub mod system;
@@ -49,7 +51,11 @@ pub(crate) async fn compute<T: Send + 'static>(
 }
 
 fn routes() -> OpenApiRouter<AppState> {
-    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi()).merge(elements::router()).merge(ephemeris::router())
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
+        .merge(elements::router())
+        .merge(ephemeris::router())
+        .merge(geometry::router())
+        .merge(attitude::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the

@@ -31,6 +31,8 @@ schemas (`maxItems`, `maximum`).",
     tags(
         (name = "elements", description = "Element sets and mean elements (the thesis' Extract_Orbit)"),
         (name = "propagation", description = "SGP4/SDP4 and two-body states, frames and look angles"),
+        (name = "geometry", description = "Ground tracks and access areas as GeoJSON, orbits in 3-D (View_SSP, View_IAA, View_Orbit)"),
+        (name = "attitude", description = "Pointing the boresight at a ground target (Attitude_Estimation)"),
         (name = "service", description = "Health and documentation"),
     )
 )]

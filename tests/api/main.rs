@@ -1,8 +1,10 @@
 //! The integration tests: the service through `app().oneshot(…)`, and the library
 //! against committed reference fixtures (tests/fixtures, made by generate.py).
 
+mod attitude;
 mod common;
 mod elements;
+mod geometry;
 mod malformed;
 mod openapi;
 mod propagation;

@@ -1,0 +1,212 @@
+//! `POST /v1/attitude`: the thesis' Attitude_Estimation.
+
+use axum::Json;
+use axum::extract::State;
+use nalgebra::UnitQuaternion;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use super::error::{ApiError, ApiJson, InputError};
+use super::source::{EarthName, HasOrbitSource, Observer, orbit_request, parse_time};
+use super::{AppState, compute};
+use crate::attitude::{Target, attitude};
+
+fn default_min_elevation() -> f64 {
+    0.0
+}
+
+orbit_request! {
+    /// An attitude request: point body X at a ground target.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({
+        "tle": "Figure 26\n1 99999U 06001A 09314.00000000 -.00000000 00000-0 00000+0 0 0015\n2 99999 45.0000 000.0000 6000000 000.0000 000.0000 1.40273000 0018",
+        "strict": false, "model": "kepler", "earth": "sphere",
+        "time": "2009-11-10T02:00:00Z", "target": {"lat_deg": 40.0, "lon_deg": 60.0, "alt_m": 0}
+    }))]
+    pub struct AttitudeRequest {
+        /// The time (RFC 3339); the element set's epoch when absent.
+        #[serde(default)]
+        pub time: Option<String>,
+        /// The ground target.
+        pub target: Observer,
+        /// Elevation mask at the target, degrees in [0, 90].
+        #[serde(default = "default_min_elevation")]
+        #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
+        pub min_elevation_deg: f64,
+        /// Earth model: visibility by the WGS84 vertical, or on the sphere the
+        /// thesis' central-angle test (the geocentric vertical).
+        #[serde(default)]
+        pub earth: EarthName,
+    }
+}
+
+/// A Hamilton unit quaternion, scalar first, w ≥ 0, v_ref = q v_body q*.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Quaternion {
+    /// Scalar part, ≥ 0.
+    pub w: f64,
+    /// Vector part, x.
+    pub x: f64,
+    /// Vector part, y.
+    pub y: f64,
+    /// Vector part, z.
+    pub z: f64,
+}
+
+impl From<UnitQuaternion<f64>> for Quaternion {
+    fn from(q: UnitQuaternion<f64>) -> Self {
+        Self { w: q.w, x: q.i, y: q.j, z: q.k }
+    }
+}
+
+/// The thesis' rotation sequence.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Rotations {
+    /// Always "XZY": about body X, then the new Z, then the newest Y.
+    pub sequence: String,
+    /// First rotation, about body X, degrees.
+    pub x_deg: f64,
+    /// Second rotation, about the new Z, degrees in [−90, 90].
+    pub z_deg: f64,
+    /// Third rotation, about the newest Y, degrees.
+    pub y_deg: f64,
+}
+
+/// The body axes in TEME.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct BodyAxes {
+    /// Body X (the boresight).
+    pub x: [f64; 3],
+    /// Body Y.
+    pub y: [f64; 3],
+    /// Body Z.
+    pub z: [f64; 3],
+}
+
+/// A latitude and longitude.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct LatLon {
+    /// Latitude, degrees (geodetic on WGS84, geocentric on the sphere).
+    pub lat_deg: f64,
+    /// Longitude, degrees in [−180, 180).
+    pub lon_deg: f64,
+}
+
+/// The attitude solution.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct AttitudeResponse {
+    /// The time, RFC 3339.
+    pub time: String,
+    /// Whether the target sees the satellite at or above the mask.
+    pub visible: bool,
+    /// When not visible: why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Elevation of the satellite seen from the target, degrees.
+    pub target_elevation_deg: f64,
+    /// Azimuth of the satellite seen from the target, degrees from north through east.
+    pub target_azimuth_deg: f64,
+    /// Angle at the Earth's centre between the satellite and the target, degrees.
+    pub central_angle_deg: f64,
+    /// λ = acos(ρ cos ε / r) − ε for the target's distance ρ from the centre and the
+    /// mask ε, degrees: on the sphere the thesis' access-area radius.
+    pub max_central_angle_deg: f64,
+    /// The sub-satellite point.
+    pub subpoint: LatLon,
+    /// Distance from the satellite to the target, km.
+    pub slant_range_km: f64,
+    /// Angle between nadir and the target direction, degrees: the slew of the
+    /// minimum-slew solution.
+    pub off_nadir_deg: f64,
+    /// When visible: the thesis' angles decomposing the solution, C = C0·Rx(x)·Rz(z)·Ry(y).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotations: Option<Rotations>,
+    /// When visible: body → LVLH.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quaternion_body_to_lvlh: Option<Quaternion>,
+    /// When visible: body → TEME.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quaternion_body_to_teme: Option<Quaternion>,
+    /// When visible: the body axes as TEME unit vectors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_axes_teme: Option<BodyAxes>,
+    /// When visible: angle between the target direction and the body X axis rebuilt
+    /// from the three angles, degrees (the thesis' check).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pointing_error_deg: Option<f64>,
+}
+
+/// Point the boresight at a target (Attitude_Estimation).
+///
+/// Decides whether the target sees the satellite (elevation ≥ `min_elevation_deg`;
+/// on the sphere this is the thesis' central-angle test). If it does, returns the
+/// minimum-slew rotation that takes body X from nadir onto the target.
+///
+/// Frames: LVLH is the thesis' orbital frame, O3 = −r/|r|, O2 = −(r × v)/|r × v|,
+/// O1 = O2 × O3 (CCSDS LVLH). The zero attitude is nadir pointing: body X = O3,
+/// Y = O1, Z = O2. Quaternions are Hamilton, scalar first, w ≥ 0, with
+/// v_ref = q v_body q*. `rotations` decomposes the same rotation as the thesis'
+/// sequence, C = C0·Rx(x)·Rz(z)·Ry(y). A target out of view is a 200 with
+/// `visible: false`, the numbers that say why and a `reason`.
+#[utoipa::path(post, path = "/v1/attitude", tag = "attitude", operation_id = "compute_attitude",
+    request_body = AttitudeRequest, responses((status = 200, description = "The solution", body = AttitudeResponse)))]
+pub async fn compute_attitude(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<AttitudeRequest>,
+) -> Result<Json<AttitudeResponse>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        request.target.validate("/target")?;
+        if !(0.0..=90.0).contains(&request.min_elevation_deg) {
+            return Err(ApiError::invalid(InputError::at("/min_elevation_deg", "must be in [0, 90]")));
+        }
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let time = request.time.as_deref().map_or(Ok(set.epoch), |t| parse_time(t, "/time"))?;
+        let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
+        let target = Target { lat_deg: request.target.lat_deg, lon_deg: request.target.lon_deg, alt_m: request.target.alt_m };
+        let solution = attitude(&teme, time.gmst_rad(), target, request.earth.into(), request.min_elevation_deg);
+        let reason = (!solution.visible).then(|| {
+            format!(
+                "the target sees the satellite at {:.3}° elevation, below the {}° mask (central angle {:.3}° against at most {:.3}°)",
+                solution.target_elevation_deg,
+                request.min_elevation_deg,
+                solution.central_angle_deg,
+                solution.max_central_angle_deg
+            )
+        });
+        let pointing = solution.pointing;
+        Ok(Json(AttitudeResponse {
+            time: time.to_string(),
+            visible: solution.visible,
+            reason,
+            target_elevation_deg: solution.target_elevation_deg,
+            target_azimuth_deg: solution.target_azimuth_deg,
+            central_angle_deg: solution.central_angle_deg,
+            max_central_angle_deg: solution.max_central_angle_deg,
+            subpoint: LatLon { lat_deg: solution.subpoint.lat_deg, lon_deg: solution.subpoint.lon_deg },
+            slant_range_km: solution.slant_range_km,
+            off_nadir_deg: solution.off_nadir_deg,
+            rotations: pointing.map(|p| Rotations {
+                sequence: "XZY".to_owned(),
+                x_deg: p.xzy_deg[0],
+                z_deg: p.xzy_deg[1],
+                y_deg: p.xzy_deg[2],
+            }),
+            quaternion_body_to_lvlh: pointing.map(|p| p.body_to_lvlh.into()),
+            quaternion_body_to_teme: pointing.map(|p| p.body_to_teme.into()),
+            body_axes_teme: pointing.map(|p| BodyAxes {
+                x: p.body_axes_teme[0].into(),
+                y: p.body_axes_teme[1].into(),
+                z: p.body_axes_teme[2].into(),
+            }),
+            pointing_error_deg: pointing.map(|p| p.pointing_error_deg),
+        }))
+    })
+    .await
+}
+
+/// The routes of this resource.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(compute_attitude))
+}

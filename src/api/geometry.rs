@@ -1,0 +1,347 @@
+//! `POST /v1/ground-track`, `POST /v1/footprint` and `POST /v1/orbit`: the
+//! thesis' View_SSP, View_IAA and View_Orbit.
+
+use axum::Json;
+use axum::extract::State;
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use utoipa::ToSchema;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use super::error::{ApiError, ApiJson, InputError};
+use super::source::{EarthName, HasOrbitSource, ModelName, orbit_request, parse_time};
+use super::{AppState, compute};
+use crate::frames::teme_to_ecef;
+use crate::geo::footprint::footprint;
+use crate::geo::track::{ground_track, split_at_antimeridian};
+use crate::orbit::orbit_geometry;
+use crate::time::{Instant, time_grid};
+
+/// The media type of GeoJSON (RFC 7946).
+pub const GEO_JSON: &str = "application/geo+json";
+
+/// A GeoJSON body served as `application/geo+json`.
+pub struct GeoJson<T>(pub T);
+
+impl<T: Serialize> IntoResponse for GeoJson<T> {
+    fn into_response(self) -> Response {
+        match serde_json::to_vec(&self.0) {
+            Ok(body) => ([(header::CONTENT_TYPE, GEO_JSON)], body).into_response(),
+            Err(_) => ApiError::internal().into_response(),
+        }
+    }
+}
+
+/// An RFC 7946 FeatureCollection (schema for documentation).
+#[derive(ToSchema)]
+pub struct GeoJsonFeatureCollection {
+    /// Always "FeatureCollection".
+    #[schema(example = "FeatureCollection")]
+    pub r#type: String,
+    /// The features.
+    pub features: Vec<GeoJsonFeature>,
+}
+
+/// An RFC 7946 Feature (schema for documentation).
+#[derive(ToSchema)]
+pub struct GeoJsonFeature {
+    /// Always "Feature".
+    #[schema(example = "Feature")]
+    pub r#type: String,
+    /// A GeoJSON geometry: `{"type": "MultiLineString" | "Polygon" | "MultiPolygon" |
+    /// "Point", "coordinates": …}` in [longitude, latitude] degrees; null for an
+    /// empty access area.
+    #[schema(value_type = Option<Object>)]
+    pub geometry: Option<serde_json::Value>,
+    /// The feature's properties (see the operation).
+    #[schema(value_type = Object)]
+    pub properties: serde_json::Value,
+}
+
+fn time_or(text: &Option<String>, pointer: &str, default: Instant) -> Result<Instant, ApiError> {
+    text.as_deref().map_or(Ok(default), |t| parse_time(t, pointer))
+}
+
+fn range(value: f64, min: f64, max: f64, pointer: &str) -> Result<f64, ApiError> {
+    if (min..=max).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ApiError::invalid(InputError::at(pointer, format!("must be in [{min}, {max}], found {value}"))))
+    }
+}
+
+fn properties(value: serde_json::Value) -> Option<JsonObject> {
+    match value {
+        serde_json::Value::Object(map) => Some(map),
+        _ => None,
+    }
+}
+
+const ISS_EXAMPLE: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
+fn default_duration() -> f64 {
+    86_400.0
+}
+fn default_track_step() -> f64 {
+    120.0
+}
+fn default_points() -> usize {
+    256
+}
+
+orbit_request! {
+    /// A ground-track request.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({"tle": ISS_EXAMPLE, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
+    pub struct GroundTrackRequest {
+        /// First sample (RFC 3339); the element set's epoch when absent.
+        #[serde(default)]
+        pub start: Option<String>,
+        /// Span of the track, seconds (the last sample is at start + duration when it falls on the grid).
+        #[serde(default = "default_duration")]
+        #[schema(default = 86400.0, minimum = 0.0)]
+        pub duration_s: f64,
+        /// Step between samples, seconds (the thesis: 119.6722 s, 720 frames a sidereal day).
+        #[serde(default = "default_track_step")]
+        #[schema(default = 120.0, exclusive_minimum = 0.0)]
+        pub step_s: f64,
+        /// Earth model for the latitudes and heights.
+        #[serde(default)]
+        pub earth: EarthName,
+        /// Add one Point feature per sample with its time and alt_km.
+        #[serde(default)]
+        pub points: bool,
+    }
+}
+
+/// Compute a ground track (View_SSP).
+///
+/// Sub-satellite points as an RFC 7946 FeatureCollection: one MultiLineString
+/// feature cut at the antimeridian with the crossing point on both the +180 and
+/// the −180 edge (so Leaflet, MapLibre and OpenLayers draw it as is), and with
+/// `points: true` one Point feature per sample. The track feature's properties:
+/// name, norad_id, start, stop, step_s, samples, model, earth.
+#[utoipa::path(post, path = "/v1/ground-track", tag = "geometry", operation_id = "compute_ground_track",
+    request_body = GroundTrackRequest,
+    responses((status = 200, description = "The track", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+pub async fn compute_ground_track(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<GroundTrackRequest>,
+) -> Result<GeoJson<FeatureCollection>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let start = time_or(&request.start, "/start", set.epoch)?;
+        if !(request.duration_s.is_finite() && request.duration_s >= 0.0) {
+            return Err(ApiError::invalid(InputError::at("/duration_s", "must be a number of seconds ≥ 0")));
+        }
+        let stop = start
+            .checked_add_seconds(request.duration_s)
+            .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
+        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
+        let times = time_grid(start, stop, request.step_s, max).map_err(|e| ApiError::grid(&e, "/step_s"))?;
+        let samples =
+            ground_track(&propagator, &times, request.earth.into()).map_err(|e| ApiError::propagation(&e, "/start"))?;
+        let path: Vec<[f64; 2]> = samples.iter().map(|s| [s.lon_deg, s.lat_deg]).collect();
+        let track = Feature {
+            geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(split_at_antimeridian(&path)))),
+            properties: properties(json!({
+                "name": set.name(),
+                "norad_id": set.norad_id(),
+                "start": start.to_string(),
+                "stop": samples.last().map_or(start, |s| s.time).to_string(),
+                "step_s": request.step_s,
+                "samples": samples.len(),
+                "model": request.model,
+                "earth": request.earth,
+            })),
+            ..Feature::default()
+        };
+        let mut features = vec![track];
+        if request.points {
+            features.extend(samples.iter().map(|s| Feature {
+                geometry: Some(Geometry::new(GeometryValue::new_point([s.lon_deg, s.lat_deg]))),
+                properties: properties(json!({"time": s.time.to_string(), "alt_km": s.alt_km})),
+                ..Feature::default()
+            }));
+        }
+        Ok(GeoJson(FeatureCollection { bbox: None, features, foreign_members: None }))
+    })
+    .await
+}
+
+fn default_min_elevation() -> f64 {
+    0.0
+}
+
+orbit_request! {
+    /// An access-area request.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({"tle": ISS_EXAMPLE, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
+    pub struct FootprintRequest {
+        /// The time (RFC 3339); the element set's epoch when absent.
+        #[serde(default)]
+        pub time: Option<String>,
+        /// Elevation mask, degrees in [0, 90] (0: the thesis' horizon circle).
+        #[serde(default = "default_min_elevation")]
+        #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
+        pub min_elevation_deg: f64,
+        /// Boundary azimuths before densification, [3, 4096].
+        #[serde(default = "default_points")]
+        #[schema(default = 256, minimum = 3, maximum = 4096)]
+        pub points: usize,
+        /// Earth model: WGS84 (boundary solved on the ellipsoid) or the thesis' sphere.
+        #[serde(default)]
+        pub earth: EarthName,
+    }
+}
+
+/// Compute an access-area footprint (View_IAA).
+///
+/// The ground area that sees the satellite at or above `min_elevation_deg`, as an
+/// RFC 7946 Feature: a Polygon, or a MultiPolygon when cut at ±180°; an area
+/// containing a pole closes along that pole's latitude; exterior rings are
+/// counter-clockwise. On WGS84 every solved vertex sees the satellite at the mask
+/// to 1e-9°, with vertices added wherever a drawn edge strays more than 0.2°
+/// from it. Properties: time, subpoint {lat_deg, lon_deg}, alt_km,
+/// min_elevation_deg, earth_central_angle_deg, ground_radius_km, earth, pole
+/// ("north", "south" or null), vertices, empty. When no ground point sees the
+/// satellite (a 90° mask) the geometry is null and `empty` is true.
+#[utoipa::path(post, path = "/v1/footprint", tag = "geometry", operation_id = "compute_footprint",
+    request_body = FootprintRequest,
+    responses((status = 200, description = "The access area", content_type = "application/geo+json", body = GeoJsonFeature)))]
+pub async fn compute_footprint(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<FootprintRequest>,
+) -> Result<GeoJson<Feature>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        range(request.min_elevation_deg, 0.0, 90.0, "/min_elevation_deg")?;
+        if !(3..=4096).contains(&request.points) {
+            return Err(ApiError::invalid(InputError::at(
+                "/points",
+                format!("must be in [3, 4096], found {}", request.points),
+            )));
+        }
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let time = time_or(&request.time, "/time", set.epoch)?;
+        let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
+        let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+        let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
+        let geometry = match area.polygons.len() {
+            0 => None,
+            1 => Some(Geometry::new(GeometryValue::new_polygon([area.polygons[0].clone()]))),
+            _ => Some(Geometry::new(GeometryValue::new_multi_polygon(area.polygons.iter().map(|ring| [ring.clone()])))),
+        };
+        Ok(GeoJson(Feature {
+            geometry,
+            properties: properties(json!({
+                "name": set.name(),
+                "norad_id": set.norad_id(),
+                "time": time.to_string(),
+                "subpoint": {"lat_deg": area.subpoint.lat_deg, "lon_deg": area.subpoint.lon_deg},
+                "alt_km": area.subpoint.alt_km,
+                "min_elevation_deg": request.min_elevation_deg,
+                "earth_central_angle_deg": area.earth_central_angle_deg,
+                "ground_radius_km": area.ground_radius_km,
+                "earth": request.earth,
+                "pole": area.pole.map(|p| if p > 0 { "north" } else { "south" }),
+                "vertices": area.boundary.len(),
+                "empty": area.polygons.is_empty(),
+            })),
+            ..Feature::default()
+        }))
+    })
+    .await
+}
+
+orbit_request! {
+    /// An orbit-geometry request.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({"tle": ISS_EXAMPLE, "points": 128}))]
+    pub struct OrbitRequest {
+        /// The time (RFC 3339) of `position_km`, and where the sgp4 path starts; the
+        /// element set's epoch when absent.
+        #[serde(default)]
+        pub time: Option<String>,
+        /// Points over one revolution, [2, max_samples].
+        #[serde(default = "default_points")]
+        #[schema(default = 256, minimum = 2, maximum = 100000)]
+        pub points: usize,
+    }
+}
+
+/// One revolution in 3-D.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct OrbitResponse {
+    /// Frame of every vector: "TEME".
+    pub frame: String,
+    /// The model used.
+    pub model: ModelName,
+    /// The time of `position_km`, RFC 3339.
+    pub time: String,
+    /// Semi-major axis from the mean motion, km.
+    pub semi_major_axis_km: f64,
+    /// Points × [x, y, z] over one revolution, km: kepler samples the true anomaly
+    /// evenly from perigee (as the thesis); sgp4 samples one period evenly in time from `time`.
+    pub path_km: Vec<[f64; 3]>,
+    /// The equatorial circle of the same semi-major axis, km.
+    pub reference_circle_km: Vec<[f64; 3]>,
+    /// Position at `time`, km.
+    pub position_km: [f64; 3],
+    /// Velocity at `time`, km/s.
+    pub velocity_km_s: [f64; 3],
+    /// Greenwich mean sidereal time at `time` (IAU-82, UT1 = UTC), degrees: the
+    /// angle from TEME X to the Greenwich meridian, for drawing the Earth.
+    pub gmst_deg: f64,
+}
+
+/// Compute orbit geometry (View_Orbit).
+///
+/// One revolution of the orbit in TEME, the equatorial reference circle of the
+/// same semi-major axis, the position at `time` and GMST, for a 3-D view.
+#[utoipa::path(post, path = "/v1/orbit", tag = "geometry", operation_id = "compute_orbit",
+    request_body = OrbitRequest, responses((status = 200, description = "The orbit", body = OrbitResponse)))]
+pub async fn compute_orbit(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<OrbitRequest>,
+) -> Result<Json<OrbitResponse>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
+        if !(2..=max).contains(&request.points) {
+            return Err(ApiError::invalid(InputError::at(
+                "/points",
+                format!("must be in [2, {max}], found {}", request.points),
+            )));
+        }
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let time = time_or(&request.time, "/time", set.epoch)?;
+        let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
+        let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
+            .map_err(|e| ApiError::propagation(&e, "/time"))?;
+        Ok(Json(OrbitResponse {
+            frame: "TEME".to_owned(),
+            model: request.model,
+            time: time.to_string(),
+            semi_major_axis_km: set.semi_major_axis_km(),
+            path_km: geometry.path_km.iter().map(|&v| v.into()).collect(),
+            reference_circle_km: geometry.reference_circle_km.iter().map(|&v| v.into()).collect(),
+            position_km: state.position_km.into(),
+            velocity_km_s: state.velocity_km_s.into(),
+            gmst_deg: time.gmst_rad().to_degrees(),
+        }))
+    })
+    .await
+}
+
+/// The routes of these resources.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(compute_ground_track))
+        .routes(routes!(compute_footprint))
+        .routes(routes!(compute_orbit))
+}
