@@ -12,7 +12,9 @@ use std::hint::black_box;
 use satrack::elements::parse_tle;
 use satrack::ephemeris::point;
 use satrack::frames::{Earth, Site};
+use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::propagate::{Model, Propagator};
+use satrack::time::time_grid;
 
 const CASES: [(&str, &str); 2] = [
     (
@@ -74,5 +76,38 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// A 24 h ground track at 10 s (8,641 samples) through the library, next to the
+/// raw propagation of the same samples.
+fn ground_track_24h(c: &mut Criterion) {
+    const STEP_S: f64 = 10.0;
+    const COUNT: usize = 8_641;
+    let mut group = c.benchmark_group("ground_track_24h_10s");
+    group.throughput(Throughput::Elements(COUNT as u64));
+    let set = parse_tle(CASES[0].1, true).unwrap();
+    let constants = sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).unwrap();
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let times = time_grid(set.epoch, set.epoch.checked_add_seconds(86_400.0).unwrap(), STEP_S, 100_000).unwrap();
+    assert_eq!(times.len(), COUNT);
+    group.bench_function("raw_sgp4", |b| {
+        b.iter(|| {
+            for k in 0..COUNT {
+                let minutes = k as f64 * STEP_S / 60.0;
+                black_box(constants.propagate_afspc_compatibility_mode(sgp4::MinutesSinceEpoch(minutes)).unwrap());
+            }
+        })
+    });
+    group.bench_function("track_samples", |b| {
+        b.iter(|| black_box(ground_track(&propagator, &times, Earth::Wgs84).unwrap()))
+    });
+    group.bench_function("track_geojson_parts", |b| {
+        b.iter(|| {
+            let samples = ground_track(&propagator, &times, Earth::Wgs84).unwrap();
+            let path: Vec<[f64; 2]> = samples.iter().map(|s| [s.lon_deg, s.lat_deg]).collect();
+            black_box(split_at_antimeridian(&path))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, ground_track_24h);
 criterion_main!(benches);

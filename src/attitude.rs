@@ -124,16 +124,25 @@ fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 /// visibility by elevation ≥ `min_elevation_deg` on `earth`.
 ///
 /// # Example
+/// The README's hand-worked case: a satellite at (7000, 0, 0) km moving along +Y,
+/// GMST = 0, a target at 10°N 0°E on the sphere. The shortest arc turns body X by
+/// θ about O1 = body Y, so the thesis' angles are (0, 0, θ).
 /// ```
-/// use satrack::{attitude::{attitude, Target}, frames::{Earth, Vector}, propagate::StateVector, time::Instant};
+/// use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+/// use satrack::{attitude::{attitude, Target}, frames::{Earth, Vector}, propagate::StateVector};
 /// let state = StateVector { position_km: Vector::new(7000.0, 0.0, 0.0), velocity_km_s: Vector::new(0.0, 7.5, 0.0) };
-/// let time = Instant::parse_rfc3339("2000-01-01T12:00:00Z")?;
-/// let target = Target { lat_deg: 5.0, lon_deg: -80.0, alt_m: 0.0 };
-/// let solution = attitude(&state, time.gmst_rad(), target, Earth::Wgs84, 0.0);
-/// if let Some(pointing) = solution.pointing {
-///     assert!(pointing.pointing_error_deg < 1e-9);
-/// }
-/// # Ok::<(), satrack::time::TimeError>(())
+/// let solution = attitude(&state, 0.0, Target { lat_deg: 10.0, lon_deg: 0.0, alt_m: 0.0 }, Earth::Sphere, 0.0);
+/// let (s, c) = 10f64.to_radians().sin_cos();
+/// let theta = (6378.137 * s).atan2(7000.0 - 6378.137 * c);
+/// assert!((theta.to_degrees() - 57.02).abs() < 0.005);
+/// assert!((solution.off_nadir_deg - theta.to_degrees()).abs() < 1e-12);
+/// let pointing = solution.pointing.expect("in view");
+/// let [x, z, y] = pointing.xzy_deg;
+/// assert!(x.abs() < 1e-12 && z.abs() < 1e-12 && (y - theta.to_degrees()).abs() < 1e-12);
+/// let q0 = UnitQuaternion::from_quaternion(Quaternion::new(0.5, -0.5, -0.5, -0.5));
+/// let slew = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), theta);
+/// assert!(pointing.body_to_lvlh.angle_to(&(slew * q0)) < 1e-12);
+/// assert!(pointing.pointing_error_deg < 1e-12);
 /// ```
 pub fn attitude(
     state: &StateVector,

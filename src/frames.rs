@@ -68,8 +68,11 @@ pub fn longitude_deg(r: &Vector) -> f64 {
 }
 
 /// Normalises any longitude in degrees to [−180, 180).
+#[inline]
 pub fn normalize_longitude_deg(lon_deg: f64) -> f64 {
-    (lon_deg + 180.0).rem_euclid(360.0) - 180.0
+    // floor rather than rem_euclid: the same result without a call to fmod.
+    let lon = lon_deg - 360.0 * ((lon_deg + 180.0) / 360.0).floor();
+    if lon >= 180.0 { lon - 360.0 } else { lon }
 }
 
 /// WGS84 geodetic coordinates of an ECEF position, by Vermeille's closed form
@@ -85,11 +88,19 @@ pub fn normalize_longitude_deg(lon_deg: f64) -> f64 {
 /// ```
 #[inline]
 pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
+    let (lat_deg, alt_km) = wgs84_latitude_height(r.x * r.x + r.y * r.y, r.z);
+    Geodetic { lat_deg, lon_deg: longitude_deg(r), alt_km }
+}
+
+/// Geodetic latitude (degrees) and height (km) from the squared distance to the
+/// polar axis `rho2` and the height `z` above the equatorial plane — the two
+/// quantities the Earth's rotation leaves unchanged.
+#[inline]
+fn wgs84_latitude_height(rho2: f64, z: f64) -> (f64, f64) {
     const A2: f64 = WGS84_A_KM * WGS84_A_KM;
     const E4: f64 = WGS84_E2 * WGS84_E2;
-    let rho2 = r.x * r.x + r.y * r.y;
     let p = rho2 / A2;
-    let q = (1.0 - WGS84_E2) / A2 * r.z * r.z;
+    let q = (1.0 - WGS84_E2) / A2 * z * z;
     let rr = (p + q - E4) / 6.0;
     let s = E4 * p * q / (4.0 * rr * rr * rr);
     let t = (1.0 + s + (s * (2.0 + s)).sqrt()).cbrt();
@@ -98,14 +109,10 @@ pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
     let w = WGS84_E2 * (u + v - q) / (2.0 * v);
     let k = (u + v + w * w).sqrt() - w;
     let d = k * rho2.sqrt() / (k + WGS84_E2);
-    let dz = (d * d + r.z * r.z).sqrt();
-    Geodetic {
-        // Vermeille writes 2 atan(z / (d + dz)) to avoid dividing by d = 0 at the
-        // poles; atan2 needs no such care and is the same angle.
-        lat_deg: r.z.atan2(d).to_degrees(),
-        lon_deg: longitude_deg(r),
-        alt_km: (k + WGS84_E2 - 1.0) / k * dz,
-    }
+    let dz = (d * d + z * z).sqrt();
+    // Vermeille writes 2 atan(z / (d + dz)) to avoid dividing by d = 0 at the
+    // poles; atan2 needs no such care and is the same angle.
+    (z.atan2(d).to_degrees(), (k + WGS84_E2 - 1.0) / k * dz)
 }
 
 /// ECEF position of a WGS84 geodetic point (latitude and longitude in degrees,
@@ -133,6 +140,22 @@ impl Earth {
                 alt_km: r.norm() - SPHERE_RADIUS_KM,
             },
         }
+    }
+
+    /// The sub-satellite point of a TEME position at sidereal angle `gmst_rad`:
+    /// longitude = right ascension − GMST (the thesis' View_SSP), latitude and
+    /// height from the distances to the axis and the equator, which the Earth's
+    /// rotation does not change. The same as [`Earth::subpoint`] of the ECEF
+    /// position, without rotating it.
+    #[inline]
+    pub fn subpoint_of_teme(self, r_teme: &Vector, gmst_rad: f64) -> Geodetic {
+        let lon_deg = normalize_longitude_deg((r_teme.y.atan2(r_teme.x) - gmst_rad).to_degrees());
+        let rho2 = r_teme.x * r_teme.x + r_teme.y * r_teme.y;
+        let (lat_deg, alt_km) = match self {
+            Earth::Wgs84 => wgs84_latitude_height(rho2, r_teme.z),
+            Earth::Sphere => (r_teme.z.atan2(rho2.sqrt()).to_degrees(), r_teme.norm() - SPHERE_RADIUS_KM),
+        };
+        Geodetic { lat_deg, lon_deg, alt_km }
     }
 
     /// ECEF position of a point at `lat_deg`, `lon_deg`, `alt_km` over this model.

@@ -33,8 +33,7 @@ pub fn ground_track(
         .iter()
         .map(|&time| {
             let state = sampler.at(time)?;
-            let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
-            let point = earth.subpoint(&r_ecef);
+            let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
             Ok(TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km })
         })
         .collect()
