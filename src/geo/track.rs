@@ -1,7 +1,7 @@
 //! Sub-satellite tracks and their cutting at ±180° (RFC 7946 §3.1.9).
 
 use super::LonLat;
-use crate::frames::{Earth, teme_to_ecef};
+use crate::frames::Earth;
 use crate::propagate::{PropagationError, Propagator};
 use crate::time::Instant;
 
