@@ -24,11 +24,13 @@
 #![deny(missing_docs)]
 
 pub mod attitude;
+pub mod catalog;
 pub mod elements;
 pub mod ephemeris;
 pub mod frames;
 pub mod geo;
 pub mod orbit;
+pub mod passes;
 pub mod propagate;
 pub mod time;
 

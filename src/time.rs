@@ -96,6 +96,12 @@ impl Instant {
         self.unix_nanos.checked_add(nanos.round() as i64).map(Self::from_unix_nanos)
     }
 
+    /// This instant rounded to the nearest millisecond.
+    pub fn round_to_millis(self) -> Self {
+        const MS: i64 = 1_000_000;
+        Self::from_unix_nanos(self.unix_nanos.saturating_add(MS / 2).div_euclid(MS) * MS)
+    }
+
     /// Seconds from `earlier` to `self` (negative when `self` is earlier).
     #[inline]
     pub fn seconds_since(self, earlier: Instant) -> f64 {

@@ -11,6 +11,8 @@ pub mod ephemeris;
 pub mod error;
 pub mod geometry;
 pub mod openapi;
+pub mod page;
+pub mod passes;
 pub mod source;
 pub mod system;
 
@@ -56,6 +58,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .merge(ephemeris::router())
         .merge(geometry::router())
         .merge(attitude::router())
+        .merge(passes::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the
@@ -133,7 +136,7 @@ pub fn app(config: &Config) -> Router {
     let (system, _) = system::router().split_for_parts();
     let docs = SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
-    let router = guarded(compute, config).merge(system).merge(docs).with_state(state).fallback(
+    let router = guarded(compute, config).merge(system).merge(docs).merge(page::router()).with_state(state).fallback(
         |uri: axum::http::Uri| async move {
             ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
         },

@@ -2,6 +2,7 @@
 //! against committed reference fixtures (tests/fixtures, made by generate.py).
 
 mod attitude;
+mod catalog;
 mod common;
 mod elements;
 mod geometry;

@@ -1,0 +1,262 @@
+//! `POST /v1/passes` (passes over a station) and `POST /v1/positions` (a whole
+//! catalog at one time).
+
+use axum::Json;
+use axum::extract::State;
+use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use utoipa::ToSchema;
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use super::error::{ApiError, ApiJson, InputError};
+use super::geometry::{GeoJson, GeoJsonFeatureCollection};
+use super::source::{
+    EarthName, HasOrbitSource, ModelName, Observer, OpsmodeName, default_strict, orbit_request, parse_time,
+};
+use super::{AppState, compute};
+use crate::catalog::{CatalogOptions, positions};
+use crate::elements::parse_catalog;
+use crate::frames::Site;
+use crate::passes::passes;
+
+fn default_duration() -> f64 {
+    86_400.0
+}
+
+fn default_min_elevation() -> f64 {
+    0.0
+}
+
+orbit_request! {
+    /// A pass search.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({
+        "tle": "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10},
+        "start": "2023-07-05T00:00:00Z", "duration_s": 86400, "min_elevation_deg": 10
+    }))]
+    pub struct PassesRequest {
+        /// The ground station.
+        pub observer: Observer,
+        /// Start of the window (RFC 3339); the element set's epoch when absent.
+        #[serde(default)]
+        pub start: Option<String>,
+        /// Length of the window, seconds, at most max_pass_days (14 days by default).
+        #[serde(default = "default_duration")]
+        #[schema(default = 86400.0, minimum = 0.0, maximum = 1209600.0)]
+        pub duration_s: f64,
+        /// Elevation mask, degrees in [0, 90].
+        #[serde(default = "default_min_elevation")]
+        #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
+        pub min_elevation_deg: f64,
+        /// Earth model for the station's vertical.
+        #[serde(default)]
+        pub earth: EarthName,
+    }
+}
+
+/// One pass.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct PassDto {
+    /// Acquisition of signal (elevation rising through the mask), RFC 3339; the
+    /// window start for a pass in progress then.
+    pub aos: String,
+    /// Time of the greatest elevation.
+    pub tca: String,
+    /// Loss of signal (elevation falling through the mask); the window end for a
+    /// pass still in progress then.
+    pub los: String,
+    /// The greatest elevation, degrees.
+    pub max_elevation_deg: f64,
+    /// Azimuth at AOS, degrees from north through east.
+    pub aos_azimuth_deg: f64,
+    /// Azimuth at TCA, degrees.
+    pub tca_azimuth_deg: f64,
+    /// Azimuth at LOS, degrees.
+    pub los_azimuth_deg: f64,
+    /// LOS − AOS, seconds.
+    pub duration_s: f64,
+    /// The pass was already in progress at the window start.
+    pub aos_at_window_start: bool,
+    /// The pass was still in progress at the window end.
+    pub los_at_window_end: bool,
+}
+
+/// The passes in the window.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct PassesResponse {
+    /// The satellite's name, if known.
+    pub name: Option<String>,
+    /// NORAD catalog number.
+    pub norad_id: u64,
+    /// Window start.
+    pub start: String,
+    /// Window end.
+    pub stop: String,
+    /// The elevation mask, degrees.
+    pub min_elevation_deg: f64,
+    /// The passes, in time order.
+    pub passes: Vec<PassDto>,
+}
+
+/// Predict passes over a station.
+///
+/// AOS and LOS by bisection on the elevation to 1e-4 s, TCA (greatest elevation)
+/// by golden-section search to 1e-3 s, on a search grid derived from the orbit
+/// (one degree of true anomaly at perigee) with every local extremum checked, so
+/// short grazing passes and multi-peaked Molniya passes are found. A pass in
+/// progress at `start` begins at `start`, and one in progress at the end ends
+/// there; both say so.
+#[utoipa::path(post, path = "/v1/passes", tag = "propagation", operation_id = "compute_passes",
+    request_body = PassesRequest, responses((status = 200, description = "The passes", body = PassesResponse)))]
+pub async fn compute_passes(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<PassesRequest>,
+) -> Result<Json<PassesResponse>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        request.observer.validate("/observer")?;
+        if !(0.0..=90.0).contains(&request.min_elevation_deg) {
+            return Err(ApiError::invalid(InputError::at("/min_elevation_deg", "must be in [0, 90]")));
+        }
+        let max_s = limits.max_pass_days as f64 * 86_400.0;
+        if !(0.0..=max_s).contains(&request.duration_s) {
+            return Err(ApiError::invalid(InputError::at(
+                "/duration_s",
+                format!("must be in [0, {max_s}] s ({} days), found {}", limits.max_pass_days, request.duration_s),
+            )));
+        }
+        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let start = request.start.as_deref().map_or(Ok(set.epoch), |t| parse_time(t, "/start"))?;
+        let stop = start
+            .checked_add_seconds(request.duration_s)
+            .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
+        let o = request.observer;
+        let site = Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m);
+        let found = passes(&set, &propagator, &site, start, stop, request.min_elevation_deg)
+            .map_err(|e| ApiError::propagation(&e, "/start"))?;
+        Ok(Json(PassesResponse {
+            name: set.name().map(str::to_owned),
+            norad_id: set.norad_id(),
+            start: start.to_string(),
+            stop: stop.to_string(),
+            min_elevation_deg: request.min_elevation_deg,
+            passes: found
+                .iter()
+                .map(|p| PassDto {
+                    aos: p.aos.round_to_millis().to_string(),
+                    tca: p.tca.round_to_millis().to_string(),
+                    los: p.los.round_to_millis().to_string(),
+                    max_elevation_deg: p.max_elevation_deg,
+                    aos_azimuth_deg: p.aos_azimuth_deg,
+                    tca_azimuth_deg: p.tca_azimuth_deg,
+                    los_azimuth_deg: p.los_azimuth_deg,
+                    duration_s: p.los.seconds_since(p.aos),
+                    aos_at_window_start: p.aos_at_window_start,
+                    los_at_window_end: p.los_at_window_end,
+                })
+                .collect(),
+        }))
+    })
+    .await
+}
+
+/// A whole catalog at one time.
+#[derive(Debug, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "tle": "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\nMERIDIAN 7\n1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585",
+    "time": "2023-07-05T00:00:00Z"
+}))]
+pub struct PositionsRequest {
+    /// A catalog: any number of 2LE and 3LE sets, mixed (at most max_catalog_sets,
+    /// 20000 by default).
+    pub tle: String,
+    /// The time, RFC 3339.
+    pub time: String,
+    /// The propagation model.
+    #[serde(default)]
+    pub model: ModelName,
+    /// Strict column-exact parsing (see the other operations).
+    #[serde(default = "default_strict")]
+    #[schema(default = true)]
+    pub strict: bool,
+    /// SGP4 operation mode.
+    #[serde(default)]
+    pub opsmode: OpsmodeName,
+    /// Earth model for the sub-satellite points.
+    #[serde(default)]
+    pub earth: EarthName,
+}
+
+/// Locate a whole catalog (Orbitron's 20 000 at once).
+///
+/// A GeoJSON FeatureCollection with one Point per satellite (properties: index,
+/// name, norad_id, alt_km). Sets that fail — parse errors, decay, SGP4
+/// divergence, a time too far from their epoch — are listed in the top-level
+/// `errors` array with their index, line and reason; the rest are still answered.
+#[utoipa::path(post, path = "/v1/positions", tag = "propagation", operation_id = "compute_positions",
+    request_body = PositionsRequest,
+    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+pub async fn compute_positions(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<PositionsRequest>,
+) -> Result<GeoJson<FeatureCollection>, ApiError> {
+    let limits = state.limits;
+    compute(move || {
+        let time = parse_time(&request.time, "/time")?;
+        let entries = parse_catalog(&request.tle, request.strict);
+        let max = usize::try_from(limits.max_catalog_sets).unwrap_or(usize::MAX);
+        if entries.len() > max {
+            return Err(ApiError::invalid(InputError::at(
+                "/tle",
+                format!("{} element sets; the limit is {max}", entries.len()),
+            )));
+        }
+        if entries.is_empty() {
+            return Err(ApiError::invalid(InputError::at("/tle", "no element sets found")));
+        }
+        let options = CatalogOptions {
+            model: request.model.into(),
+            opsmode: request.opsmode.into(),
+            max_days_from_epoch: limits.max_days_from_epoch as f64,
+            earth: request.earth.into(),
+        };
+        let results = positions(&entries, time, options);
+        let mut features = Vec::with_capacity(results.len());
+        let mut errors = Vec::new();
+        for result in results {
+            match result {
+                Ok(p) => {
+                    let mut properties = JsonObject::new();
+                    properties.insert("index".into(), json!(p.index));
+                    properties.insert("name".into(), json!(p.name));
+                    properties.insert("norad_id".into(), json!(p.norad_id));
+                    properties.insert("alt_km".into(), json!(p.subpoint.alt_km));
+                    features.push(Feature {
+                        geometry: Some(Geometry::new(GeometryValue::new_point([
+                            p.subpoint.lon_deg,
+                            p.subpoint.lat_deg,
+                        ]))),
+                        properties: Some(properties),
+                        ..Feature::default()
+                    });
+                }
+                Err(failure) => {
+                    errors.push(json!({"index": failure.index, "line": failure.line, "reason": failure.reason}))
+                }
+            }
+        }
+        let mut foreign = JsonObject::new();
+        foreign.insert("time".into(), json!(time.to_string()));
+        foreign.insert("count".into(), json!(features.len()));
+        foreign.insert("errors".into(), serde_json::Value::Array(errors));
+        Ok(GeoJson(FeatureCollection { bbox: None, features, foreign_members: Some(foreign) }))
+    })
+    .await
+}
+
+/// The routes of these resources.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(compute_passes)).routes(routes!(compute_positions))
+}
