@@ -165,6 +165,7 @@ pub async fn compute_attitude(
         let time = request.time.as_deref().map_or(Ok(set.epoch), |t| parse_time(t, "/time"))?;
         let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let target = Target { lat_deg: request.target.lat_deg, lon_deg: request.target.lon_deg, alt_m: request.target.alt_m };
+        super::metrics::propagations(1);
         let solution = attitude(&teme, time.gmst_rad(), target, request.earth.into(), request.min_elevation_deg);
         let reason = (!solution.visible).then(|| {
             format!(

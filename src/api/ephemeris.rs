@@ -179,6 +179,7 @@ pub async fn compute_ephemeris(
         let site = request.observer.map(|o| Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m));
         let points = ephemeris(&propagator, &times, request.earth.into(), site.as_ref())
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
+        super::metrics::propagations(points.len());
         Ok(Json(EphemerisResponse {
             name: set.name().map(str::to_owned),
             norad_id: set.norad_id(),

@@ -145,6 +145,7 @@ pub async fn compute_ground_track(
         let times = time_grid(start, stop, request.step_s, max).map_err(|e| ApiError::grid(&e, "/step_s"))?;
         let samples =
             ground_track(&propagator, &times, request.earth.into()).map_err(|e| ApiError::propagation(&e, "/start"))?;
+        super::metrics::propagations(samples.len());
         let path: Vec<[f64; 2]> = samples.iter().map(|s| [s.lon_deg, s.lat_deg]).collect();
         let track = Feature {
             geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(split_at_antimeridian(&path)))),
@@ -231,6 +232,7 @@ pub async fn compute_footprint(
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
+        super::metrics::propagations(1);
         let geometry = match area.polygons.len() {
             0 => None,
             1 => Some(Geometry::new(GeometryValue::new_polygon([area.polygons[0].clone()]))),
@@ -323,6 +325,7 @@ pub async fn compute_orbit(
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
             .map_err(|e| ApiError::propagation(&e, "/time"))?;
+        super::metrics::propagations(geometry.path_km.len() + 1);
         Ok(Json(OrbitResponse {
             frame: "TEME".to_owned(),
             model: request.model,

@@ -10,6 +10,7 @@ pub mod elements;
 pub mod ephemeris;
 pub mod error;
 pub mod geometry;
+pub mod metrics;
 pub mod openapi;
 pub mod page;
 pub mod passes;
@@ -64,7 +65,7 @@ fn routes() -> OpenApiRouter<AppState> {
 /// The OpenAPI document of a server with these limits, pretty-printed (the
 /// committed `openapi/openapi.json` is this for the default limits).
 pub fn openapi_document(limits: &Limits) -> String {
-    let document = routes().merge(system::router()).into_openapi();
+    let document = routes().merge(system::router()).merge(metrics::router()).into_openapi();
     let mut text = serde_json::to_string_pretty(&openapi::finish(document, limits)).unwrap_or_default();
     text.push('\n');
     text
@@ -125,6 +126,7 @@ pub fn finish(router: Router, config: &Config) -> Router {
                 .make_span_with(DefaultMakeSpan::new().level(tracing::Level::INFO))
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
+        .layer(axum::middleware::from_fn(metrics::record))
         .layer(axum::middleware::from_fn(error::problem_responses))
 }
 
@@ -133,7 +135,8 @@ pub fn app(config: &Config) -> Router {
     let limits = config.limits();
     let state = AppState { limits, openapi: Arc::from(openapi_document(&limits)) };
     let (compute, _) = routes().split_for_parts();
-    let (system, _) = system::router().split_for_parts();
+    let (system, _) = system::router().merge(metrics::router()).split_for_parts();
+    metrics::install();
     let docs = SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
     let router = guarded(compute, config).merge(system).merge(docs).merge(page::router()).with_state(state).fallback(

@@ -223,6 +223,7 @@ pub async fn compute_positions(
             earth: request.earth.into(),
         };
         let results = positions(&entries, time, options);
+        super::metrics::propagations(results.len());
         let mut features = Vec::with_capacity(results.len());
         let mut errors = Vec::new();
         for result in results {

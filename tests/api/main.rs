@@ -8,6 +8,7 @@ mod elements;
 mod geometry;
 mod malformed;
 mod openapi;
+mod passes;
 mod propagation;
 mod properties;
 mod service;

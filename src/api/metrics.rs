@@ -1,0 +1,75 @@
+//! `GET /metrics`: Prometheus text — requests by route and status, their
+//! latency, requests in flight, and propagations computed.
+
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use axum::extract::{MatchedPath, Request};
+use axum::http::header;
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
+use utoipa_axum::{router::OpenApiRouter, routes};
+
+use super::AppState;
+
+/// Request latency buckets, seconds.
+const LATENCY_BUCKETS_S: &[f64] = &[0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0];
+
+/// The process-wide recorder (metrics are global by nature; every `app()` shares it).
+fn handle() -> &'static PrometheusHandle {
+    static HANDLE: OnceLock<PrometheusHandle> = OnceLock::new();
+    HANDLE.get_or_init(|| {
+        let recorder = PrometheusBuilder::new()
+            .set_buckets_for_metric(Matcher::Full("satrack_http_request_duration_seconds".into()), LATENCY_BUCKETS_S)
+            .map(PrometheusBuilder::build_recorder)
+            .unwrap_or_else(|_| PrometheusBuilder::new().build_recorder());
+        let handle = recorder.handle();
+        // Another recorder may be installed already (a host embedding the library):
+        // this handle then simply renders nothing of ours.
+        let _ = metrics::set_global_recorder(recorder);
+        handle
+    })
+}
+
+/// Makes sure the recorder exists before the first request is counted.
+pub fn install() {
+    handle();
+}
+
+/// Counts `count` propagated samples.
+pub fn propagations(count: usize) {
+    metrics::counter!("satrack_propagations_total").increment(count as u64);
+}
+
+/// Records every request: count and latency by route, method and status, and the
+/// number in flight.
+pub async fn record(request: Request, next: Next) -> Response {
+    let route = request.extensions().get::<MatchedPath>().map_or("unmatched", |p| p.as_str()).to_owned();
+    let method = request.method().to_string();
+    let in_flight = metrics::gauge!("satrack_http_requests_in_flight");
+    in_flight.increment(1.0);
+    let start = Instant::now();
+    let response = next.run(request).await;
+    in_flight.decrement(1.0);
+    let labels = [("route", route), ("method", method), ("status", response.status().as_u16().to_string())];
+    metrics::counter!("satrack_http_requests_total", &labels).increment(1);
+    metrics::histogram!("satrack_http_request_duration_seconds", &labels).record(start.elapsed().as_secs_f64());
+    response
+}
+
+/// Prometheus metrics.
+///
+/// `satrack_http_requests_total` and `satrack_http_request_duration_seconds`
+/// (histogram) by route, method and status; `satrack_http_requests_in_flight`;
+/// `satrack_propagations_total` (samples propagated).
+#[utoipa::path(get, path = "/metrics", tag = "service", operation_id = "get_metrics",
+    responses((status = 200, description = "Prometheus text format", content_type = "text/plain", body = String)))]
+pub async fn get_metrics() -> impl IntoResponse {
+    ([(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")], handle().render())
+}
+
+/// The routes of this resource.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(get_metrics))
+}
