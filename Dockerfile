@@ -13,4 +13,5 @@ COPY --from=build /src/target/release/satrack /usr/local/bin/satrack
 USER 10001
 ENV SATRACK_BIND=0.0.0.0:8080
 EXPOSE 8080
+HEALTHCHECK --interval=15s --timeout=5s --start-period=5s --retries=3 CMD ["/usr/local/bin/satrack", "healthcheck"]
 ENTRYPOINT ["/usr/local/bin/satrack"]

@@ -2,7 +2,7 @@
 
 use std::net::SocketAddr;
 
-use clap::{Parser, ValueEnum};
+use clap::{Parser, Subcommand, ValueEnum};
 
 /// Log line format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -12,6 +12,14 @@ pub enum LogFormat {
     Text,
     /// One JSON object per line, for log collectors.
     Json,
+}
+
+/// What to do instead of serving.
+#[derive(Debug, Clone, PartialEq, Eq, Subcommand)]
+pub enum Command {
+    /// Ask the server at --bind for GET /healthz; exit 0 when it answers 200 (for
+    /// container health checks: the image has no curl).
+    Healthcheck,
 }
 
 /// satrack: satellite tracking and pointing over HTTP/JSON.
@@ -64,6 +72,10 @@ pub struct Config {
     /// Origins allowed by CORS, comma-separated (`*` for any); none by default.
     #[arg(long, env = "SATRACK_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
+
+    /// Instead of serving: `healthcheck`.
+    #[command(subcommand)]
+    pub command: Option<Command>,
 }
 
 impl Default for Config {
@@ -80,6 +92,7 @@ impl Default for Config {
             concurrency_limit: 64,
             request_timeout_s: 30,
             cors_origins: Vec::new(),
+            command: None,
         }
     }
 }

@@ -9,6 +9,7 @@ mod geometry;
 mod malformed;
 mod openapi;
 mod passes;
+mod process;
 mod propagation;
 mod properties;
 mod service;

@@ -67,3 +67,27 @@ async fn a_panic_is_a_500_problem_and_the_service_keeps_serving() {
     assert!(!problem["detail"].as_str().unwrap().contains("a bug in a handler"), "panic messages stay in the log");
     assert_eq!(call(router, "/slow").await.0, StatusCode::OK);
 }
+
+#[tokio::test]
+async fn metrics_count_requests_by_route_and_status_and_propagations() {
+    let tle = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+    let body = serde_json::json!({"tle": tle, "times": ["2023-07-05T00:00:00Z", "2023-07-05T00:01:00Z"]});
+    assert_eq!(crate::common::post("/v1/ephemeris", &body).await.status, StatusCode::OK);
+    assert_eq!(
+        crate::common::post("/v1/ephemeris", &serde_json::json!({})).await.status,
+        StatusCode::UNPROCESSABLE_ENTITY
+    );
+    let reply = crate::common::get("/metrics").await;
+    assert_eq!(reply.status, StatusCode::OK);
+    assert!(reply.content_type.starts_with("text/plain"));
+    let text = String::from_utf8(reply.body).unwrap();
+    for needle in [
+        "satrack_http_requests_total{route=\"/v1/ephemeris\",method=\"POST\",status=\"200\"}",
+        "satrack_http_requests_total{route=\"/v1/ephemeris\",method=\"POST\",status=\"422\"}",
+        "satrack_http_request_duration_seconds_bucket{route=\"/v1/ephemeris\",method=\"POST\",status=\"200\",le=\"0.1\"}",
+        "satrack_http_requests_in_flight",
+        "satrack_propagations_total",
+    ] {
+        assert!(text.contains(needle), "{needle} missing from\n{text}");
+    }
+}
