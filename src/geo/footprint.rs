@@ -221,6 +221,8 @@ pub fn footprint(r_ecef: &Vector, earth: Earth, min_elevation_deg: f64, points: 
                 .iter()
                 .map(|p| InverseGeodesic::<f64>::inverse(&geodesic, subpoint.lat_deg, subpoint.lon_deg, p[1], p[0]))
                 .fold(0.0, f64::max)
+                // Geodesic::wgs84() works in metres.
+                / 1_000.0
         }
     };
     result.pole =

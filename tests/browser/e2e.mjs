@@ -1,0 +1,335 @@
+// End-to-end test of the satrack map page in headless Chromium.
+//
+//   SATRACK_URL  base URL of a running satrack (default http://127.0.0.1:18181)
+//   CHROMIUM     the browser binary (default /usr/bin/chromium)
+//
+// Prints one line per check and ends with "N passed, M failed"; exits 1 when
+// any check failed. Screenshots go to tests/artifacts/.
+
+import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const BASE = (process.env.SATRACK_URL || 'http://127.0.0.1:18181').replace(/\/+$/, '');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const ORIGIN = new URL(BASE).origin;
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+const ARTIFACTS = path.resolve(HERE, '..', 'artifacts');
+const WAIT = 20000;
+
+const ISS = [
+  'ISS (ZARYA)',
+  '1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990',
+  '2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577',
+].join('\n');
+const MERIDIAN = [
+  'MERIDIAN 7',
+  '1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995',
+  '2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585',
+].join('\n');
+// the ISS set with the last checksum digit of line 2 changed (7 -> 8)
+const ISS_BAD = ISS.slice(0, -1) + '8';
+const CATALOG = [ISS, MERIDIAN, ISS_BAD.replace('ISS (ZARYA)', 'BROKEN CHECKSUM')].join('\n');
+
+let passed = 0;
+let failed = 0;
+
+// Console errors, page errors and off-origin requests, each with the check it happened in.
+const incidents = [];
+let currentCheck = '(setup)';
+// While set, a predicate for console errors a check expects (the browser logs
+// every 4xx answer, e.g. the API's 422 for a malformed element set).
+let expectedConsole = null;
+
+function report(ok, name, info) {
+  if (ok) passed++; else failed++;
+  console.log(`${ok ? 'PASS' : 'FAIL'} ${name}${info ? ` (${info})` : ''}`);
+}
+
+async function check(name, fn) {
+  currentCheck = name;
+  const before = incidents.length;
+  let info = '';
+  let error = null;
+  try {
+    info = (await fn()) || '';
+  } catch (err) {
+    error = err;
+  } finally {
+    expectedConsole = null;
+  }
+  const fresh = incidents.slice(before);
+  if (error) report(false, name, String(error && error.message ? error.message : error).split('\n')[0]);
+  else if (fresh.length) report(false, name, `${fresh.length} incident(s): ${fresh.map((i) => i.text).join(' | ')}`);
+  else report(true, name, info);
+}
+
+function assert(cond, message) {
+  if (!cond) throw new Error(message);
+}
+
+function isLocalScheme(url) {
+  return /^(data|blob|about):/i.test(url);
+}
+
+async function trackDs(page) {
+  return page.$$eval('path.track', (ps) => ps.map((p) => p.getAttribute('d')).join('|'));
+}
+
+async function drawTle(page, tle) {
+  await page.fill('#tle', tle);
+  await page.click('#draw');
+}
+
+async function waitDrawn(page, namePart) {
+  await page.waitForFunction(
+    (name) => {
+      const s = document.getElementById('status').textContent || '';
+      return !document.getElementById('draw').disabled && s.includes(name) && document.querySelectorAll('path.track').length > 0;
+    },
+    namePart,
+    { timeout: WAIT },
+  );
+}
+
+async function main() {
+  mkdirSync(ARTIFACTS, { recursive: true });
+  console.log(`satrack page test: ${BASE} with ${CHROMIUM}`);
+
+  let browser;
+  try {
+    browser = await chromium.launch({
+      executablePath: CHROMIUM,
+      args: [
+        '--headless=new', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+        '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic',
+      ],
+    });
+  } catch (err) {
+    report(false, 'launch Chromium', String(err.message).split('\n')[0]);
+    return;
+  }
+
+  try {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+    await context.route('**/*', (route) => {
+      const url = route.request().url();
+      if (isLocalScheme(url) || new URL(url).origin === ORIGIN) return route.continue();
+      incidents.push({ check: currentCheck, text: `off-origin request ${url}` });
+      return route.abort('blockedbyclient');
+    });
+    context.on('request', (req) => {
+      const url = req.url();
+      if (!isLocalScheme(url) && new URL(url).origin !== ORIGIN
+        && !incidents.some((i) => i.text === `off-origin request ${url}`)) {
+        incidents.push({ check: currentCheck, text: `off-origin request ${url}` });
+      }
+    });
+    const watch = (page) => {
+      page.on('console', (msg) => {
+        if (msg.type() !== 'error') return;
+        const loc = msg.location() || {};
+        if (expectedConsole && expectedConsole(msg.text(), loc.url || '')) return;
+        incidents.push({ check: currentCheck, text: `console error: ${msg.text()}${loc.url ? ` at ${loc.url}` : ''}` });
+      });
+      page.on('pageerror', (err) => {
+        incidents.push({ check: currentCheck, text: `page error: ${err.message}` });
+      });
+    };
+
+    const page = await context.newPage();
+    watch(page);
+
+    await check('page loads', async () => {
+      const res = await page.goto(`${BASE}/`, { waitUntil: 'load' });
+      assert(res && res.status() === 200, `GET / answered ${res && res.status()}`);
+      const title = await page.title();
+      assert(/satrack/i.test(title), `title is "${title}"`);
+      await page.waitForSelector('svg#map', { timeout: WAIT });
+      return `title "${title}"`;
+    });
+
+    await check('preloaded example draws track, footprint, sub-satellite star and land', async () => {
+      await page.waitForFunction(() => document.querySelectorAll('path.track').length > 0
+        && document.querySelectorAll('path.footprint').length > 0
+        && document.getElementById('subpoint').getAttribute('visibility') === 'visible'
+        && document.querySelectorAll('#land path').length > 0
+        && document.querySelectorAll('#graticule line').length > 0, null, { timeout: WAIT });
+      const n = await page.evaluate(() => ({
+        tracks: document.querySelectorAll('path.track').length,
+        footprints: document.querySelectorAll('path.footprint').length,
+        land: document.querySelectorAll('#land path').length,
+        note: document.getElementById('time-note').textContent,
+      }));
+      const box = await page.locator('#subpoint').boundingBox();
+      assert(box && box.width > 4, 'the sub-satellite star has no size on screen');
+      await page.waitForTimeout(300);
+      await page.screenshot({ path: path.join(ARTIFACTS, 'desktop-1280x800.png') });
+      await page.screenshot({ path: path.join(ARTIFACTS, 'desktop-1280x800-full.png'), fullPage: true });
+      return `${n.tracks} track parts, ${n.footprints} footprint polygon(s), ${n.land} land polygons; note: "${n.note}"`;
+    });
+
+    await check('3-D view is drawn on the canvas', async () => {
+      const stats = await page.evaluate(() => {
+        const c = document.getElementById('view3d');
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        const colours = new Set();
+        for (let i = 0; i < d.length; i += 4 * 97) colours.add(`${d[i]},${d[i + 1]},${d[i + 2]}`);
+        return { w: c.width, h: c.height, colours: colours.size };
+      });
+      assert(stats.w > 100 && stats.h > 100, `canvas is ${stats.w}x${stats.h}`);
+      assert(stats.colours > 20, `canvas looks blank (${stats.colours} colours)`);
+      return `${stats.w}x${stats.h}, ${stats.colours} sampled colours`;
+    });
+
+    await check('zoom and pan change the viewBox', async () => {
+      const vb0 = await page.getAttribute('#map', 'viewBox');
+      await page.click('#zoom-in');
+      const vb1 = await page.getAttribute('#map', 'viewBox');
+      assert(Number(vb1.split(' ')[2]) < Number(vb0.split(' ')[2]), `zoom in: ${vb0} -> ${vb1}`);
+      const box = await page.locator('#map').boundingBox();
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.width / 2 + 60, box.y + box.height / 2 + 20, { steps: 5 });
+      await page.mouse.up();
+      const vb2 = await page.getAttribute('#map', 'viewBox');
+      assert(vb2 !== vb1, 'dragging did not pan');
+      const hasTarget = await page.getAttribute('#target', 'visibility');
+      assert(hasTarget !== 'visible', 'a drag set a target');
+      await page.click('#zoom-reset');
+      const vb3 = await page.getAttribute('#map', 'viewBox');
+      assert(vb3 === '-180 -90 360 180', `reset gave ${vb3}`);
+      return `${vb0} -> ${vb1} -> ${vb2} -> ${vb3}`;
+    });
+
+    await check('play moves the satellite marker along the track', async () => {
+      const t0 = await page.getAttribute('#subpoint', 'transform');
+      await page.click('#play');
+      await page.waitForTimeout(1200);
+      await page.click('#play');
+      const t1 = await page.getAttribute('#subpoint', 'transform');
+      const offset = await page.textContent('#slider-out');
+      assert(t0 !== t1, 'the marker did not move');
+      assert(offset.trim() !== '+00:00 h', `slider still at ${offset}`);
+      await page.fill('#slider', '0');
+      await page.dispatchEvent('#slider', 'change');
+      await page.waitForFunction(() => document.getElementById('slider-out').textContent.startsWith('+00:00'), null, { timeout: WAIT });
+      return `moved to ${offset.trim()}`;
+    });
+
+    await check('a Molniya element set changes the track', async () => {
+      const before = await trackDs(page);
+      await drawTle(page, MERIDIAN);
+      await waitDrawn(page, 'MERIDIAN 7');
+      await page.waitForFunction((b) => [...document.querySelectorAll('path.track')].map((p) => p.getAttribute('d')).join('|') !== b, before, { timeout: WAIT });
+      const n = await page.$$eval('path.track', (ps) => ps.length);
+      const fp = await page.$$eval('path.footprint', (ps) => ps.length);
+      assert(fp > 0, 'no footprint for the Molniya orbit');
+      await page.screenshot({ path: path.join(ARTIFACTS, 'molniya-1280x800.png') });
+      return `${n} track parts, ${fp} footprint polygon(s)`;
+    });
+
+    await check('a malformed element set shows the reason inline and keeps the map', async () => {
+      expectedConsole = (text, url) => /status of 422/.test(text) && new URL(url || BASE).pathname.startsWith('/v1/');
+      await drawTle(page, ISS_BAD);
+      await page.waitForSelector('#tle-error:not([hidden])', { timeout: WAIT });
+      await page.waitForTimeout(250); // let the browser's log of the 422 arrive while it is expected
+      const text = (await page.textContent('#tle-error')).replace(/\s+/g, ' ');
+      assert(text.includes('line 3'), `no "line 3" in: ${text}`);
+      assert(/column/.test(text), `no "column" in: ${text}`);
+      const land = await page.$$eval('#land path', (ps) => ps.length);
+      assert(land > 0, 'the land is gone');
+      const visible = await page.locator('svg#map').isVisible();
+      assert(visible, 'the map is hidden');
+      await page.screenshot({ path: path.join(ARTIFACTS, 'malformed-1280x800.png') });
+      return text.slice(0, 120);
+    });
+
+    await check('a click inside the footprint solves a visible attitude', async () => {
+      await drawTle(page, ISS);
+      await waitDrawn(page, 'ISS (ZARYA)');
+      assert(await page.locator('#tle-error').isHidden(), 'the error is still shown after a good set');
+      const star = await page.locator('#subpoint').boundingBox();
+      const map = await page.locator('#map').boundingBox();
+      const cx = star.x + star.width / 2;
+      const cy = star.y + star.height / 2;
+      // a few pixels from the star, towards the middle of the map
+      const x = cx + (cx < map.x + map.width / 2 ? 6 : -6);
+      const y = cy + (cy < map.y + map.height / 2 ? 5 : -5);
+      await page.mouse.click(x, y);
+      await page.waitForSelector('#attitude[data-visible]', { timeout: WAIT });
+      const visible = await page.getAttribute('#attitude', 'data-visible');
+      const text = (await page.textContent('#attitude')).replace(/\s+/g, ' ');
+      assert(visible === 'yes', `not visible: ${text}`);
+      assert(/Visible: yes/.test(text), `no "Visible: yes" in: ${text}`);
+      assert(/Pointing error \(deg\)/.test(text), `no pointing error in: ${text}`);
+      assert(/Quaternion body→LVLH/.test(text) && /Rotations XZY/.test(text), `incomplete result: ${text}`);
+      assert(await page.getAttribute('#target', 'visibility') === 'visible', 'no target star');
+      await page.waitForTimeout(300);
+      await page.screenshot({ path: path.join(ARTIFACTS, 'attitude-1280x800.png'), fullPage: true });
+      const err = text.match(/Pointing error \(deg\)\s*([^\s]+)/);
+      return `pointing error ${err ? err[1] : '?'} deg`;
+    });
+
+    // The catalog endpoint: skipped only when the server does not have it (404).
+    const probe = await context.request.post(`${BASE}/v1/positions`, { data: { tle: ISS, time: '2023-07-05T03:00:00Z' } });
+    if (probe.status() === 404) {
+      console.log('SKIPPED: /v1/positions not available (404)');
+    } else {
+      await check('catalog mode draws 2 dots and reports 1 error', async () => {
+        await page.fill('#catalog', CATALOG);
+        await page.click('#catalog-draw');
+        await page.waitForFunction(() => {
+          const s = document.getElementById('catalog-status');
+          return s.dataset.count != null || /answered|error|Error/.test(s.textContent) && !/Computing/.test(s.textContent);
+        }, null, { timeout: WAIT });
+        const status = (await page.textContent('#catalog-status')).trim();
+        const dots = await page.$$eval('circle.catalog-dot', (cs) => cs.length);
+        const errors = await page.getAttribute('#catalog-status', 'data-errors');
+        assert(dots === 2, `${dots} dots (${status})`);
+        assert(errors === '1' && /1 error\b/.test(status), `errors: ${errors} (${status})`);
+        await page.screenshot({ path: path.join(ARTIFACTS, 'catalog-1280x800.png') });
+        return status;
+      });
+    }
+
+    await check('phone layout 390x844: no horizontal overflow, controls above the map', async () => {
+      await page.setViewportSize({ width: 390, height: 844 });
+      await page.goto(`${BASE}/`, { waitUntil: 'load' });
+      await page.waitForFunction(() => document.querySelectorAll('path.track').length > 0
+        && document.querySelectorAll('#land path').length > 0, null, { timeout: WAIT });
+      await page.waitForTimeout(300);
+      const m = await page.evaluate(() => ({
+        scrollWidth: document.documentElement.scrollWidth,
+        innerWidth: window.innerWidth,
+        formBottom: document.getElementById('form').getBoundingClientRect().bottom,
+        mapTop: document.getElementById('map').getBoundingClientRect().top,
+        mapWidth: document.getElementById('map').getBoundingClientRect().width,
+      }));
+      await page.screenshot({ path: path.join(ARTIFACTS, 'mobile-390x844.png') });
+      await page.screenshot({ path: path.join(ARTIFACTS, 'mobile-390x844-full.png'), fullPage: true });
+      assert(m.scrollWidth <= m.innerWidth, `scrollWidth ${m.scrollWidth} > innerWidth ${m.innerWidth}`);
+      assert(m.formBottom <= m.mapTop, 'the controls are not above the map');
+      assert(m.mapWidth <= m.innerWidth && m.mapWidth > 300, `map is ${m.mapWidth}px wide`);
+      return `scrollWidth ${m.scrollWidth} <= innerWidth ${m.innerWidth}, map ${Math.round(m.mapWidth)}px wide`;
+    });
+
+    await check('no console errors, page errors or off-origin requests', async () => {
+      if (incidents.length) throw new Error(incidents.map((i) => `[${i.check}] ${i.text}`).join(' | '));
+      return 'none';
+    });
+
+    await context.close();
+  } finally {
+    await browser.close();
+  }
+}
+
+try {
+  await main();
+} catch (err) {
+  report(false, 'test run', String(err && err.message ? err.message : err).split('\n')[0]);
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
