@@ -72,9 +72,36 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
             }
         }
     }
+    if let Some(schemas) = document.pointer_mut("/components/schemas").and_then(Value::as_object_mut) {
+        for (name, schema) in schemas.iter_mut().filter(|(name, _)| name.ends_with("Request")) {
+            describe_request(name, schema);
+        }
+    }
     document["x-satrack-limits"] = serde_json::to_value(limits).unwrap_or_default();
     set_limit(&mut document, "EphemerisRequest", "times", "maxItems", limits.max_samples);
     document
+}
+
+/// What the derive cannot say about request bodies: element-set text that is not
+/// empty, and RFC 3339 times. (That exactly one of `tle` and `omm` is given is in
+/// their descriptions: null means absent, and a `oneOf` of `required` lists
+/// cannot say that.)
+fn describe_request(name: &str, schema: &mut Value) {
+    let Some(properties) = schema.get_mut("properties").and_then(Value::as_object_mut) else { return };
+    if let Some(tle) = properties.get_mut("tle") {
+        tle["minLength"] = json!(1);
+    }
+    for key in ["time", "start", "stop"] {
+        if let Some(field) = properties.get_mut(key) {
+            field["format"] = json!("date-time");
+        }
+    }
+    if let Some(items) = properties.get_mut("times").and_then(|t| t.get_mut("items")) {
+        items["format"] = json!("date-time");
+    }
+    if name == "PositionsRequest" {
+        schema["required"] = json!(["tle", "time"]);
+    }
 }
 
 fn set_limit(document: &mut Value, schema: &str, property: &str, keyword: &str, value: u64) {

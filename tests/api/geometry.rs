@@ -381,7 +381,11 @@ async fn footprints_hold_the_mask_and_match_brute_force_visibility() {
         // The geodesic radius is within 1% of the spherical arc of the same angle.
         let arc_km = 6_378.137 * area.earth_central_angle_deg.to_radians();
         let radius_km = f(&properties["ground_radius_km"]);
-        assert!((radius_km / arc_km - 1.0).abs() < 0.01, "{}: ground radius {radius_km} km vs arc {arc_km} km", case.name);
+        assert!(
+            (radius_km / arc_km - 1.0).abs() < 0.01,
+            "{}: ground radius {radius_km} km vs arc {arc_km} km",
+            case.name
+        );
     }
 }
 

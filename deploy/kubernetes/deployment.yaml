@@ -1,0 +1,117 @@
+# satrack: a stateless HTTP/JSON service. Scale it by adding replicas behind the
+# Service (the HorizontalPodAutoscaler in hpa.yaml does this on CPU).
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: satrack
+  labels:
+    app.kubernetes.io/name: satrack
+    app.kubernetes.io/component: api
+    app.kubernetes.io/version: "0.1.0"
+spec:
+  replicas: 2
+  revisionHistoryLimit: 5
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: satrack
+      app.kubernetes.io/component: api
+  strategy:
+    type: RollingUpdate
+    rollingUpdate:
+      maxSurge: 1
+      maxUnavailable: 0
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: satrack
+        app.kubernetes.io/component: api
+        app.kubernetes.io/version: "0.1.0"
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "8080"
+        prometheus.io/path: /metrics
+    spec:
+      # Longer than the 30 s per-request timeout plus the 5 s preStop pause, so
+      # that SIGTERM's drain of in-flight requests finishes before SIGKILL.
+      terminationGracePeriodSeconds: 40
+      automountServiceAccountToken: false
+      enableServiceLinks: false
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        seccompProfile:
+          type: RuntimeDefault
+      topologySpreadConstraints:
+        - maxSkew: 1
+          topologyKey: kubernetes.io/hostname
+          whenUnsatisfiable: ScheduleAnyway
+          labelSelector:
+            matchLabels:
+              app.kubernetes.io/name: satrack
+              app.kubernetes.io/component: api
+      containers:
+        - name: satrack
+          image: satrack:0.1.0
+          imagePullPolicy: IfNotPresent
+          ports:
+            - name: http
+              containerPort: 8080
+              protocol: TCP
+          env:
+            - name: SATRACK_BIND
+              value: "0.0.0.0:8080"
+            - name: SATRACK_LOG_FORMAT
+              value: json
+            # Compute requests in flight per pod; more are answered at once with
+            # 503 and Retry-After: 1 (load shedding, not queueing).
+            - name: SATRACK_CONCURRENCY_LIMIT
+              value: "64"
+            - name: SATRACK_REQUEST_TIMEOUT_S
+              value: "30"
+          resources:
+            # Peak RSS is about 30 MiB plus per-request buffers of up to a few
+            # tens of MiB; CPU is what the work is bound by.
+            requests:
+              cpu: 250m
+              memory: 64Mi
+            limits:
+              cpu: "2"
+              memory: 512Mi
+          # /healthz is outside the concurrency limit, so a pod busy shedding
+          # compute requests still answers its probes.
+          readinessProbe:
+            httpGet:
+              path: /healthz
+              port: http
+            initialDelaySeconds: 1
+            periodSeconds: 5
+            timeoutSeconds: 2
+            successThreshold: 1
+            failureThreshold: 2
+          livenessProbe:
+            httpGet:
+              path: /healthz
+              port: http
+            initialDelaySeconds: 5
+            periodSeconds: 10
+            timeoutSeconds: 3
+            failureThreshold: 3
+          lifecycle:
+            # The image has no shell but is Debian slim, so /bin/sleep exists.
+            # The pause lets the endpoints controller and kube-proxy take the pod
+            # out of the Service before SIGTERM stops it accepting connections.
+            preStop:
+              exec:
+                command: ["/bin/sleep", "5"]
+          securityContext:
+            runAsNonRoot: true
+            runAsUser: 10001
+            runAsGroup: 10001
+            readOnlyRootFilesystem: true
+            allowPrivilegeEscalation: false
+            privileged: false
+            capabilities:
+              drop: ["ALL"]
+            seccompProfile:
+              type: RuntimeDefault
