@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::error::{ApiError, ApiJson, InputError};
-use super::source::{EarthName, HasOrbitSource, Observer, orbit_request, parse_time};
+use super::error::{ApiError, ApiJson};
+use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, orbit_request, time_or};
 use super::{AppState, compute};
 use crate::attitude::{Target, attitude};
 
@@ -158,11 +158,9 @@ pub async fn compute_attitude(
     let limits = state.limits;
     compute(move || {
         request.target.validate("/target")?;
-        if !(0.0..=90.0).contains(&request.min_elevation_deg) {
-            return Err(ApiError::invalid(InputError::at("/min_elevation_deg", "must be in [0, 90]")));
-        }
+        elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
         let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let time = request.time.as_deref().map_or(Ok(set.epoch), |t| parse_time(t, "/time"))?;
+        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
         let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let target = Target { lat_deg: request.target.lat_deg, lon_deg: request.target.lon_deg, alt_m: request.target.alt_m };
         super::metrics::propagations(1);

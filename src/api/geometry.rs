@@ -12,13 +12,13 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::error::{ApiError, ApiJson, InputError};
-use super::source::{EarthName, HasOrbitSource, ModelName, orbit_request, parse_time};
+use super::source::{EarthName, HasOrbitSource, ModelName, elevation_mask, orbit_request, time_or};
 use super::{AppState, compute};
 use crate::frames::teme_to_ecef;
 use crate::geo::footprint::footprint;
 use crate::geo::track::{ground_track, split_at_antimeridian};
 use crate::orbit::orbit_geometry;
-use crate::time::{Instant, time_grid};
+use crate::time::time_grid;
 
 /// The media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
@@ -59,18 +59,6 @@ pub struct GeoJsonFeature {
     /// The feature's properties (see the operation).
     #[schema(value_type = Object)]
     pub properties: serde_json::Value,
-}
-
-fn time_or(text: &Option<String>, pointer: &str, default: Instant) -> Result<Instant, ApiError> {
-    text.as_deref().map_or(Ok(default), |t| parse_time(t, pointer))
-}
-
-fn range(value: f64, min: f64, max: f64, pointer: &str) -> Result<f64, ApiError> {
-    if (min..=max).contains(&value) {
-        Ok(value)
-    } else {
-        Err(ApiError::invalid(InputError::at(pointer, format!("must be in [{min}, {max}], found {value}"))))
-    }
 }
 
 fn properties(value: serde_json::Value) -> Option<JsonObject> {
@@ -134,7 +122,7 @@ pub async fn compute_ground_track(
     let limits = state.limits;
     compute(move || {
         let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let start = time_or(&request.start, "/start", set.epoch)?;
+        let start = time_or(request.start.as_deref(), "/start", set.epoch)?;
         if !(request.duration_s.is_finite() && request.duration_s >= 0.0) {
             return Err(ApiError::invalid(InputError::at("/duration_s", "must be a number of seconds ≥ 0")));
         }
@@ -220,7 +208,7 @@ pub async fn compute_footprint(
 ) -> Result<GeoJson<Feature>, ApiError> {
     let limits = state.limits;
     compute(move || {
-        range(request.min_elevation_deg, 0.0, 90.0, "/min_elevation_deg")?;
+        elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
         if !(3..=4096).contains(&request.points) {
             return Err(ApiError::invalid(InputError::at(
                 "/points",
@@ -228,7 +216,7 @@ pub async fn compute_footprint(
             )));
         }
         let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let time = time_or(&request.time, "/time", set.epoch)?;
+        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
@@ -321,7 +309,7 @@ pub async fn compute_orbit(
             )));
         }
         let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let time = time_or(&request.time, "/time", set.epoch)?;
+        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
             .map_err(|e| ApiError::propagation(&e, "/time"))?;

@@ -12,7 +12,8 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::error::{ApiError, ApiJson, InputError};
 use super::geometry::{GeoJson, GeoJsonFeatureCollection};
 use super::source::{
-    EarthName, HasOrbitSource, ModelName, Observer, OpsmodeName, default_strict, orbit_request, parse_time,
+    EarthName, HasOrbitSource, ModelName, Observer, OpsmodeName, default_strict, elevation_mask, orbit_request,
+    parse_time, time_or,
 };
 use super::{AppState, compute};
 use crate::catalog::{CatalogOptions, positions};
@@ -117,9 +118,7 @@ pub async fn compute_passes(
     let limits = state.limits;
     compute(move || {
         request.observer.validate("/observer")?;
-        if !(0.0..=90.0).contains(&request.min_elevation_deg) {
-            return Err(ApiError::invalid(InputError::at("/min_elevation_deg", "must be in [0, 90]")));
-        }
+        elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
         let max_s = limits.max_pass_days as f64 * 86_400.0;
         if !(0.0..=max_s).contains(&request.duration_s) {
             return Err(ApiError::invalid(InputError::at(
@@ -128,7 +127,7 @@ pub async fn compute_passes(
             )));
         }
         let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let start = request.start.as_deref().map_or(Ok(set.epoch), |t| parse_time(t, "/start"))?;
+        let start = time_or(request.start.as_deref(), "/start", set.epoch)?;
         let stop = start
             .checked_add_seconds(request.duration_s)
             .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;

@@ -181,6 +181,26 @@ impl SourceRef<'_> {
     }
 }
 
+/// An optional RFC 3339 time field, or `default` when absent.
+///
+/// # Errors
+/// 422 at `pointer`.
+pub fn time_or(text: Option<&str>, pointer: &str, default: Instant) -> Result<Instant, ApiError> {
+    text.map_or(Ok(default), |t| parse_time(t, pointer))
+}
+
+/// An elevation mask in degrees, which must lie in [0, 90].
+///
+/// # Errors
+/// 422 at `pointer`.
+pub fn elevation_mask(value: f64, pointer: &str) -> Result<f64, ApiError> {
+    if (0.0..=90.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ApiError::invalid(InputError::at(pointer, format!("must be in [0, 90] degrees, found {value}"))))
+    }
+}
+
 /// Parses an RFC 3339 time field.
 ///
 /// # Errors

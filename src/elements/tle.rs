@@ -148,25 +148,35 @@ fn parse_set(
 
 fn parse_name(line: Line<'_>, strict: bool) -> Result<String, ElementsError> {
     if strict {
-        check_characters(line, "name")?;
+        check_characters(line, "name", printable_ascii, "printable ASCII only")?;
     }
     let name = line.text.strip_prefix("0 ").unwrap_or(line.text).trim();
     Ok(name.to_owned())
 }
 
-/// Every character printable ASCII: no control characters, no non-ASCII (a
-/// non-breaking space pasted from a web page is the usual culprit).
-fn check_characters(line: Line<'_>, field: &str) -> Result<(), ElementsError> {
-    match line.text.chars().enumerate().find(|(_, c)| !(' '..='~').contains(c)) {
+/// Every character of the line `allowed`, else an error naming the first other
+/// one (a non-breaking space pasted from a web page is the usual culprit).
+fn check_characters(
+    line: Line<'_>,
+    field: &str,
+    allowed: impl Fn(char) -> bool,
+    expected: &str,
+) -> Result<(), ElementsError> {
+    match line.text.chars().enumerate().find(|(_, c)| !allowed(*c)) {
         None => Ok(()),
         Some((index, c)) => Err(ElementsError::new(
             Some(line.number),
             Some((index + 1, index + 1)),
             field,
             format!("the character U+{:04X} {:?}", u32::from(c), c),
-            "printable ASCII only",
+            expected,
         )),
     }
+}
+
+/// Strict lines: printable ASCII only, no control characters.
+fn printable_ascii(c: char) -> bool {
+    (' '..='~').contains(&c)
 }
 
 /// 2-digit TLE years: 57–99 are 1957–1999, 00–56 are 2000–2056.
@@ -321,7 +331,7 @@ pub(crate) mod strict {
 
     /// Checks one line's characters, length, fields and checksum.
     fn check_line(line: Line<'_>, fields: &[Field]) -> Result<(), ElementsError> {
-        check_characters(line, "character")?;
+        check_characters(line, "character", printable_ascii, "printable ASCII only")?;
         let text = line.text;
         if text.len() == LINE_LENGTH - 1 && line.padded_len >= LINE_LENGTH {
             let computed = checksum(text.as_bytes());
@@ -497,17 +507,8 @@ mod lenient {
 
     impl<'a> Reader<'a> {
         fn new(line: Line<'a>) -> Result<Self, ElementsError> {
-            if let Some((index, c)) =
-                line.text.chars().enumerate().find(|(_, c)| !c.is_ascii() || (c.is_ascii_control() && *c != '\t'))
-            {
-                return Err(ElementsError::new(
-                    Some(line.number),
-                    Some((index + 1, index + 1)),
-                    "character",
-                    format!("the character U+{:04X} {:?}", u32::from(c), c),
-                    "ASCII letters, digits, signs, points and blanks",
-                ));
-            }
+            let allowed = |c: char| c.is_ascii() && (!c.is_ascii_control() || c == '\t');
+            check_characters(line, "character", allowed, "ASCII letters, digits, signs, points and blanks")?;
             Ok(Self { line, tokens: tokens(line.text), next: 0, places: Vec::new() })
         }
 

@@ -82,6 +82,12 @@ pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
     d.min(360.0 - d)
 }
 
+/// The first 68 characters of `line` and its NORAD checksum digit.
+pub fn with_checksum(line: &str) -> String {
+    let body: String = line.chars().take(68).collect();
+    format!("{body}{}", satrack::elements::tle_checksum(body.as_bytes()))
+}
+
 /// The thesis' eight hand-written sets, (name, three-line text).
 pub fn thesis_sets() -> Vec<(String, String)> {
     let text = fixture_text("thesis.tle");

@@ -270,17 +270,6 @@ async fn alpha5_catalog_numbers_decode() {
     // The ISS set renumbered T0000 (= 270000); checksums recomputed: 'T' counts 0.
     let line1 = "1 T0000U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  999";
     let line2 = "2 T0000  51.6388 239.6867 0000584  94.6274 310.4783 15.4953325140457";
-    let with_checksum = |line: &str| {
-        let sum: u32 = line
-            .bytes()
-            .map(|b| match b {
-                b'0'..=b'9' => u32::from(b - b'0'),
-                b'-' => 1,
-                _ => 0,
-            })
-            .sum();
-        format!("{line}{}", sum % 10)
-    };
     let text = format!("{}\n{}", with_checksum(line1), with_checksum(line2));
     let reply = post("/v1/elements", &json!({"tle": text})).await;
     assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));

@@ -15,18 +15,9 @@ fn splice(line: &str, first: usize, last: usize, with: &str) -> String {
     format!("{}{}{}", &line[..first - 1], with, &line[last..])
 }
 
-/// `line` (without its checksum) with a valid checksum appended.
+/// `line` with its checksum column recomputed.
 fn checksummed(line: &str) -> String {
-    let body = &line[..68];
-    let sum: u32 = body
-        .bytes()
-        .map(|b| match b {
-            b'0'..=b'9' => u32::from(b - b'0'),
-            b'-' => 1,
-            _ => 0,
-        })
-        .sum();
-    format!("{body}{}", sum % 10)
+    with_checksum(line)
 }
 
 struct Case {

@@ -67,6 +67,15 @@ fn request(port: u16, method: &str, path: &str, body: &str) -> (u16, usize) {
     (status, response.len() - body_start)
 }
 
+/// The server's /metrics text.
+fn metrics(port: u16) -> String {
+    let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    write!(stream, "GET /metrics HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").unwrap();
+    let mut response = String::new();
+    stream.read_to_string(&mut response).unwrap();
+    response
+}
+
 #[test]
 fn sigterm_lets_in_flight_requests_finish_then_exits_0() {
     let server = Server::start(&[]);
@@ -78,7 +87,12 @@ fn sigterm_lets_in_flight_requests_finish_then_exits_0() {
     })
     .to_string();
     let in_flight = std::thread::spawn(move || request(port, "POST", "/v1/ephemeris", &body));
-    std::thread::sleep(Duration::from_millis(150));
+    // Signal only once the server is working on it (the metrics request counts itself).
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !metrics(port).lines().any(|l| l.starts_with("satrack_http_requests_in_flight ") && !l.ends_with(" 1")) {
+        assert!(Instant::now() < deadline, "the request never started");
+        std::thread::sleep(Duration::from_millis(5));
+    }
     server.signal("TERM");
     let (status, length) = in_flight.join().unwrap();
     assert_eq!(status, 200, "the in-flight request completes");

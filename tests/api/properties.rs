@@ -123,12 +123,7 @@ mod parser {
         ) {
             let line1 = format!("1 25544U 98067A   08{day:012.8} -.00002182  00000-0 {bstar_mantissa:05}{bstar_exponent:+} 0  292");
             let line2 = format!("2 25544 {inclination:8.4} 247.4627 {eccentricity:07} 130.5360 325.0288 {mean_motion:11.8}56353");
-            let with_checksum = |line: String| {
-                let body: String = line.chars().take(68).collect();
-                let sum: u32 = body.bytes().map(|b| match b { b'0'..=b'9' => u32::from(b - b'0'), b'-' => 1, _ => 0 }).sum();
-                format!("{body}{}", sum % 10)
-            };
-            exercise(&format!("{}\n{}", with_checksum(line1), with_checksum(line2)));
+            exercise(&format!("{}\n{}", crate::common::with_checksum(&line1), crate::common::with_checksum(&line2)));
         }
 
         #[test]
