@@ -91,3 +91,31 @@ async fn metrics_count_requests_by_route_and_status_and_propagations() {
         assert!(text.contains(needle), "{needle} missing from\n{text}");
     }
 }
+
+async fn preflight(config: &Config, origin: &str) -> axum::http::HeaderMap {
+    let request = Request::builder()
+        .method("OPTIONS")
+        .uri("/v1/elements")
+        .header("origin", origin)
+        .header("access-control-request-method", "POST")
+        .header("access-control-request-headers", "content-type")
+        .body(Body::empty())
+        .unwrap();
+    satrack::api::app(config).oneshot(request).await.unwrap().headers().clone()
+}
+
+#[tokio::test]
+async fn cors_is_off_by_default_and_exact_when_configured() {
+    let none = preflight(&Config::default(), "https://maps.example.org").await;
+    assert!(none.get("access-control-allow-origin").is_none());
+
+    let listed = Config { cors_origins: vec!["https://maps.example.org".into()], ..Config::default() };
+    let allowed = preflight(&listed, "https://maps.example.org").await;
+    assert_eq!(allowed.get("access-control-allow-origin").unwrap(), "https://maps.example.org");
+    assert!(preflight(&listed, "https://evil.example").await.get("access-control-allow-origin").is_none());
+
+    let any = Config { cors_origins: vec!["*".into()], ..Config::default() };
+    let wildcard = preflight(&any, "https://anyone.example").await;
+    assert_eq!(wildcard.get("access-control-allow-origin").unwrap(), "*");
+    assert!(wildcard.get("access-control-allow-credentials").is_none(), "never credentials with a wildcard");
+}
