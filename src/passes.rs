@@ -45,6 +45,39 @@ pub struct Pass {
     pub los_at_window_end: bool,
 }
 
+/// How long a satellite far from a site stays out of its view: it can only be
+/// seen within the central angle `reach` of the site, and the angle between them
+/// changes at most at `rate` (the satellite's angular rate at perigee, with a
+/// margin for perturbations, plus the Earth's rotation).
+struct OutOfView {
+    reach_rad: f64,
+    rate_rad_s: f64,
+}
+
+impl OutOfView {
+    fn new(set: &ElementSet, site: &Site, mask_deg: f64) -> Self {
+        let e = set.elements.eccentricity;
+        let farthest_km = 1.05 * set.semi_major_axis_km() * (1.0 + e) + 50.0;
+        let mask = mask_deg.to_radians();
+        // The horizon of a sphere through the site; half a degree more for the
+        // ellipsoid's vertical, which leans up to 0.19° from the radial one.
+        let reach_rad =
+            (site.position_km.norm() * mask.cos() / farthest_km).clamp(-1.0, 1.0).acos() - mask + 0.5f64.to_radians();
+        let mean_motion_rad_s = set.elements.mean_motion * std::f64::consts::TAU / 86_400.0;
+        let perigee_rate_factor = (1.0 + e).powi(2) / (1.0 - e * e).powf(1.5);
+        Self {
+            reach_rad,
+            rate_rad_s: 1.25 * mean_motion_rad_s * perigee_rate_factor + crate::time::EARTH_ROTATION_RAD_S,
+        }
+    }
+
+    /// Seconds during which a satellite at central angle `central_rad` from the
+    /// site certainly stays out of view.
+    fn quiet_s(&self, central_rad: f64) -> f64 {
+        ((central_rad - self.reach_rad) / self.rate_rad_s).max(0.0)
+    }
+}
+
 /// The search step for an orbit, seconds: one degree of mean anomaly scaled down
 /// by the perigee rate factor, within [1, 300] s.
 pub fn search_step_s(set: &ElementSet) -> f64 {
@@ -71,6 +104,16 @@ impl Elevation<'_> {
         let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let look = self.site.look_angles(&r, &v);
         Ok((look.elevation_deg - self.mask_deg, look.azimuth_deg))
+    }
+
+    /// Elevation above the mask and the angle at the Earth's centre between the
+    /// satellite and the site (rad) at `offset_s`.
+    fn sample(&self, sampler: &mut Sampler<'_>, offset_s: f64) -> Result<(f64, f64), PropagationError> {
+        let time = self.time(offset_s);
+        let state = sampler.at(time)?;
+        let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+        let central = r.cross(&self.site.position_km).norm().atan2(r.dot(&self.site.position_km));
+        Ok((self.site.look_angles(&r, &v).elevation_deg - self.mask_deg, central))
     }
 
     /// The root of e − mask in [a, b] (values fa, fb of opposite signs) by bisection.
@@ -150,17 +193,35 @@ pub fn passes(
     // it and its neighbour farther from the epoch.
     let epoch_offset = propagator.epoch().seconds_since(start);
     let split = grid.partition_point(|&t| t < epoch_offset);
+    // Grid points that the satellite provably cannot be seen from are skipped:
+    // they keep −∞ (below the mask) and no extremum is looked for next to them.
+    let out_of_view = OutOfView::new(set, site, min_elevation_deg);
     let mut states: Vec<Option<Sampler<'_>>> = vec![None; grid.len()];
-    let mut values = vec![0.0; grid.len()];
+    let mut values = vec![f64::NEG_INFINITY; grid.len()];
+    let mut skipped = vec![false; grid.len()];
     let mut forward = propagator.sampler();
+    let mut resume = f64::NEG_INFINITY;
     for i in split..grid.len() {
         states[i] = Some(forward.clone());
-        values[i] = elevation.at(&mut forward, grid[i])?.0;
+        if grid[i] < resume {
+            skipped[i] = true;
+            continue;
+        }
+        let (f, central) = elevation.sample(&mut forward, grid[i])?;
+        values[i] = f;
+        resume = grid[i] + out_of_view.quiet_s(central);
     }
     let mut backward = propagator.sampler();
+    let mut resume = f64::INFINITY;
     for i in (0..split).rev() {
         states[i] = Some(backward.clone());
-        values[i] = elevation.at(&mut backward, grid[i])?.0;
+        if grid[i] > resume {
+            skipped[i] = true;
+            continue;
+        }
+        let (f, central) = elevation.sample(&mut backward, grid[i])?;
+        values[i] = f;
+        resume = grid[i] - out_of_view.quiet_s(central);
     }
     let fresh = propagator.sampler();
     // The state valid throughout [grid[i], grid[j]] (i < j): the one taken at the
@@ -183,7 +244,7 @@ pub fn passes(
         let (t1, f1) = samples[i + 1];
         if (f0 >= 0.0) != (f1 >= 0.0) {
             crossings.push((elevation.root(state_between(i, i + 1), t0, f0, t1)?, f1 >= 0.0));
-        } else if i > 0 {
+        } else if i > 0 && !(skipped[i - 1] || skipped[i] || skipped[i + 1]) {
             // A local extremum at sample i on the same side of the mask as its
             // neighbours may still cross it between them.
             let (tp, fp) = samples[i - 1];

@@ -139,3 +139,39 @@ async fn pass_request_limits() {
         assert_eq!(problem["errors"][0]["pointer"], pointer, "{body}");
     }
 }
+
+#[test]
+fn skipping_out_of_view_stretches_loses_no_pass() {
+    // Every 200th object of the real catalog over Porto Alegre for a day, against
+    // a brute-force 10 s scan of the same chain: every visible sample lies in a
+    // pass found, and every pass found longer than 20 s holds a visible sample.
+    let catalog = satrack::elements::parse_catalog(&fixture_text("catalog/active-2023-07-04.txt"), true);
+    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
+    let stop = start.checked_add_seconds(86_400.0).unwrap();
+    let times = time_grid(start, stop, 10.0, 100_000).unwrap();
+    let mut checked = 0;
+    for entry in catalog.iter().step_by(200) {
+        let set = entry.result.as_ref().unwrap();
+        let propagator = Propagator::new(set, Model::Sgp4).unwrap();
+        let found = passes(set, &propagator, &site, start, stop, 0.0).unwrap();
+        let scan = ephemeris(&propagator, &times, Earth::Wgs84, Some(&site)).unwrap();
+        for point in scan.iter().filter(|p| p.look.unwrap().elevation_deg > 0.0) {
+            assert!(
+                found.iter().any(|p| p.aos <= point.time && point.time <= p.los),
+                "{}: visible at {} outside every pass",
+                set.norad_id(),
+                point.time
+            );
+        }
+        for pass in found.iter().filter(|p| p.los.seconds_since(p.aos) > 20.0) {
+            assert!(
+                scan.iter().any(|p| p.time >= pass.aos && p.time <= pass.los && p.look.unwrap().elevation_deg >= 0.0),
+                "{}: empty pass",
+                set.norad_id()
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 40);
+}
