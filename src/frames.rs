@@ -111,16 +111,20 @@ fn wgs84_latitude_height(rho2: f64, z: f64) -> (f64, f64) {
     let (mut s, mut c) = (WGS84_A_KM * z, B * p);
     let (mut num, mut den) = (z, p);
     for _ in 0..2 {
-        let n = (s * s + c * c).sqrt();
-        let (sin_beta, cos_beta) = (s / n, c / n);
+        let inverse_norm = 1.0 / (s * s + c * c).sqrt();
+        let (sin_beta, cos_beta) = (s * inverse_norm, c * inverse_norm);
         num = z + EP2 * B * sin_beta * sin_beta * sin_beta;
         den = p - WGS84_E2 * WGS84_A_KM * cos_beta * cos_beta * cos_beta;
         s = (1.0 - WGS84_F) * num;
         c = den;
     }
-    let n = (num * num + den * den).sqrt();
-    let (sin_phi, cos_phi) = (num / n, den / n);
-    (num.atan2(den).to_degrees(), p * cos_phi + z * sin_phi - WGS84_A_KM * (1.0 - WGS84_E2 * sin_phi * sin_phi).sqrt())
+    let inverse_norm = 1.0 / (num * num + den * den).sqrt();
+    let (sin_phi, cos_phi) = (num * inverse_norm, den * inverse_norm);
+    // den > 0 off the axis, and num/den = ±∞ on it gives ±90°: atan suffices.
+    (
+        (num / den).atan().to_degrees(),
+        p * cos_phi + z * sin_phi - WGS84_A_KM * (1.0 - WGS84_E2 * sin_phi * sin_phi).sqrt(),
+    )
 }
 
 /// ECEF position of a WGS84 geodetic point (latitude and longitude in degrees,

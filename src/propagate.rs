@@ -256,24 +256,23 @@ impl Sampler<'_> {
     ///
     /// # Errors
     /// As [`Propagator::at`].
-    #[inline]
+    #[inline(always)]
     pub fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
         let propagator = self.propagator;
         let seconds = time.seconds_since(propagator.epoch);
-        let days = seconds.abs() / 86_400.0;
-        // `days` is finite (it comes from integer nanoseconds), so `>` is complete.
-        if days > propagator.max_days_from_epoch {
+        // `seconds` is finite (it comes from integer nanoseconds), so `>` is complete.
+        if seconds.abs() > propagator.max_days_from_epoch * 86_400.0 {
             return Err(PropagationError::TooFarFromEpoch {
                 time,
                 epoch: propagator.epoch,
-                days_from_epoch: days,
+                days_from_epoch: seconds.abs() / 86_400.0,
                 max_days: propagator.max_days_from_epoch,
             });
         }
         let state = match &propagator.engine {
             Engine::Kepler(orbit) => orbit.state(seconds),
             Engine::Sgp4(constants) => {
-                let minutes = seconds / 60.0;
+                let minutes = seconds * (1.0 / 60.0);
                 if let Some(state) = &self.resonance {
                     let t = state.t();
                     if (t != 0.0 && t.is_sign_positive() != minutes.is_sign_positive()) || minutes.abs() < t.abs() {

@@ -107,7 +107,7 @@ impl Instant {
     pub fn seconds_since(self, earlier: Instant) -> f64 {
         // The difference is exact in integers; only the final conversion rounds.
         match self.unix_nanos.checked_sub(earlier.unix_nanos) {
-            Some(nanos) => nanos as f64 / 1e9,
+            Some(nanos) => nanos as f64 * 1e-9,
             None => (i128::from(self.unix_nanos) - i128::from(earlier.unix_nanos)) as f64 / 1e9,
         }
     }
