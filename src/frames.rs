@@ -5,7 +5,7 @@
 //! without polar motion (a pseudo-Earth-fixed frame whose pole differs from the
 //! ITRF's by the polar motion, at most about 0.5″, ~15 m at the surface).
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
 use crate::time::EARTH_ROTATION_RAD_S;
 
@@ -53,11 +53,6 @@ pub fn teme_to_ecef(position_km: &Vector, velocity_km_s: &Vector, gmst_rad: f64)
     let r = rotate(position_km);
     let v = rotate(velocity_km_s) - Vector::new(-EARTH_ROTATION_RAD_S * r.y, EARTH_ROTATION_RAD_S * r.x, 0.0);
     (r, v)
-}
-
-/// The rotation R3(θ) that takes TEME vectors into ECEF ones.
-pub fn teme_to_ecef_rotation(gmst_rad: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector::z_axis(), -gmst_rad)
 }
 
 /// Longitude of an ECEF vector in degrees, [−180, 180).
@@ -223,11 +218,6 @@ impl Site {
             north: Vector::new(-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat),
             up: up_vector(lat_deg, lon_deg),
         }
-    }
-
-    /// The local up unit vector (ECEF).
-    pub fn up(&self) -> Vector {
-        self.up
     }
 
     /// Elevation in degrees of an ECEF position seen from this site.
