@@ -97,23 +97,21 @@ impl Elevation<'_> {
         self.start.checked_add_seconds(offset_s).unwrap_or(self.start)
     }
 
-    /// Elevation above the mask and azimuth at `offset_s` after the window start.
-    fn at(&self, sampler: &mut Sampler<'_>, offset_s: f64) -> Result<(f64, f64), PropagationError> {
+    /// What the site sees at `offset_s` after the window start: the elevation
+    /// above the mask (degrees), the azimuth (degrees) and the angle at the
+    /// Earth's centre between the satellite and the site (rad).
+    fn look(&self, sampler: &mut Sampler<'_>, offset_s: f64) -> Result<(f64, f64, f64), PropagationError> {
         let time = self.time(offset_s);
         let state = sampler.at(time)?;
         let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let look = self.site.look_angles(&r, &v);
-        Ok((look.elevation_deg - self.mask_deg, look.azimuth_deg))
+        let central = r.cross(&self.site.position_km).norm().atan2(r.dot(&self.site.position_km));
+        Ok((look.elevation_deg - self.mask_deg, look.azimuth_deg, central))
     }
 
-    /// Elevation above the mask and the angle at the Earth's centre between the
-    /// satellite and the site (rad) at `offset_s`.
-    fn sample(&self, sampler: &mut Sampler<'_>, offset_s: f64) -> Result<(f64, f64), PropagationError> {
-        let time = self.time(offset_s);
-        let state = sampler.at(time)?;
-        let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
-        let central = r.cross(&self.site.position_km).norm().atan2(r.dot(&self.site.position_km));
-        Ok((self.site.look_angles(&r, &v).elevation_deg - self.mask_deg, central))
+    /// The elevation above the mask at `offset_s`, degrees.
+    fn above_mask(&self, sampler: &mut Sampler<'_>, offset_s: f64) -> Result<f64, PropagationError> {
+        Ok(self.look(sampler, offset_s)?.0)
     }
 
     /// The root of e − mask in [a, b] (values fa, fb of opposite signs) by bisection.
@@ -121,7 +119,7 @@ impl Elevation<'_> {
         let mut sampler = sampler.clone();
         while b - a > ROOT_TOLERANCE_S {
             let m = 0.5 * (a + b);
-            let (fm, _) = self.at(&mut sampler, m)?;
+            let fm = self.above_mask(&mut sampler, m)?;
             if (fm >= 0.0) == (fa >= 0.0) {
                 a = m;
                 fa = fm;
@@ -145,25 +143,25 @@ impl Elevation<'_> {
         let sign = if maximum { 1.0 } else { -1.0 };
         let mut c = b - INVPHI * (b - a);
         let mut d = a + INVPHI * (b - a);
-        let mut fc = sign * self.at(&mut sampler.clone(), c)?.0;
-        let mut fd = sign * self.at(&mut sampler.clone(), d)?.0;
+        let mut fc = sign * self.above_mask(&mut sampler.clone(), c)?;
+        let mut fd = sign * self.above_mask(&mut sampler.clone(), d)?;
         while b - a > MAXIMUM_TOLERANCE_S {
             if fc > fd {
                 b = d;
                 d = c;
                 fd = fc;
                 c = b - INVPHI * (b - a);
-                fc = sign * self.at(&mut sampler.clone(), c)?.0;
+                fc = sign * self.above_mask(&mut sampler.clone(), c)?;
             } else {
                 a = c;
                 c = d;
                 fc = fd;
                 d = a + INVPHI * (b - a);
-                fd = sign * self.at(&mut sampler.clone(), d)?.0;
+                fd = sign * self.above_mask(&mut sampler.clone(), d)?;
             }
         }
         let t = 0.5 * (a + b);
-        Ok((t, self.at(&mut sampler, t)?.0))
+        Ok((t, self.above_mask(&mut sampler, t)?))
     }
 }
 
@@ -207,7 +205,7 @@ pub fn passes(
             skipped[i] = true;
             continue;
         }
-        let (f, central) = elevation.sample(&mut forward, grid[i])?;
+        let (f, _, central) = elevation.look(&mut forward, grid[i])?;
         values[i] = f;
         resume = grid[i] + out_of_view.quiet_s(central);
     }
@@ -219,7 +217,7 @@ pub fn passes(
             skipped[i] = true;
             continue;
         }
-        let (f, central) = elevation.sample(&mut backward, grid[i])?;
+        let (f, _, central) = elevation.look(&mut backward, grid[i])?;
         values[i] = f;
         resume = grid[i] - out_of_view.quiet_s(central);
     }
@@ -297,7 +295,8 @@ pub fn passes(
             }
             let mut looks = Vec::with_capacity(candidates.len());
             for &t in &candidates {
-                looks.push((t, elevation.at(&mut propagator.sampler(), t)?));
+                let (above, azimuth, _) = elevation.look(&mut propagator.sampler(), t)?;
+                looks.push((t, (above, azimuth)));
             }
             let (tca, (peak, tca_azimuth)) =
                 looks.iter().copied().max_by(|a, b| a.1.0.total_cmp(&b.1.0)).unwrap_or((aos, (0.0, 0.0)));

@@ -481,3 +481,19 @@ proptest! {
         check_footprint(&area, &r, earth, mask, 3.0);
     }
 }
+
+#[tokio::test]
+async fn ground_track_work_is_bounded() {
+    let fixture = fixture_json("ground_track_reference.json");
+    let tle = tle_of(&fixture["tracks"][0]);
+    for (body, pointer, says) in [
+        (json!({"tle": tle, "duration_s": 86_400, "step_s": 0.5}), "/step_s", "limit is 100000"),
+        (json!({"tle": tle, "step_s": 0}), "/step_s", "positive"),
+        (json!({"tle": tle, "duration_s": -1}), "/duration_s", "≥ 0"),
+        (json!({"tle": tle, "start": "2040-01-01T00:00:00Z"}), "/start", "limit is 3650 days"),
+    ] {
+        let problem = assert_problem(&post("/v1/ground-track", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
+        assert_eq!(problem["errors"][0]["pointer"], pointer, "{body}");
+        assert!(problem["detail"].as_str().unwrap().contains(says), "{problem}");
+    }
+}
