@@ -7,18 +7,20 @@
 //! * `full_point_with_observer`: the same plus look angles from a site.
 //!
 //! Then a 24 h ground track, and the passes of the whole 8,109-object catalog
-//! over one station for 24 h (on all cores).
+//! over one station for 24 h (on all cores), and the cost of a step of SDP4's
+//! resonance integrator.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
-use satrack::catalog::{self, CatalogOptions};
+use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::{parse_catalog, parse_tle};
 use satrack::ephemeris::point;
 use satrack::frames::{Earth, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::propagate::{Model, Opsmode, Propagator};
 use satrack::time::{Instant, time_grid};
+use satrack::work::Cancel;
 
 const CASES: [(&str, &str); 2] = [
     (
@@ -117,7 +119,7 @@ fn ground_track_24h(c: &mut Criterion) {
 /// was fetched.
 fn catalog_passes_24h(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
-    let catalog = parse_catalog(&std::fs::read_to_string(path).unwrap(), true);
+    let entries = parse_catalog(&std::fs::read_to_string(path).unwrap(), true);
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let stop = start.checked_add_seconds(86_400.0).unwrap();
@@ -125,16 +127,35 @@ fn catalog_passes_24h(c: &mut Criterion) {
         model: Model::Sgp4,
         opsmode: Opsmode::Afspc,
         max_days_from_epoch: 3650.0,
-        earth: Earth::Wgs84,
+        cancel: Cancel::new(),
     };
+    let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_passes_24h");
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
     group.throughput(Throughput::Elements(catalog.len() as u64));
     group.bench_function("porto_alegre_0deg", |b| {
-        b.iter(|| black_box(catalog::passes(&catalog, &site, start, stop, 0.0, options)))
+        b.iter(|| black_box(catalog.passes(&site, start, stop, 0.0).unwrap()))
     });
     group.finish();
 }
 
-criterion_group!(benches, bench, ground_track_24h, catalog_passes_24h);
+/// One walk of SDP4's resonance integrator from the epoch out ten years (7,300
+/// steps of 720 min) for a Molniya orbit: the cost `work::RESONANCE_STEP`
+/// weighs against a propagation.
+fn resonance_step(c: &mut Criterion) {
+    let set = parse_tle(
+        "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
+         2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585",
+        true,
+    )
+    .unwrap();
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let ten_years = set.epoch.checked_add_seconds(3_650.0 * 86_400.0).unwrap();
+    let mut group = c.benchmark_group("resonance_step");
+    group.throughput(Throughput::Elements(7_300));
+    group.bench_function("molniya_walk_10_years", |b| b.iter(|| black_box(propagator.at(ten_years).unwrap())));
+    group.finish();
+}
+
+criterion_group!(benches, bench, ground_track_24h, catalog_passes_24h, resonance_step);
 criterion_main!(benches);

@@ -1,5 +1,5 @@
 //! Whole catalogs: every set's position at one time, or every set's passes over
-//! one station, on all cores.
+//! one station, on all cores of the rayon pool the caller runs them in.
 
 use rayon::prelude::*;
 
@@ -9,6 +9,7 @@ use crate::frames::{Earth, Geodetic, Site};
 use crate::passes::Pass;
 use crate::propagate::{Model, Opsmode, PropagationError, Propagator};
 use crate::time::Instant;
+use crate::work::{Cancel, Work};
 
 /// Where one satellite of a catalog is.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,7 +36,7 @@ pub struct CatalogFailure {
 }
 
 /// How to propagate a catalog.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct CatalogOptions {
     /// The propagation model.
     pub model: Model,
@@ -43,39 +44,171 @@ pub struct CatalogOptions {
     pub opsmode: Opsmode,
     /// The bound on |t − epoch|, days.
     pub max_days_from_epoch: f64,
-    /// Earth model for the sub-satellite points.
-    pub earth: Earth,
+    /// Stops the work (every propagator carries it, and each set checks it first).
+    pub cancel: Cancel,
 }
 
-impl CatalogOptions {
-    fn propagator(&self, set: &ElementSet) -> Result<Propagator, PropagationError> {
-        Propagator::new(set, self.model)
-            .map(|p| p.with_opsmode(self.opsmode).with_max_days_from_epoch(self.max_days_from_epoch))
+/// A catalog ready to propagate: each entry's set and propagator, or why it has
+/// none. Made once, it is estimated ([`Catalog::positions_work`],
+/// [`Catalog::passes_work`]) and then propagated without building anything again.
+#[derive(Debug, Clone)]
+pub struct Catalog {
+    members: Vec<Result<Member, CatalogFailure>>,
+    cancel: Cancel,
+}
+
+#[derive(Debug, Clone)]
+struct Member {
+    index: usize,
+    line: usize,
+    set: ElementSet,
+    propagator: Propagator,
+}
+
+impl Member {
+    fn failure(&self, error: &PropagationError) -> CatalogFailure {
+        CatalogFailure { index: self.index, line: self.line, reason: error.to_string() }
     }
 }
 
-/// Every entry's position at `time`, in catalog order; the sets that fail (parse
-/// or propagation) come back as failures and the rest are still answered.
-pub fn positions(
-    entries: &[CatalogEntry],
-    time: Instant,
-    options: CatalogOptions,
-) -> Vec<Result<CatalogPosition, CatalogFailure>> {
-    let gmst = time.gmst_rad();
-    entries
-        .par_iter()
-        .map(|entry| {
-            let failure = |reason: String| CatalogFailure { index: entry.index, line: entry.first_line, reason };
-            let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
-            let state = options.propagator(set).and_then(|p| p.at(time)).map_err(|e| failure(e.to_string()))?;
-            Ok(CatalogPosition {
-                index: entry.index,
-                name: set.name().map(str::to_owned),
-                norad_id: set.norad_id(),
-                subpoint: options.earth.subpoint_of_teme(&state.position_km, gmst),
+impl Catalog {
+    /// Builds every entry's propagator, on all cores of the current rayon pool.
+    pub fn new(entries: &[CatalogEntry], options: &CatalogOptions) -> Self {
+        let members = entries
+            .par_iter()
+            .map(|entry| {
+                let failure = |reason: String| CatalogFailure { index: entry.index, line: entry.first_line, reason };
+                let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
+                let propagator = Propagator::new(set, options.model)
+                    .map_err(|e| failure(e.to_string()))?
+                    .with_opsmode(options.opsmode)
+                    .with_max_days_from_epoch(options.max_days_from_epoch)
+                    .with_cancel(options.cancel.clone());
+                Ok(Member { index: entry.index, line: entry.first_line, set: set.clone(), propagator })
             })
-        })
-        .collect()
+            .collect();
+        Self { members, cancel: options.cancel.clone() }
+    }
+
+    /// How many entries the catalog has (with or without a propagator).
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    /// Whether the catalog has no entries.
+    pub fn is_empty(&self) -> bool {
+        self.members.is_empty()
+    }
+
+    fn ready(&self) -> impl Iterator<Item = &Member> {
+        self.members.iter().filter_map(|m| m.as_ref().ok())
+    }
+
+    /// The work of [`Catalog::positions`] at `time`.
+    pub fn positions_work(&self, time: Instant) -> Work {
+        self.ready().map(|m| crate::work::sampling(&m.propagator, 1, time, time)).sum()
+    }
+
+    /// The work of [`Catalog::passes`] from `start` to `stop`.
+    pub fn passes_work(&self, start: Instant, stop: Instant) -> Work {
+        self.ready().map(|m| crate::passes::search_work(&m.set, &m.propagator, start, stop)).sum()
+    }
+
+    /// At most how many passes [`Catalog::passes`] from `start` to `stop` finds:
+    /// two per revolution (a Molniya's dip can split one) and one more, per set.
+    pub fn passes_bound(&self, start: Instant, stop: Instant) -> u64 {
+        let span_min = stop.seconds_since(start).max(0.0) / 60.0;
+        self.ready().map(|m| (2.0 * span_min / m.set.period_min()).ceil() as u64 + 1).sum()
+    }
+
+    /// Every entry's position at `time`, in catalog order, over `earth`; the
+    /// sets that fail (parse or propagation) come back as failures and the rest
+    /// are still answered.
+    ///
+    /// # Errors
+    /// [`PropagationError::Cancelled`] when the catalog's token was raised.
+    pub fn positions(
+        &self,
+        time: Instant,
+        earth: Earth,
+    ) -> Result<Vec<Result<CatalogPosition, CatalogFailure>>, PropagationError> {
+        let gmst = time.gmst_rad();
+        let found: Vec<_> = self
+            .members
+            .par_iter()
+            .map(|member| {
+                let member = member.as_ref().map_err(Clone::clone)?;
+                if self.cancel.is_cancelled() {
+                    return Err(member.failure(&PropagationError::Cancelled));
+                }
+                let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
+                Ok(CatalogPosition {
+                    index: member.index,
+                    name: member.set.name().map(str::to_owned),
+                    norad_id: member.set.norad_id(),
+                    subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
+                })
+            })
+            .collect();
+        self.checked(found)
+    }
+
+    /// Every entry's passes over `site` between `start` and `stop` at or above
+    /// `min_elevation_deg`, in catalog order; the sets that fail (parse or
+    /// propagation, e.g. a decay inside the window) come back as failures and
+    /// the rest are still answered.
+    ///
+    /// # Errors
+    /// [`PropagationError::Cancelled`] when the catalog's token was raised.
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
+    /// use satrack::{propagate::{Model, Opsmode}, work::Cancel};
+    /// let entries = parse_catalog("ISS (ZARYA)\n\
+    ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+    ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
+    /// let options = CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() };
+    /// let catalog = Catalog::new(&entries, &options);
+    /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    /// let start = entries[0].result.as_ref().unwrap().epoch;
+    /// let stop = start.checked_add_seconds(86_400.0).unwrap();
+    /// let found = catalog.passes(&site, start, stop, 10.0)?;
+    /// assert!(!found[0].as_ref().unwrap().passes.is_empty());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn passes(
+        &self,
+        site: &Site,
+        start: Instant,
+        stop: Instant,
+        min_elevation_deg: f64,
+    ) -> Result<Vec<Result<CatalogPasses, CatalogFailure>>, PropagationError> {
+        let found: Vec<_> = self
+            .members
+            .par_iter()
+            .map(|member| {
+                let member = member.as_ref().map_err(Clone::clone)?;
+                if self.cancel.is_cancelled() {
+                    return Err(member.failure(&PropagationError::Cancelled));
+                }
+                let found =
+                    crate::passes::passes(&member.set, &member.propagator, site, start, stop, min_elevation_deg)
+                        .map_err(|e| member.failure(&e))?;
+                Ok(CatalogPasses {
+                    index: member.index,
+                    name: member.set.name().map(str::to_owned),
+                    norad_id: member.set.norad_id(),
+                    passes: found,
+                })
+            })
+            .collect();
+        self.checked(found)
+    }
+
+    fn checked<T>(&self, found: T) -> Result<T, PropagationError> {
+        if self.cancel.is_cancelled() { Err(PropagationError::Cancelled) } else { Ok(found) }
+    }
 }
 
 /// The passes of one satellite of a catalog.
@@ -89,50 +222,4 @@ pub struct CatalogPasses {
     pub norad_id: u64,
     /// Its passes, in time order (see [`crate::passes::passes`]).
     pub passes: Vec<Pass>,
-}
-
-/// Every entry's passes over `site` between `start` and `stop` at or above
-/// `min_elevation_deg`, in catalog order; the sets that fail (parse or
-/// propagation, e.g. a decay inside the window) come back as failures and the
-/// rest are still answered. `options.earth` is not used: the site carries its own.
-///
-/// # Example
-/// ```
-/// use satrack::{catalog::{CatalogOptions, passes}, elements::parse_catalog, frames::{Earth, Site}};
-/// use satrack::propagate::{Model, Opsmode};
-/// let catalog = parse_catalog("ISS (ZARYA)\n\
-///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
-///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
-/// let options = CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, earth: Earth::Wgs84 };
-/// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
-/// let start = catalog[0].result.as_ref().unwrap().epoch;
-/// let stop = start.checked_add_seconds(86_400.0).unwrap();
-/// let found = passes(&catalog, &site, start, stop, 10.0, options);
-/// assert!(!found[0].as_ref().unwrap().passes.is_empty());
-/// ```
-pub fn passes(
-    entries: &[CatalogEntry],
-    site: &Site,
-    start: Instant,
-    stop: Instant,
-    min_elevation_deg: f64,
-    options: CatalogOptions,
-) -> Vec<Result<CatalogPasses, CatalogFailure>> {
-    entries
-        .par_iter()
-        .map(|entry| {
-            let failure = |reason: String| CatalogFailure { index: entry.index, line: entry.first_line, reason };
-            let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
-            let found = options
-                .propagator(set)
-                .and_then(|propagator| crate::passes::passes(set, &propagator, site, start, stop, min_elevation_deg))
-                .map_err(|e| failure(e.to_string()))?;
-            Ok(CatalogPasses {
-                index: entry.index,
-                name: set.name().map(str::to_owned),
-                norad_id: set.norad_id(),
-                passes: found,
-            })
-        })
-        .collect()
 }

@@ -59,11 +59,35 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=14))]
     pub max_catalog_pass_days: u64,
 
-    /// Most search-grid samples of a whole-catalog pass search (the sum over its
-    /// sets of window / search step).
-    #[arg(long, env = "SATRACK_MAX_CATALOG_PASS_SAMPLES", default_value_t = Limits::DEFAULT.max_catalog_pass_samples,
-          value_parser = clap::value_parser!(u64).range(1..=10_000_000_000))]
-    pub max_catalog_pass_samples: u64,
+    /// Most work one request may ask for, in propagations (one model evaluation
+    /// with its frames, about 0.3 µs): estimated from its samples, pass-search
+    /// grids and SDP4 resonance-integrator steps before any of it is done; past
+    /// it the request is refused with 422. The default is about 15 CPU-seconds at
+    /// most; the real 8,109-object catalog's passes for a day are estimated at
+    /// 25 million and take 2 CPU-seconds.
+    #[arg(long, env = "SATRACK_MAX_WORK", default_value_t = Limits::DEFAULT.max_work,
+          value_parser = clap::value_parser!(u64).range(1_000..=100_000_000_000))]
+    pub max_work: u64,
+
+    /// Memory the requests in progress may hold together, MiB: each is admitted
+    /// with its estimated working memory (503 and Retry-After while the budget is
+    /// spent; 422 when one request alone needs more than all of it). Keep it
+    /// under the container's memory limit less about 64 MiB for the process.
+    #[arg(long, env = "SATRACK_MEMORY_BUDGET_MIB", default_value_t = Limits::DEFAULT.memory_budget_mib,
+          value_parser = clap::value_parser!(u64).range(16..=1_048_576))]
+    pub memory_budget_mib: u64,
+
+    /// Threads of the pool that whole-catalog requests share (0: one per core).
+    /// Other requests never wait for this pool.
+    #[arg(long, env = "SATRACK_CATALOG_THREADS", default_value_t = 0,
+          value_parser = clap::value_parser!(u64).range(0..=1_024))]
+    pub catalog_threads: u64,
+
+    /// Whole-catalog requests served at once (they share the catalog pool); more
+    /// are refused with 503 and Retry-After rather than queued.
+    #[arg(long, env = "SATRACK_CATALOG_CONCURRENCY", default_value_t = 2,
+          value_parser = clap::value_parser!(u64).range(1..=1_024))]
+    pub catalog_concurrency: u64,
 
     /// Largest |t − epoch| a request may propagate to, days.
     #[arg(long, env = "SATRACK_MAX_DAYS_FROM_EPOCH", default_value_t = Limits::DEFAULT.max_days_from_epoch,
@@ -76,7 +100,7 @@ pub struct Config {
     pub concurrency_limit: u64,
 
     /// Time after which a request is answered with 503, seconds.
-    #[arg(long, env = "SATRACK_REQUEST_TIMEOUT_S", default_value_t = 30,
+    #[arg(long, env = "SATRACK_REQUEST_TIMEOUT_S", default_value_t = Limits::DEFAULT.request_timeout_s,
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
     pub request_timeout_s: u64,
 
@@ -100,10 +124,13 @@ impl Default for Config {
             max_catalog_sets: Limits::DEFAULT.max_catalog_sets,
             max_pass_days: Limits::DEFAULT.max_pass_days,
             max_catalog_pass_days: Limits::DEFAULT.max_catalog_pass_days,
-            max_catalog_pass_samples: Limits::DEFAULT.max_catalog_pass_samples,
+            max_work: Limits::DEFAULT.max_work,
+            memory_budget_mib: Limits::DEFAULT.memory_budget_mib,
+            catalog_threads: 0,
+            catalog_concurrency: 2,
             max_days_from_epoch: Limits::DEFAULT.max_days_from_epoch,
             concurrency_limit: 64,
-            request_timeout_s: 30,
+            request_timeout_s: Limits::DEFAULT.request_timeout_s,
             cors_origins: Vec::new(),
             command: None,
         }
@@ -119,8 +146,10 @@ impl Config {
             max_catalog_sets: self.max_catalog_sets,
             max_pass_days: self.max_pass_days,
             max_catalog_pass_days: self.max_catalog_pass_days,
-            max_catalog_pass_samples: self.max_catalog_pass_samples,
+            max_work: self.max_work,
+            memory_budget_mib: self.memory_budget_mib,
             max_days_from_epoch: self.max_days_from_epoch,
+            request_timeout_s: self.request_timeout_s,
         }
     }
 }
@@ -138,10 +167,14 @@ pub struct Limits {
     pub max_pass_days: u64,
     /// Longest whole-catalog pass search, days.
     pub max_catalog_pass_days: u64,
-    /// Most search-grid samples of a whole-catalog pass search.
-    pub max_catalog_pass_samples: u64,
+    /// Most work per request, in propagations.
+    pub max_work: u64,
+    /// Memory the requests in progress may hold together, MiB.
+    pub memory_budget_mib: u64,
     /// Largest |t − epoch|, days.
     pub max_days_from_epoch: u64,
+    /// Time a request may compute before it is stopped and answered 503, seconds.
+    pub request_timeout_s: u64,
 }
 
 impl Limits {
@@ -152,8 +185,10 @@ impl Limits {
         max_catalog_sets: 20_000,
         max_pass_days: 14,
         max_catalog_pass_days: 1,
-        max_catalog_pass_samples: 50_000_000,
+        max_work: 50_000_000,
+        memory_budget_mib: 320,
         max_days_from_epoch: 3_650,
+        request_timeout_s: 30,
     };
 }
 

@@ -34,23 +34,30 @@ pub fn point(
     earth: Earth,
     site: Option<&Site>,
 ) -> Result<EphemerisPoint, PropagationError> {
-    let teme = sampler.at(time)?;
+    Ok(point_from_state(time, sampler.at(time)?, earth, site))
+}
+
+/// The rest of the chain for a state already propagated to `time`: GMST,
+/// TEME → ECEF, geodetic (or spherical) coordinates, and look angles from `site`.
+#[inline(always)]
+pub fn point_from_state(time: Instant, teme: StateVector, earth: Earth, site: Option<&Site>) -> EphemerisPoint {
     let gmst_rad = time.gmst_rad();
     let (position_km, velocity_km_s) = teme_to_ecef(&teme.position_km, &teme.velocity_km_s, gmst_rad);
-    Ok(EphemerisPoint {
+    EphemerisPoint {
         time,
         teme,
         ecef: StateVector { position_km, velocity_km_s },
         gmst_rad,
         subpoint: earth.subpoint(&position_km),
         look: site.map(|site| site.look_angles(&position_km, &velocity_km_s)),
-    })
+    }
 }
 
-/// The ephemeris at each of `times`, in their order.
+/// The ephemeris at each of `times`, in their order (propagated in the order
+/// [`Propagator::states`] chooses, so any order of `times` costs the same).
 ///
 /// # Errors
-/// The first [`PropagationError`] met, e.g. the first decayed time.
+/// As [`Propagator::states`]: e.g. the first decayed time of a grid.
 ///
 /// # Example
 /// ```
@@ -68,6 +75,6 @@ pub fn ephemeris(
     earth: Earth,
     site: Option<&Site>,
 ) -> Result<Vec<EphemerisPoint>, PropagationError> {
-    let mut sampler = propagator.sampler();
-    times.iter().map(|&time| point(&mut sampler, time, earth, site)).collect()
+    let states = propagator.states(times)?;
+    Ok(times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, site)).collect())
 }

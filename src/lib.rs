@@ -21,7 +21,9 @@
 //! * [`attitude`]: pointing the boresight at a ground target (Attitude_Estimation).
 //! * [`passes`]: AOS, TCA and LOS over a station.
 //! * [`catalog`]: whole catalogs, positions at one time or passes over a station,
-//!   on all cores.
+//!   on all cores (whichever rayon pool the caller runs them in).
+//! * [`work`]: the cost of a computation, estimated before it starts, and the
+//!   token that stops it once started.
 //!
 //! ## Conventions
 //! * Units are in the names: `_km`, `_km_s`, `_deg`, `_rad`, `_m`, `_s`, `_min`.
@@ -41,6 +43,7 @@ pub mod orbit;
 pub mod passes;
 pub mod propagate;
 pub mod time;
+pub mod work;
 
 #[cfg(feature = "server")]
 pub mod api;

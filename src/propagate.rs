@@ -16,6 +16,7 @@
 use crate::elements::{ElementSet, MU_KM3_S2};
 use crate::frames::Vector;
 use crate::time::Instant;
+use crate::work::{CHECK_EVERY, Cancel};
 
 /// Radius below which a satellite has decayed, km (WGS72 aₑ, Vallado's error 6).
 pub const DECAY_RADIUS_KM: f64 = 6_378.135;
@@ -95,6 +96,10 @@ pub enum PropagationError {
         /// The limit in days.
         max_days: f64,
     },
+    /// The work was stopped through its [`Cancel`] token (a deadline passed, or
+    /// whoever asked for it went away).
+    #[error("the computation was stopped before it finished")]
+    Cancelled,
 }
 
 /// The thesis' two-body orbit, precomputed for fast evaluation.
@@ -170,6 +175,7 @@ pub struct Propagator {
     epoch: Instant,
     max_days_from_epoch: f64,
     opsmode: Opsmode,
+    cancel: Option<Cancel>,
 }
 
 impl Propagator {
@@ -197,7 +203,13 @@ impl Propagator {
             )),
             Model::Kepler => Engine::Kepler(TwoBody::new(set)),
         };
-        Ok(Self { engine, epoch: set.epoch, max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH, opsmode: Opsmode::Afspc })
+        Ok(Self {
+            engine,
+            epoch: set.epoch,
+            max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH,
+            opsmode: Opsmode::Afspc,
+            cancel: None,
+        })
     }
 
     /// The same propagator in another SGP4 operation mode (no effect on Kepler).
@@ -209,6 +221,13 @@ impl Propagator {
     /// The same propagator with another bound on |t − epoch| in days.
     pub fn with_max_days_from_epoch(mut self, days: f64) -> Self {
         self.max_days_from_epoch = days;
+        self
+    }
+
+    /// The same propagator, stopping with [`PropagationError::Cancelled`] once
+    /// `cancel` is raised (checked every [`CHECK_EVERY`] evaluations of each sampler).
+    pub fn with_cancel(mut self, cancel: Cancel) -> Self {
+        self.cancel = Some(cancel);
         self
     }
 
@@ -231,7 +250,70 @@ impl Propagator {
     /// the epoch at every sample (the crate's `propagate` does, so its cost grows
     /// with |t − epoch|).
     pub fn sampler(&self) -> Sampler<'_> {
-        Sampler { propagator: self, resonance: self.initial_resonance() }
+        Sampler { propagator: self, resonance: self.initial_resonance(), countdown: CHECK_EVERY }
+    }
+
+    /// The states at `times`, in their order. For an orbit whose resonance
+    /// integrator carries state, they are evaluated outward from the epoch on
+    /// each side (the integrator then walks out once per side, whatever the
+    /// order of `times`), and put back in the order asked for.
+    ///
+    /// # Errors
+    /// The error met nearest the epoch on each side (the first decayed time of a
+    /// grid); of the two, the one for the earlier entry of `times`.
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::{elements::parse_tle, propagate::{Model, Propagator}};
+    /// let set = parse_tle("1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
+    ///                      2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585", true)?;
+    /// let propagator = Propagator::new(&set, Model::Sgp4)?;
+    /// let year = |n: f64| set.epoch.checked_add_seconds(n * 365.25 * 86_400.0).unwrap();
+    /// // Alternating between −9 and +9 years: two walks of the integrator, not one per time.
+    /// let times: Vec<_> = (0..1_000).map(|k| year(if k % 2 == 0 { -9.0 } else { 9.0 })).collect();
+    /// let states = propagator.states(&times)?;
+    /// assert_eq!(states[2], propagator.at(times[2])?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn states(&self, times: &[Instant]) -> Result<Vec<StateVector>, PropagationError> {
+        let mut sampler = self.sampler();
+        if !sampler.carries_state() || is_outward(self.epoch, times) {
+            return times.iter().map(|&time| sampler.at(time)).collect();
+        }
+        // Outward from the epoch: after it by increasing time, then before it by
+        // decreasing time.
+        let key = |time: Instant| {
+            let offset = i128::from(time.unix_nanos()) - i128::from(self.epoch.unix_nanos());
+            (offset < 0, offset.abs())
+        };
+        let mut order: Vec<usize> = (0..times.len()).collect();
+        order.sort_by_key(|&i| key(times[i]));
+        let mut states = vec![None; times.len()];
+        let mut failed: Option<(usize, PropagationError)> = None;
+        let mut failed_side: Option<bool> = None;
+        for i in order {
+            let side = key(times[i]).0;
+            if failed_side == Some(side) {
+                continue;
+            }
+            match sampler.at(times[i]) {
+                Ok(state) => states[i] = Some(state),
+                Err(PropagationError::Cancelled) => return Err(PropagationError::Cancelled),
+                Err(error) => {
+                    if failed.as_ref().is_none_or(|(first, _)| i < *first) {
+                        failed = Some((i, error));
+                    }
+                    if failed_side.is_some() {
+                        break;
+                    }
+                    failed_side = Some(side);
+                }
+            }
+        }
+        match failed {
+            Some((_, error)) => Err(error),
+            None => Ok(states.into_iter().flatten().collect()),
+        }
     }
 
     fn initial_resonance(&self) -> Option<sgp4::ResonanceState> {
@@ -247,6 +329,16 @@ impl Propagator {
 pub struct Sampler<'a> {
     propagator: &'a Propagator,
     resonance: Option<sgp4::ResonanceState>,
+    /// Evaluations left before the next look at the propagator's [`Cancel`].
+    countdown: u32,
+}
+
+/// Whether `times` already move outward from `epoch` (the sampler never resets).
+fn is_outward(epoch: Instant, times: &[Instant]) -> bool {
+    let after = times.iter().position(|&t| t < epoch).unwrap_or(times.len());
+    times[..after].windows(2).all(|w| w[0] <= w[1])
+        && times[after..].windows(2).all(|w| w[1] <= w[0])
+        && times[after..].iter().all(|&t| t < epoch)
 }
 
 impl Sampler<'_> {
@@ -265,6 +357,15 @@ impl Sampler<'_> {
     #[inline(always)]
     pub fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
         let propagator = self.propagator;
+        if let Some(cancel) = &propagator.cancel {
+            self.countdown -= 1;
+            if self.countdown == 0 {
+                self.countdown = CHECK_EVERY;
+                if cancel.is_cancelled() {
+                    return Err(PropagationError::Cancelled);
+                }
+            }
+        }
         let seconds = time.seconds_since(propagator.epoch);
         // `seconds` is finite (it comes from integer nanoseconds), so `>` is complete.
         if seconds.abs() > propagator.max_days_from_epoch * 86_400.0 {

@@ -1,16 +1,18 @@
 //! `POST /v1/attitude`: the thesis' Attitude_Estimation.
 
-use axum::Json;
 use axum::extract::State;
+use axum::response::Response;
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use super::AppState;
+use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
 use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, orbit_request, time_or};
-use super::{AppState, compute};
 use crate::attitude::{Target, attitude};
+use crate::work::sampling;
 
 fn default_min_elevation() -> f64 {
     0.0
@@ -154,13 +156,13 @@ pub struct AttitudeResponse {
 pub async fn compute_attitude(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<AttitudeRequest>,
-) -> Result<Json<AttitudeResponse>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
         request.target.validate("/target")?;
         elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let (set, propagator) = request.source().propagator(job)?;
         let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        job.admit(sampling(&propagator, 1, time, time), 0, "/time", "ask for a time nearer the epoch")?;
         let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let target = Target { lat_deg: request.target.lat_deg, lon_deg: request.target.lon_deg, alt_m: request.target.alt_m };
         super::metrics::propagations(1);
@@ -175,7 +177,7 @@ pub async fn compute_attitude(
             )
         });
         let pointing = solution.pointing;
-        Ok(Json(AttitudeResponse {
+        Ok(Encoded::json(AttitudeResponse {
             time: time.to_string(),
             visible: solution.visible,
             reason,

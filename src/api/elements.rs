@@ -1,15 +1,17 @@
 //! `POST /v1/elements`: the thesis' Extract_Orbit.
 
-use axum::Json;
 use axum::extract::State;
+use axum::response::Response;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use super::AppState;
+use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
 use super::source::{HasOrbitSource, orbit_request};
-use super::{AppState, compute};
 use crate::elements::ElementSet;
+use crate::work::Work;
 
 orbit_request! {
     /// An element set to read.
@@ -125,12 +127,13 @@ impl From<&ElementSet> for ElementsResponse {
     responses((status = 200, description = "The element set", body = ElementsResponse)),
 )]
 pub async fn compute_elements(
-    State(_state): State<AppState>,
+    State(state): State<AppState>,
     ApiJson(request): ApiJson<ElementsRequest>,
-) -> Result<Json<ElementsResponse>, ApiError> {
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
+        job.admit(Work::default(), 0, "", "")?;
         let set = request.source().element_set()?;
-        Ok(Json(ElementsResponse::from(&set)))
+        Ok(Encoded::json(ElementsResponse::from(&set)))
     })
     .await
 }

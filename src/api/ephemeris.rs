@@ -1,17 +1,19 @@
 //! `POST /v1/ephemeris`: states, Earth-fixed positions and look angles on a time grid.
 
-use axum::Json;
 use axum::extract::State;
+use axum::response::Response;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use super::AppState;
+use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::source::{EarthName, HasOrbitSource, ModelName, Observer, orbit_request, parse_time};
-use super::{AppState, compute};
-use crate::ephemeris::{EphemerisPoint, ephemeris};
+use crate::ephemeris::{EphemerisPoint, point_from_state};
 use crate::frames::Site;
 use crate::time::{Instant, time_grid};
+use crate::work::sampling;
 
 orbit_request! {
     /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
@@ -114,6 +116,22 @@ pub struct EphemerisResponse {
     pub points: Vec<EphemerisPointDto>,
 }
 
+/// What [`EphemerisResponse`] documents, written as its points are made.
+#[derive(Serialize)]
+#[serde(bound = "")]
+struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
+    name: Option<String>,
+    norad_id: u64,
+    model: ModelName,
+    earth: EarthName,
+    frame: &'static str,
+    points: LazySeq<I>,
+}
+
+/// Working memory per sample, bytes: its time as text and as an instant, and
+/// its TEME state.
+const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
+
 impl EphemerisRequest {
     fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
         let max = usize::try_from(max_samples).unwrap_or(usize::MAX);
@@ -168,25 +186,39 @@ impl EphemerisRequest {
 pub async fn compute_ephemeris(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<EphemerisRequest>,
-) -> Result<Json<EphemerisResponse>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
-        let times = request.times(limits.max_samples)?;
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
+        let times = request.times(job.limits().max_samples)?;
         if let Some(observer) = &request.observer {
             observer.validate("/observer")?;
         }
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
-        let site = request.observer.map(|o| Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m));
-        let points = ephemeris(&propagator, &times, request.earth.into(), site.as_ref())
+        let (set, propagator) = request.source().propagator(job)?;
+        let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
+        let n = times.len() as u64;
+        job.admit(
+            sampling(&propagator, n, first, last),
+            n * EPHEMERIS_SAMPLE_BYTES,
+            if request.times.is_some() { "/times" } else { "/step_s" },
+            "ask for fewer samples (a longer step or fewer times), or times nearer the epoch",
+        )?;
+        let states = propagator
+            .states(&times)
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
-        super::metrics::propagations(points.len());
-        Ok(Json(EphemerisResponse {
+        super::metrics::propagations(times.len());
+        let earth = request.earth.into();
+        let site = request.observer.map(|o| Site::new(earth, o.lat_deg, o.lon_deg, o.alt_m));
+        // The rest of the chain runs as the points are written.
+        let points = times
+            .into_iter()
+            .zip(states)
+            .map(move |(time, teme)| EphemerisPointDto::from(&point_from_state(time, teme, earth, site.as_ref())));
+        Ok(Encoded::json(EphemerisBody {
             name: set.name().map(str::to_owned),
             norad_id: set.norad_id(),
             model: request.model,
             earth: request.earth,
-            frame: "TEME".to_owned(),
-            points: points.iter().map(EphemerisPointDto::from).collect(),
+            frame: "TEME",
+            points: LazySeq::new(points),
         }))
     })
     .await

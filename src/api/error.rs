@@ -134,9 +134,21 @@ impl ApiError {
             PropagationError::Elements { .. } | PropagationError::Diverged { .. } => {
                 ("propagation-failed", "Propagation failed")
             }
+            // Whoever compute() answers (on a timeout) gets its own 503.
+            PropagationError::Cancelled => return Self::unavailable(error.to_string(), 1),
         };
         let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, slug, title, error.to_string());
         problem.errors.push(InputError::at(pointer, error.to_string()));
+        problem
+    }
+
+    /// 422 for a request whose estimated work or memory is over the budget, at
+    /// `pointer`; `detail` says how to fit.
+    pub fn too_costly(pointer: &str, detail: impl Into<String>) -> Self {
+        let detail = detail.into();
+        let mut problem =
+            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "too-much-work", "Request too costly", detail.clone());
+        problem.errors.push(InputError::at(pointer, detail));
         problem
     }
 

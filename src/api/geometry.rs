@@ -1,24 +1,25 @@
 //! `POST /v1/ground-track`, `POST /v1/footprint` and `POST /v1/orbit`: the
 //! thesis' View_SSP, View_IAA and View_Orbit.
 
-use axum::Json;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject};
+use geojson::{Feature, Geometry, GeometryValue, JsonObject};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use super::AppState;
+use super::compute::{Encoded, LazyFeatureCollection, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::source::{EarthName, HasOrbitSource, ModelName, elevation_mask, orbit_request, time_or};
-use super::{AppState, compute};
 use crate::frames::teme_to_ecef;
 use crate::geo::footprint::footprint;
 use crate::geo::track::{ground_track, split_at_antimeridian};
 use crate::orbit::orbit_geometry;
 use crate::time::time_grid;
+use crate::work::{Work, sampling};
 
 /// The media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
@@ -118,10 +119,9 @@ orbit_request! {
 pub async fn compute_ground_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<GroundTrackRequest>,
-) -> Result<GeoJson<FeatureCollection>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
+        let (set, propagator) = request.source().propagator(job)?;
         let start = time_or(request.start.as_deref(), "/start", set.epoch)?;
         if !(request.duration_s.is_finite() && request.duration_s >= 0.0) {
             return Err(ApiError::invalid(InputError::at("/duration_s", "must be a number of seconds ≥ 0")));
@@ -129,8 +129,15 @@ pub async fn compute_ground_track(
         let stop = start
             .checked_add_seconds(request.duration_s)
             .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
-        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
+        let max = usize::try_from(job.limits().max_samples).unwrap_or(usize::MAX);
         let times = time_grid(start, stop, request.step_s, max).map_err(|e| ApiError::grid(&e, "/step_s"))?;
+        let n = times.len() as u64;
+        job.admit(
+            sampling(&propagator, n, start, stop),
+            n * TRACK_SAMPLE_BYTES,
+            "/duration_s",
+            "ask for a shorter track, a longer step, or a start nearer the epoch",
+        )?;
         let samples =
             ground_track(&propagator, &times, request.earth.into()).map_err(|e| ApiError::propagation(&e, "/start"))?;
         super::metrics::propagations(samples.len());
@@ -149,18 +156,20 @@ pub async fn compute_ground_track(
             })),
             ..Feature::default()
         };
-        let mut features = vec![track];
-        if request.points {
-            features.extend(samples.iter().map(|s| Feature {
-                geometry: Some(Geometry::new(GeometryValue::new_point([s.lon_deg, s.lat_deg]))),
-                properties: properties(json!({"time": s.time.to_string(), "alt_km": s.alt_km})),
-                ..Feature::default()
-            }));
-        }
-        Ok(GeoJson(FeatureCollection { bbox: None, features, foreign_members: None }))
+        // The points are made as they are written.
+        let points = samples.into_iter().filter(move |_| request.points).map(|s| Feature {
+            geometry: Some(Geometry::new(GeometryValue::new_point([s.lon_deg, s.lat_deg]))),
+            properties: properties(json!({"time": s.time.to_string(), "alt_km": s.alt_km})),
+            ..Feature::default()
+        });
+        Ok(Encoded::geojson(LazyFeatureCollection::new(std::iter::once(track).chain(points), JsonObject::new())))
     })
     .await
 }
+
+/// Working memory per track sample, bytes: its time, state, sample and
+/// position in the cut line.
+const TRACK_SAMPLE_BYTES: u64 = 256;
 
 fn default_min_elevation() -> f64 {
     0.0
@@ -205,9 +214,8 @@ orbit_request! {
 pub async fn compute_footprint(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<FootprintRequest>,
-) -> Result<GeoJson<Feature>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
         elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
         if !(3..=4096).contains(&request.points) {
             return Err(ApiError::invalid(InputError::at(
@@ -215,8 +223,11 @@ pub async fn compute_footprint(
                 format!("must be in [3, 4096], found {}", request.points),
             )));
         }
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let (set, propagator) = request.source().propagator(job)?;
         let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        // The boundary: `points` azimuths, densified; a few solver steps each.
+        let boundary = Work::evaluations(8 * request.points as u64);
+        job.admit(sampling(&propagator, 1, time, time) + boundary, 0, "/time", "ask for a time nearer the epoch")?;
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
@@ -226,7 +237,7 @@ pub async fn compute_footprint(
             1 => Some(Geometry::new(GeometryValue::new_polygon([area.polygons[0].clone()]))),
             _ => Some(Geometry::new(GeometryValue::new_multi_polygon(area.polygons.iter().map(|ring| [ring.clone()])))),
         };
-        Ok(GeoJson(Feature {
+        Ok(Encoded::geojson(Feature {
             geometry,
             properties: properties(json!({
                 "name": set.name(),
@@ -298,23 +309,25 @@ pub struct OrbitResponse {
 pub async fn compute_orbit(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<OrbitRequest>,
-) -> Result<Json<OrbitResponse>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
-        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
+        let max = usize::try_from(job.limits().max_samples).unwrap_or(usize::MAX);
         if !(2..=max).contains(&request.points) {
             return Err(ApiError::invalid(InputError::at(
                 "/points",
                 format!("must be in [2, {max}], found {}", request.points),
             )));
         }
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        let (set, propagator) = request.source().propagator(job)?;
         let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        let period_later = time.checked_add_seconds(set.period_min() * 60.0).unwrap_or(time);
+        let n = request.points as u64;
+        job.admit(sampling(&propagator, n + 1, time, period_later), n * 64, "/points", "ask for fewer points")?;
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
             .map_err(|e| ApiError::propagation(&e, "/time"))?;
         super::metrics::propagations(geometry.path_km.len() + 1);
-        Ok(Json(OrbitResponse {
+        Ok(Encoded::json(OrbitResponse {
             frame: "TEME".to_owned(),
             model: request.model,
             time: time.to_string(),

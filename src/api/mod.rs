@@ -6,6 +6,7 @@
 //! the OpenAPI document are put in place.
 
 pub mod attitude;
+pub mod compute;
 pub mod elements;
 pub mod ephemeris;
 pub mod error;
@@ -18,14 +19,11 @@ pub mod source;
 pub mod system;
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use axum::Router;
-use axum::error_handling::HandleErrorLayer;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::IntoResponse;
-use tower::ServiceBuilder;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
@@ -36,22 +34,7 @@ use utoipa_swagger_ui::SwaggerUi;
 use crate::config::{Config, Limits};
 use error::ApiError;
 
-/// What handlers share: the limits and the finished OpenAPI document.
-#[derive(Debug, Clone)]
-pub struct AppState {
-    /// Per-request work limits.
-    pub limits: Limits,
-    /// The OpenAPI document, pretty-printed.
-    pub openapi: Arc<str>,
-}
-
-/// Runs CPU-bound work off the async workers, so that a long request does not
-/// stall the others; a panic in it becomes a 500.
-pub(crate) async fn compute<T: Send + 'static>(
-    work: impl FnOnce() -> Result<T, ApiError> + Send + 'static,
-) -> Result<T, ApiError> {
-    tokio::task::spawn_blocking(work).await.unwrap_or_else(|_| Err(ApiError::internal()))
-}
+pub use compute::AppState;
 
 fn routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
@@ -88,28 +71,6 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
     )
 }
 
-/// Bounds a router's requests: at most `concurrency_limit` at once (more are
-/// shed at once with 503 and Retry-After rather than queued) and each answered
-/// within `request_timeout_s` (else 503).
-pub fn guarded<S: Clone + Send + Sync + 'static>(router: Router<S>, config: &Config) -> Router<S> {
-    let timeout = Duration::from_secs(config.request_timeout_s);
-    router.layer(
-        ServiceBuilder::new()
-            .layer(HandleErrorLayer::new(move |error: tower::BoxError| async move {
-                if error.is::<tower::load_shed::error::Overloaded>() {
-                    ApiError::unavailable("too many requests in progress; retry shortly", 1)
-                } else if error.is::<tower::timeout::error::Elapsed>() {
-                    ApiError::unavailable(format!("the request took longer than {} s", timeout.as_secs()), 1)
-                } else {
-                    ApiError::internal()
-                }
-            }))
-            .load_shed()
-            .layer(tower::limit::GlobalConcurrencyLimitLayer::new(config.concurrency_limit as usize))
-            .timeout(timeout),
-    )
-}
-
 /// The layers every route gets: body limit, panic catching (500), CORS, request
 /// tracing, and problem documents for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
@@ -132,14 +93,13 @@ pub fn finish(router: Router, config: &Config) -> Router {
 
 /// The whole service.
 pub fn app(config: &Config) -> Router {
-    let limits = config.limits();
-    let state = AppState { limits, openapi: Arc::from(openapi_document(&limits)) };
+    let state = AppState::new(config, Arc::from(openapi_document(&config.limits())));
     let (compute, _) = routes().split_for_parts();
     let (system, _) = system::router().merge(metrics::router()).split_for_parts();
     metrics::install();
     let docs = SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
-    let router = guarded(compute, config).merge(system).merge(docs).merge(page::router()).with_state(state).fallback(
+    let router = compute.merge(system).merge(docs).merge(page::router()).with_state(state).fallback(
         |uri: axum::http::Uri| async move {
             ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
         },

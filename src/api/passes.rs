@@ -2,26 +2,27 @@
 //! catalog at one time) and `POST /v1/catalog-passes` (a whole catalog's passes
 //! over a station).
 
-use axum::Json;
 use axum::extract::State;
-use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject};
+use axum::response::Response;
+use geojson::{Feature, Geometry, GeometryValue, JsonObject};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
+use super::AppState;
+use super::compute::{Encoded, Job, LazyFeatureCollection, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
-use super::geometry::{GeoJson, GeoJsonFeatureCollection};
+use super::geometry::GeoJsonFeatureCollection;
 use super::source::{
     EarthName, HasOrbitSource, ModelName, Observer, OpsmodeName, default_strict, elevation_mask, orbit_request,
     parse_time, time_or,
 };
-use super::{AppState, compute};
-use crate::catalog::{self, CatalogFailure, CatalogOptions, positions};
+use crate::catalog::{Catalog, CatalogFailure, CatalogOptions};
 use crate::config::Limits;
 use crate::elements::{CatalogEntry, parse_catalog};
 use crate::frames::Site;
-use crate::passes::{Pass, passes, search_samples};
+use crate::passes::{Pass, passes, search_samples, search_work};
 
 fn default_duration() -> f64 {
     86_400.0
@@ -133,22 +134,27 @@ pub struct PassesResponse {
 pub async fn compute_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PassesRequest>,
-) -> Result<Json<PassesResponse>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Own, move |job| {
         request.observer.validate("/observer")?;
         elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
-        window_length(request.duration_s, limits.max_pass_days)?;
-        let (set, propagator) = request.source().propagator(limits.max_days_from_epoch)?;
+        window_length(request.duration_s, job.limits().max_pass_days)?;
+        let (set, propagator) = request.source().propagator(job)?;
         let start = time_or(request.start.as_deref(), "/start", set.epoch)?;
         let stop = start
             .checked_add_seconds(request.duration_s)
             .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
+        job.admit(
+            search_work(&set, &propagator, start, stop),
+            search_samples(&set, request.duration_s) as u64 * SEARCH_SAMPLE_BYTES,
+            "/duration_s",
+            "ask for a shorter window, or one nearer the epoch",
+        )?;
         let o = request.observer;
         let site = Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m);
         let found = passes(&set, &propagator, &site, start, stop, request.min_elevation_deg)
             .map_err(|e| ApiError::propagation(&e, "/start"))?;
-        Ok(Json(PassesResponse {
+        Ok(Encoded::json(PassesResponse {
             name: set.name().map(str::to_owned),
             norad_id: set.norad_id(),
             start: start.to_string(),
@@ -199,46 +205,45 @@ pub struct PositionsRequest {
 pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,
-) -> Result<GeoJson<FeatureCollection>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Catalog, move |job| {
         let time = parse_time(&request.time, "/time")?;
-        let entries = catalog_entries(&request.tle, request.strict, &limits)?;
-        let options = CatalogOptions {
-            model: request.model.into(),
-            opsmode: request.opsmode.into(),
-            max_days_from_epoch: limits.max_days_from_epoch as f64,
-            earth: request.earth.into(),
-        };
-        let results = positions(&entries, time, options);
+        let entries = catalog_entries(&request.tle, request.strict, job.limits())?;
+        let options = catalog_options(job, request.model, request.opsmode);
+        let catalog = Catalog::new(&entries, &options);
+        job.admit(
+            catalog.positions_work(time),
+            catalog.len() as u64 * CATALOG_SET_BYTES,
+            "/tle",
+            "split the catalog, or ask for a time nearer its epochs",
+        )?;
+        let results = catalog.positions(time, request.earth.into()).map_err(|e| ApiError::propagation(&e, "/time"))?;
         super::metrics::propagations(results.len());
-        let mut features = Vec::with_capacity(results.len());
         let mut errors = Vec::new();
+        let mut positions = Vec::with_capacity(results.len());
         for result in results {
             match result {
-                Ok(p) => {
-                    let mut properties = JsonObject::new();
-                    properties.insert("index".into(), json!(p.index));
-                    properties.insert("name".into(), json!(p.name));
-                    properties.insert("norad_id".into(), json!(p.norad_id));
-                    properties.insert("alt_km".into(), json!(p.subpoint.alt_km));
-                    features.push(Feature {
-                        geometry: Some(Geometry::new(GeometryValue::new_point([
-                            p.subpoint.lon_deg,
-                            p.subpoint.lat_deg,
-                        ]))),
-                        properties: Some(properties),
-                        ..Feature::default()
-                    });
-                }
+                Ok(position) => positions.push(position),
                 Err(failure) => errors.push(json!(CatalogErrorDto::from(failure))),
             }
         }
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
-        foreign.insert("count".into(), json!(features.len()));
+        foreign.insert("count".into(), json!(positions.len()));
         foreign.insert("errors".into(), serde_json::Value::Array(errors));
-        Ok(GeoJson(FeatureCollection { bbox: None, features, foreign_members: Some(foreign) }))
+        let features = positions.into_iter().map(|p| {
+            let mut properties = JsonObject::new();
+            properties.insert("index".into(), json!(p.index));
+            properties.insert("name".into(), json!(p.name));
+            properties.insert("norad_id".into(), json!(p.norad_id));
+            properties.insert("alt_km".into(), json!(p.subpoint.alt_km));
+            Feature {
+                geometry: Some(Geometry::new(GeometryValue::new_point([p.subpoint.lon_deg, p.subpoint.lat_deg]))),
+                properties: Some(properties),
+                ..Feature::default()
+            }
+        });
+        Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
     })
     .await
 }
@@ -253,6 +258,34 @@ fn window_length(duration_s: f64, max_days: u64) -> Result<(), ApiError> {
         "/duration_s",
         format!("must be in [0, {max_s}] s ({max_days} days), found {duration_s}"),
     )))
+}
+
+/// What [`CatalogPassesResponse`] documents, written as its passes are.
+#[derive(Serialize)]
+#[serde(bound = "")]
+struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
+    start: String,
+    stop: String,
+    min_elevation_deg: f64,
+    passes: LazySeq<I>,
+    errors: Vec<CatalogErrorDto>,
+}
+
+/// Working memory per sample of a pass search's grid, bytes: its offset, its
+/// look and (for resonant orbits) the integrator state before it.
+const SEARCH_SAMPLE_BYTES: u64 = 192;
+/// Working memory per set of a catalog, bytes: its text, parsed set and propagator.
+const CATALOG_SET_BYTES: u64 = 4 * 1024;
+/// Working memory per pass found in a catalog, bytes.
+const PASS_BYTES: u64 = 512;
+
+fn catalog_options(job: &Job, model: ModelName, opsmode: OpsmodeName) -> CatalogOptions {
+    CatalogOptions {
+        model: model.into(),
+        opsmode: opsmode.into(),
+        max_days_from_epoch: job.limits().max_days_from_epoch as f64,
+        cancel: job.cancel(),
+    }
 }
 
 /// The sets of a catalog request, within the limit on their number.
@@ -369,44 +402,32 @@ pub struct CatalogPassesResponse {
 pub async fn compute_catalog_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<CatalogPassesRequest>,
-) -> Result<Json<CatalogPassesResponse>, ApiError> {
-    let limits = state.limits;
-    compute(move || {
+) -> Result<Response, ApiError> {
+    compute(&state, Pool::Catalog, move |job| {
         request.observer.validate("/observer")?;
         elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
-        window_length(request.duration_s, limits.max_catalog_pass_days)?;
+        window_length(request.duration_s, job.limits().max_catalog_pass_days)?;
         let start = parse_time(&request.start, "/start")?;
         let stop = start
             .checked_add_seconds(request.duration_s)
             .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
-        let entries = catalog_entries(&request.tle, request.strict, &limits)?;
-        // The search's work is its grid: bounded before any of it is done.
-        let samples: u64 = entries
-            .iter()
-            .filter_map(|entry| entry.result.as_ref().ok())
-            .map(|set| search_samples(set, request.duration_s) as u64)
-            .sum();
-        if samples > limits.max_catalog_pass_samples {
-            return Err(ApiError::invalid(InputError::at(
-                "/tle",
-                format!(
-                    "the search needs {samples} grid samples (each set's window / its search step); the limit is {}: \
-                     shorten the window or split the catalog",
-                    limits.max_catalog_pass_samples
-                ),
-            )));
-        }
-        let options = CatalogOptions {
-            model: request.model.into(),
-            opsmode: request.opsmode.into(),
-            max_days_from_epoch: limits.max_days_from_epoch as f64,
-            earth: request.earth.into(),
-        };
+        let entries = catalog_entries(&request.tle, request.strict, job.limits())?;
+        let options = catalog_options(job, request.model, request.opsmode);
+        let catalog = Catalog::new(&entries, &options);
+        job.admit(
+            catalog.passes_work(start, stop),
+            catalog.len() as u64 * CATALOG_SET_BYTES + catalog.passes_bound(start, stop) * PASS_BYTES,
+            "/tle",
+            "shorten the window, split the catalog, or drop the sets far from their epochs",
+        )?;
         let o = request.observer;
         let site = Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m);
         let mut found = Vec::new();
         let mut errors = Vec::new();
-        for result in catalog::passes(&entries, &site, start, stop, request.min_elevation_deg, options) {
+        let results = catalog
+            .passes(&site, start, stop, request.min_elevation_deg)
+            .map_err(|e| ApiError::propagation(&e, "/start"))?;
+        for result in results {
             match result {
                 Ok(satellite) => found.extend(satellite.passes.iter().map(|pass| {
                     (pass.aos, satellite.index, satellite.name.clone(), satellite.norad_id, PassDto::from(pass))
@@ -415,14 +436,13 @@ pub async fn compute_catalog_passes(
             }
         }
         found.sort_by_key(|&(aos, index, ..)| (aos, index));
-        Ok(Json(CatalogPassesResponse {
+        let passes =
+            found.into_iter().map(|(_, index, name, norad_id, pass)| CatalogPassDto { index, name, norad_id, pass });
+        Ok(Encoded::json(CatalogPassesBody {
             start: start.to_string(),
             stop: stop.to_string(),
             min_elevation_deg: request.min_elevation_deg,
-            passes: found
-                .into_iter()
-                .map(|(_, index, name, norad_id, pass)| CatalogPassDto { index, name, norad_id, pass })
-                .collect(),
+            passes: LazySeq::new(passes),
             errors,
         }))
     })

@@ -4,6 +4,7 @@
 use serde::Deserialize;
 use utoipa::ToSchema;
 
+use super::compute::Job;
 use super::error::{ApiError, InputError};
 use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::frames::Earth;
@@ -166,17 +167,19 @@ impl SourceRef<'_> {
         }
     }
 
-    /// The element set and a propagator for it, bounded to `max_days_from_epoch`.
+    /// The element set and a propagator for it, bounded to the job's
+    /// `max_days_from_epoch` and stopped by the job's token.
     ///
     /// # Errors
     /// As [`SourceRef::element_set`], and 422 when the model rejects the elements.
-    pub fn propagator(&self, max_days_from_epoch: u64) -> Result<(ElementSet, Propagator), ApiError> {
+    pub fn propagator(&self, job: &Job) -> Result<(ElementSet, Propagator), ApiError> {
         let set = self.element_set()?;
         let pointer = if self.tle.is_some() { "/tle" } else { "/omm" };
         let propagator = Propagator::new(&set, self.model.into())
             .map_err(|e| ApiError::propagation(&e, pointer))?
             .with_opsmode(self.opsmode.into())
-            .with_max_days_from_epoch(max_days_from_epoch as f64);
+            .with_max_days_from_epoch(job.limits().max_days_from_epoch as f64)
+            .with_cancel(job.cancel());
         Ok((set, propagator))
     }
 }

@@ -28,15 +28,15 @@ pub fn ground_track(
     times: &[Instant],
     earth: Earth,
 ) -> Result<Vec<TrackSample>, PropagationError> {
-    let mut sampler = propagator.sampler();
-    times
+    let states = propagator.states(times)?;
+    Ok(times
         .iter()
-        .map(|&time| {
-            let state = sampler.at(time)?;
+        .zip(states)
+        .map(|(&time, state)| {
             let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
-            Ok(TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km })
+            TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km }
         })
-        .collect()
+        .collect())
 }
 
 /// Latitude where the great circle through two points crosses the antimeridian.

@@ -22,6 +22,7 @@ use crate::elements::{ElementSet, MU_KM3_S2};
 use crate::frames::{Site, azimuth_deg, teme_to_ecef};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
+use crate::work::Work;
 
 mod roots;
 use roots::{bracketed_root, brent_maximum};
@@ -73,11 +74,16 @@ struct OutOfView {
 }
 
 impl OutOfView {
-    fn new(propagator: &Propagator, site: &Site, mask_deg: f64, start: Instant, stop: Instant) -> Self {
-        let ends = propagator.at(start).and_then(|first| Ok((osculating(&first), osculating(&propagator.at(stop)?))));
-        let Ok(((apogee_0, rate_0), (apogee_1, rate_1))) = ends else {
+    fn new(
+        ends: Result<(StateVector, StateVector), PropagationError>,
+        site: &Site,
+        mask_deg: f64,
+    ) -> Result<Self, PropagationError> {
+        let ((apogee_0, rate_0), (apogee_1, rate_1)) = match ends {
+            Ok((first, last)) => (osculating(&first), osculating(&last)),
+            Err(PropagationError::Cancelled) => return Err(PropagationError::Cancelled),
             // The search itself will meet the error; until then, skip nothing.
-            return Self { reach_rad: std::f64::consts::PI, cos_reach: -1.0, rate_rad_s: f64::INFINITY };
+            Err(_) => return Ok(Self { reach_rad: std::f64::consts::PI, cos_reach: -1.0, rate_rad_s: f64::INFINITY }),
         };
         let farthest_km = 1.02 * apogee_0.max(apogee_1) + 100.0;
         let mask = mask_deg.to_radians();
@@ -85,11 +91,11 @@ impl OutOfView {
         // ellipsoid's vertical, which leans up to 0.19° from the radial one.
         let reach_rad =
             (site.position_km.norm() * mask.cos() / farthest_km).clamp(-1.0, 1.0).acos() - mask + 0.5f64.to_radians();
-        Self {
+        Ok(Self {
             reach_rad,
             cos_reach: reach_rad.cos(),
             rate_rad_s: 1.05 * rate_0.max(rate_1) + crate::time::EARTH_ROTATION_RAD_S,
-        }
+        })
     }
 
     /// Seconds during which a satellite whose central angle from the site has
@@ -131,6 +137,17 @@ pub fn search_step_s(set: &ElementSet) -> f64 {
 pub fn search_samples(set: &ElementSet, span_s: f64) -> usize {
     let span = span_s.max(0.0);
     (span / search_step_s(set).min(span.max(1.0))).ceil() as usize + 1
+}
+
+/// The work of a search over [`passes`] from `start` to `stop`, estimated before
+/// it starts: its grid ([`search_samples`], counted whole although stretches out
+/// of view are then skipped: over the real catalog the search makes about a
+/// third of that), the refinements around each pass (a few dozen evaluations a
+/// pass, at most a pass every hundred samples: a quarter more), and the
+/// resonance integrator's walk from the epoch out to the window.
+pub fn search_work(set: &ElementSet, propagator: &Propagator, start: Instant, stop: Instant) -> Work {
+    let grid = search_samples(set, stop.seconds_since(start)) as u64;
+    crate::work::sampling(propagator, grid + grid / 4, start, stop)
 }
 
 /// What a site sees of the satellite at one time.
@@ -219,14 +236,25 @@ pub fn passes(
     // it and its neighbour farther from the epoch.
     let epoch_offset = propagator.epoch().seconds_since(start);
     let split = grid.partition_point(|&t| t < epoch_offset);
+    // The window's ends, nearer the epoch first, so that the resonance
+    // integrator walks out to the window once; the grid's walk outward from the
+    // epoch then starts where that one left off.
+    let far_is_stop = stop.seconds_since(propagator.epoch()).abs() >= start.seconds_since(propagator.epoch()).abs();
+    let (near, far) = if far_is_stop { (start, stop) } else { (stop, start) };
+    let mut at_near = propagator.sampler();
+    let near_state = at_near.at(near);
+    let mut at_far = at_near.clone();
+    let ends = near_state.and_then(|n| Ok(if far_is_stop { (n, at_far.at(far)?) } else { (at_far.at(far)?, n) }));
     // Grid points that the satellite provably cannot be seen from are skipped:
     // they keep −∞ (below the mask) and no extremum is looked for next to them.
-    let out_of_view = OutOfView::new(propagator, site, min_elevation_deg, start, stop);
+    let out_of_view = OutOfView::new(ends, site, min_elevation_deg)?;
     // Only a sampler that carries state needs keeping: any other is a fresh one.
     let carries_state = propagator.sampler().carries_state();
     let mut states: Vec<Option<Sampler<'_>>> = vec![None; if carries_state { grid.len() } else { 0 }];
     let mut looks: Vec<Option<Look>> = vec![None; grid.len()];
-    let mut forward = propagator.sampler();
+    // `at_near` stands at the window's end nearer the epoch: where the walk
+    // outward starts when the whole window lies on one side of the epoch.
+    let mut forward = if split == 0 && far_is_stop { at_near.clone() } else { propagator.sampler() };
     let mut resume = f64::NEG_INFINITY;
     for i in split..grid.len() {
         if carries_state {
@@ -238,7 +266,7 @@ pub fn passes(
             looks[i] = Some(look);
         }
     }
-    let mut backward = propagator.sampler();
+    let mut backward = if split == grid.len() && !far_is_stop { at_near } else { propagator.sampler() };
     let mut resume = f64::INFINITY;
     for i in (0..split).rev() {
         if carries_state {

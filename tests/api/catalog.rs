@@ -140,11 +140,12 @@ async fn catalog_pass_limits() {
         (json!({"tle": iss, "observer": observer, "start": start, "min_elevation_deg": -1}), "/min_elevation_deg", ""),
         (json!({"tle": iss, "observer": observer}), "/start", ""),
         // e = 0.99 needs a 1 s search step: 600 such sets for a day are 52 million
-        // grid samples, past the default 50 million.
+        // grid samples, 65 million propagations of work with the refinements,
+        // past the default 50 million.
         (
             json!({"tle": iss.replace("0000584", "9900000").repeat(600), "strict": false, "observer": observer, "start": start}),
             "/tle",
-            "grid samples",
+            "propagations of work",
         ),
     ] {
         let problem = assert_problem(&post("/v1/catalog-passes", &body).await, StatusCode::UNPROCESSABLE_ENTITY);

@@ -9,20 +9,34 @@ use axum::routing::get;
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use satrack::api::{finish, guarded};
+use satrack::api::compute::{Encoded, Pool, compute};
+use satrack::api::{AppState, finish};
 use satrack::config::Config;
 
-async fn slow() -> &'static str {
-    tokio::time::sleep(Duration::from_millis(1_500)).await;
-    "done"
+/// Work that takes 1.5 s (stopping early when cancelled).
+async fn slow(
+    state: axum::extract::State<AppState>,
+) -> Result<axum::response::Response, satrack::api::error::ApiError> {
+    compute(&state, Pool::Own, |job| {
+        let cancel = job.cancel();
+        let start = std::time::Instant::now();
+        while start.elapsed() < Duration::from_millis(1_500) && !cancel.is_cancelled() {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Ok(Encoded::json("done"))
+    })
+    .await
 }
 
-async fn boom() -> &'static str {
-    panic!("a bug in a handler")
+async fn boom(
+    state: axum::extract::State<AppState>,
+) -> Result<axum::response::Response, satrack::api::error::ApiError> {
+    compute(&state, Pool::Own, |_| panic!("a bug in the work")).await
 }
 
 fn test_app(config: &Config) -> Router {
-    let router = guarded(Router::new().route("/slow", get(slow)), config).route("/boom", get(boom));
+    let state = AppState::new(config, "{}".into());
+    let router = Router::new().route("/slow", get(slow)).route("/boom", get(boom)).with_state(state);
     finish(router, config)
 }
 
@@ -38,10 +52,13 @@ async fn call(router: Router, path: &str) -> (StatusCode, axum::http::HeaderMap,
 async fn requests_past_the_concurrency_limit_are_shed_with_retry_after() {
     let config = Config { concurrency_limit: 1, ..Config::default() };
     let router = test_app(&config);
-    let (first, second) = tokio::join!(call(router.clone(), "/slow"), call(router.clone(), "/slow"));
+    let (first, second) = tokio::join!(call(router.clone(), "/slow"), async {
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        call(router.clone(), "/slow").await
+    });
     assert_eq!(first.0, StatusCode::OK);
     assert_eq!(second.0, StatusCode::SERVICE_UNAVAILABLE);
-    assert_eq!(second.1.get("retry-after").unwrap(), "1");
+    assert_eq!(second.1.get("retry-after").unwrap(), "2");
     assert_eq!(second.1.get("content-type").unwrap(), "application/problem+json");
     assert_eq!(second.2["type"], "urn:satrack:problem:overloaded");
     // Once the first is done, the next one is served.
@@ -49,12 +66,14 @@ async fn requests_past_the_concurrency_limit_are_shed_with_retry_after() {
 }
 
 #[tokio::test]
-async fn slow_requests_time_out_with_503() {
+async fn slow_work_is_stopped_at_the_timeout_with_503() {
     let config = Config { request_timeout_s: 1, ..Config::default() };
+    let started = std::time::Instant::now();
     let (status, headers, problem) = call(test_app(&config), "/slow").await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
     assert!(headers.contains_key("retry-after"));
-    assert!(problem["detail"].as_str().unwrap().contains("longer than 1 s"));
+    assert!(problem["detail"].as_str().unwrap().contains("longer than 1 s"), "{problem}");
+    assert!(started.elapsed() < Duration::from_millis(1_400), "answered when the work stopped, at the deadline");
 }
 
 #[tokio::test]
@@ -64,7 +83,7 @@ async fn a_panic_is_a_500_problem_and_the_service_keeps_serving() {
     assert_eq!(status, StatusCode::INTERNAL_SERVER_ERROR);
     assert_eq!(headers.get("content-type").unwrap(), "application/problem+json");
     assert_eq!(problem["status"], 500);
-    assert!(!problem["detail"].as_str().unwrap().contains("a bug in a handler"), "panic messages stay in the log");
+    assert!(!problem["detail"].as_str().unwrap().contains("a bug in the work"), "panic messages stay in the log");
     assert_eq!(call(router, "/slow").await.0, StatusCode::OK);
 }
 

@@ -1,0 +1,459 @@
+//! Running a request's work: admission, cancellation, and the answer encoded in
+//! bounded memory.
+//!
+//! A compute request goes through these steps, in this order:
+//! 1. Its body has been read and parsed (by [`super::error::ApiJson`]) before it
+//!    asks for anything here, so a slow client holds no compute slot.
+//! 2. [`compute`] takes a compute slot (and for a catalog a catalog slot), or
+//!    answers 503 at once: nothing is queued.
+//! 3. The work runs on a blocking thread (catalogs on the catalog pool). Before
+//!    it propagates anything it calls [`Job::admit`] with its estimated cost
+//!    (see [`crate::work`]) and working memory: more than the budget is a 422
+//!    that says how to fit; memory the other requests in progress are holding
+//!    is a 503.
+//! 4. Every propagator it builds carries the job's [`Cancel`] token, raised
+//!    when the request's time runs out or its client goes away (the handler's
+//!    future is dropped); the work then stops within a fraction of a
+//!    millisecond. The slots and the memory are held until the work has
+//!    stopped, so abandoned work never runs beside new work.
+//! 5. The answer is encoded on the same thread into chunks of [`CHUNK_BYTES`]
+//!    handed to the connection through a channel of [`CHANNEL_CHUNKS`]: an
+//!    answer of any size takes a bounded amount of memory, and a client that
+//!    does not read it for `write_timeout` abandons it.
+
+use std::io::Write;
+use std::panic::AssertUnwindSafe;
+use std::pin::Pin;
+use std::sync::Arc;
+use std::task::{Context, Poll};
+use std::time::Duration;
+
+use axum::body::{Body, Bytes, HttpBody};
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
+
+use super::error::ApiError;
+use crate::config::{Config, Limits};
+use crate::work::{Cancel, Work};
+
+/// Bytes of an answer handed to the connection at a time.
+pub const CHUNK_BYTES: usize = 64 * 1024;
+/// Chunks an answer may have waiting for its client.
+pub const CHANNEL_CHUNKS: usize = 4;
+/// Working memory every request is charged for besides its own estimate, bytes:
+/// its chunks in flight, the parsed request and the encoder.
+pub const BASE_MEMORY_BYTES: u64 = (CHANNEL_CHUNKS as u64 + 2) * CHUNK_BYTES as u64 + 512 * 1024;
+/// Retry-After when the slots or the memory are all in use, seconds.
+const RETRY_AFTER_BUSY_S: u64 = 2;
+/// Retry-After when a request ran out of time, seconds.
+const RETRY_AFTER_TIMEOUT_S: u64 = 10;
+
+/// What handlers share: the limits, the OpenAPI document and the means to run work.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    /// Per-request work limits.
+    pub limits: Limits,
+    /// The OpenAPI document, pretty-printed.
+    pub openapi: Arc<str>,
+    runner: Arc<Runner>,
+}
+
+#[derive(Debug)]
+struct Runner {
+    slots: Arc<Semaphore>,
+    catalog_slots: Arc<Semaphore>,
+    /// The memory budget, one permit per KiB.
+    memory: Arc<Semaphore>,
+    catalog_pool: rayon::ThreadPool,
+    timeout: Duration,
+    write_timeout: Duration,
+}
+
+impl AppState {
+    /// The state of a server with this configuration.
+    pub fn new(config: &Config, openapi: Arc<str>) -> Self {
+        let limits = config.limits();
+        let catalog_pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(usize::try_from(config.catalog_threads).unwrap_or(0))
+            .thread_name(|i| format!("satrack-catalog-{i}"))
+            .build()
+            .or_else(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build())
+            .expect("a one-thread pool can always be built");
+        let permits = |n: u64| usize::try_from(n).unwrap_or(usize::MAX).min(Semaphore::MAX_PERMITS);
+        let timeout = Duration::from_secs(config.request_timeout_s);
+        Self {
+            limits,
+            openapi,
+            runner: Arc::new(Runner {
+                slots: Arc::new(Semaphore::new(permits(config.concurrency_limit))),
+                catalog_slots: Arc::new(Semaphore::new(permits(config.catalog_concurrency))),
+                memory: Arc::new(Semaphore::new(permits(limits.memory_budget_mib * 1024))),
+                catalog_pool,
+                timeout,
+                write_timeout: timeout,
+            }),
+        }
+    }
+}
+
+/// Which threads run the work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pool {
+    /// One blocking thread of its own.
+    Own,
+    /// The catalog pool, shared by at most `catalog_concurrency` requests.
+    Catalog,
+}
+
+/// The context of one request's work.
+pub struct Job {
+    cancel: Cancel,
+    limits: Limits,
+    memory: Arc<Semaphore>,
+    reserved: Option<OwnedSemaphorePermit>,
+}
+
+impl Job {
+    /// The limits of this server.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The token every propagator of this job must carry.
+    pub fn cancel(&self) -> Cancel {
+        self.cancel.clone()
+    }
+
+    /// Admits `work` and `memory_bytes` of working memory (besides
+    /// [`BASE_MEMORY_BYTES`]), before any of the work is done; `pointer` names
+    /// the request's part that drives them.
+    ///
+    /// # Errors
+    /// 422 when the work is over the budget or the memory over the whole memory
+    /// budget (`fit` says how to ask for less); 503 when the memory budget is
+    /// held by other requests now.
+    pub fn admit(&mut self, work: Work, memory_bytes: u64, pointer: &str, fit: &str) -> Result<(), ApiError> {
+        if work.propagations() > self.limits.max_work {
+            return Err(ApiError::too_costly(
+                pointer,
+                format!(
+                    "this request needs about {} propagations of work (samples, pass-search grids and SDP4 \
+                 resonance steps from the epoch); the limit is {}: {fit}",
+                    work.propagations(),
+                    self.limits.max_work
+                ),
+            ));
+        }
+        let kib = (memory_bytes.saturating_add(BASE_MEMORY_BYTES)).div_ceil(1024);
+        let budget_kib = self.limits.memory_budget_mib * 1024;
+        if kib > budget_kib {
+            return Err(ApiError::too_costly(
+                pointer,
+                format!(
+                    "this request needs about {} MiB of working memory; the limit is {} MiB: {fit}",
+                    kib.div_ceil(1024),
+                    self.limits.memory_budget_mib
+                ),
+            ));
+        }
+        let permits = u32::try_from(kib).unwrap_or(u32::MAX);
+        let reserved = self.memory.clone().try_acquire_many_owned(permits).map_err(|_| {
+            ApiError::unavailable(
+                "the memory budget is in use by the requests in progress; retry shortly",
+                RETRY_AFTER_BUSY_S,
+            )
+        })?;
+        self.reserved = Some(reserved);
+        Ok(())
+    }
+}
+
+type Encoder = Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + Send>;
+
+/// An answer that has yet to be encoded: its media type and what writes it.
+pub struct Encoded {
+    content_type: &'static str,
+    encode: Encoder,
+}
+
+impl Encoded {
+    /// `value` as JSON.
+    pub fn json<T: Serialize + Send + 'static>(value: T) -> Self {
+        Self::with("application/json", value)
+    }
+
+    /// `value` as GeoJSON (`application/geo+json`).
+    pub fn geojson<T: Serialize + Send + 'static>(value: T) -> Self {
+        Self::with(super::geometry::GEO_JSON, value)
+    }
+
+    fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
+        Self {
+            content_type,
+            encode: Box::new(move |out| serde_json::to_writer(out, &value).map_err(std::io::Error::other)),
+        }
+    }
+}
+
+/// Raises the token when dropped: a handler future dropped before the answer is
+/// ready means the client went away or the time ran out.
+struct CancelOnDrop(Cancel);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.cancel();
+    }
+}
+
+enum Head {
+    /// The whole answer, which fitted in one chunk.
+    Complete(&'static str, Vec<u8>),
+    /// The first chunk of an answer that follows through the channel.
+    Streaming(&'static str, Bytes),
+}
+
+enum Chunk {
+    Data(Bytes),
+    Done,
+}
+
+/// Runs `work` under the steps of this module's documentation and answers with
+/// what it encodes.
+///
+/// # Errors
+/// 503 with Retry-After when no slot is free or the time ran out, 500 when the
+/// work panicked (logged with its message), and the work's own errors.
+pub async fn compute(
+    state: &AppState,
+    pool: Pool,
+    work: impl FnOnce(&mut Job) -> Result<Encoded, ApiError> + Send + 'static,
+) -> Result<Response, ApiError> {
+    let runner = state.runner.clone();
+    let busy = |_| ApiError::unavailable("too many requests in progress; retry shortly", RETRY_AFTER_BUSY_S);
+    let slot = runner.slots.clone().try_acquire_owned().map_err(busy)?;
+    let catalog_slot = match pool {
+        Pool::Own => None,
+        Pool::Catalog => Some(runner.catalog_slots.clone().try_acquire_owned().map_err(busy)?),
+    };
+    let timeout = runner.timeout;
+    let cancel = Cancel::with_deadline(std::time::Instant::now() + timeout);
+    let _stop_when_dropped = CancelOnDrop(cancel.clone());
+    let (head_tx, head_rx) = oneshot::channel::<Result<Head, ApiError>>();
+    let (tx, rx) = mpsc::channel::<Chunk>(CHANNEL_CHUNKS);
+    let handle = tokio::runtime::Handle::current();
+    let limits = state.limits;
+    let token = cancel.clone();
+    tokio::task::spawn_blocking(move || {
+        let _slots = (slot, catalog_slot);
+        let mut job = Job { cancel: token.clone(), limits, memory: runner.memory.clone(), reserved: None };
+        let run = AssertUnwindSafe(|| match pool {
+            Pool::Own => work(&mut job),
+            Pool::Catalog => runner.catalog_pool.install(|| work(&mut job)),
+        });
+        let result = std::panic::catch_unwind(run).unwrap_or_else(|panic| {
+            let message = panic
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "(no message)".to_owned());
+            tracing::error!(panic = %message, "the request's work panicked");
+            Err(ApiError::internal())
+        });
+        // Whatever the work answered, past its deadline it was (or should have
+        // been) stopped.
+        if token.timed_out() {
+            let _ = head_tx.send(Err(timed_out(timeout)));
+            return;
+        }
+        let encoded = match result {
+            Ok(encoded) => encoded,
+            Err(error) => {
+                let _ = head_tx.send(Err(error));
+                return;
+            }
+        };
+        let mut writer = ChunkWriter {
+            buffer: Vec::with_capacity(CHUNK_BYTES + 1024),
+            head: Some((head_tx, encoded.content_type)),
+            tx,
+            handle,
+            write_timeout: runner.write_timeout,
+        };
+        // An error past the first chunk ends the stream without its Done: the
+        // connection then closes rather than delivering a truncated document.
+        if let Err(error) = (encoded.encode)(&mut writer).and_then(|()| writer.finish()) {
+            if let Some((head, _)) = writer.head.take() {
+                tracing::error!(%error, "the answer could not be encoded");
+                let _ = head.send(Err(ApiError::internal()));
+            }
+        }
+        drop(job);
+    });
+    match tokio::time::timeout(timeout + Duration::from_secs(1), head_rx).await {
+        Ok(Ok(Ok(Head::Complete(content_type, body)))) => {
+            Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(content_type))], body).into_response())
+        }
+        Ok(Ok(Ok(Head::Streaming(content_type, first)))) => {
+            let body = Streamed { first: Some(first), rx, done: false };
+            Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(content_type))], Body::new(body)).into_response())
+        }
+        Ok(Ok(Err(error))) => Err(error),
+        Ok(Err(_)) => Err(ApiError::internal()),
+        Err(_) => {
+            cancel.cancel();
+            Err(timed_out(timeout))
+        }
+    }
+}
+
+fn timed_out(timeout: Duration) -> ApiError {
+    ApiError::unavailable(
+        format!("the request took longer than {} s and was stopped", timeout.as_secs()),
+        RETRY_AFTER_TIMEOUT_S,
+    )
+}
+
+/// Collects an answer into chunks: the first goes with the head, the rest
+/// through the channel, each waiting at most `write_timeout` for room.
+struct ChunkWriter {
+    buffer: Vec<u8>,
+    head: Option<(oneshot::Sender<Result<Head, ApiError>>, &'static str)>,
+    tx: mpsc::Sender<Chunk>,
+    handle: tokio::runtime::Handle,
+    write_timeout: Duration,
+}
+
+impl ChunkWriter {
+    fn send(&mut self, chunk: Chunk) -> std::io::Result<()> {
+        let gone = || std::io::Error::new(std::io::ErrorKind::BrokenPipe, "the client went away");
+        let sent = self.handle.block_on(tokio::time::timeout(self.write_timeout, self.tx.send(chunk)));
+        match sent {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(_)) => Err(gone()),
+            Err(_) => Err(std::io::Error::new(std::io::ErrorKind::TimedOut, "the client stopped reading")),
+        }
+    }
+
+    fn flush_chunk(&mut self) -> std::io::Result<()> {
+        let chunk = Bytes::from(std::mem::replace(&mut self.buffer, Vec::with_capacity(CHUNK_BYTES + 1024)));
+        match self.head.take() {
+            Some((head, content_type)) => head
+                .send(Ok(Head::Streaming(content_type, chunk)))
+                .map_err(|_| std::io::Error::new(std::io::ErrorKind::BrokenPipe, "the client went away")),
+            None => self.send(Chunk::Data(chunk)),
+        }
+    }
+
+    fn finish(&mut self) -> std::io::Result<()> {
+        if let Some((head, content_type)) = self.head.take() {
+            let body = std::mem::take(&mut self.buffer);
+            let _ = head.send(Ok(Head::Complete(content_type, body)));
+            return Ok(());
+        }
+        if !self.buffer.is_empty() {
+            self.flush_chunk()?;
+        }
+        self.send(Chunk::Done)
+    }
+}
+
+impl Write for ChunkWriter {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.buffer.extend_from_slice(data);
+        if self.buffer.len() >= CHUNK_BYTES {
+            self.flush_chunk()?;
+        }
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The body of a streamed answer: the first chunk, then the channel's until
+/// Done. A channel that closes before Done is an error, so that the connection
+/// is closed instead of ending a chunked body that looks complete.
+struct Streamed {
+    first: Option<Bytes>,
+    rx: mpsc::Receiver<Chunk>,
+    done: bool,
+}
+
+impl HttpBody for Streamed {
+    type Data = Bytes;
+    type Error = std::io::Error;
+
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<http_body::Frame<Bytes>, std::io::Error>>> {
+        if let Some(first) = self.first.take() {
+            return Poll::Ready(Some(Ok(http_body::Frame::data(first))));
+        }
+        if self.done {
+            return Poll::Ready(None);
+        }
+        match self.rx.poll_recv(cx) {
+            Poll::Pending => Poll::Pending,
+            Poll::Ready(Some(Chunk::Data(bytes))) => Poll::Ready(Some(Ok(http_body::Frame::data(bytes)))),
+            Poll::Ready(Some(Chunk::Done)) => {
+                self.done = true;
+                Poll::Ready(None)
+            }
+            Poll::Ready(None) => {
+                self.done = true;
+                Poll::Ready(Some(Err(std::io::Error::other("the answer was abandoned before it was complete"))))
+            }
+        }
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.done && self.first.is_none()
+    }
+}
+
+/// A sequence serialised from an iterator as it is written, so that an answer's
+/// items never all exist at once.
+pub struct LazySeq<I>(std::cell::RefCell<Option<I>>);
+
+impl<I> LazySeq<I> {
+    /// The items of `iter`, in order.
+    pub fn new(iter: I) -> Self {
+        Self(std::cell::RefCell::new(Some(iter)))
+    }
+}
+
+impl<I> Serialize for LazySeq<I>
+where
+    I: Iterator,
+    I::Item: Serialize,
+{
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self.0.borrow_mut().take() {
+            Some(iter) => serializer.collect_seq(iter),
+            None => Err(serde::ser::Error::custom("a lazy sequence is written once")),
+        }
+    }
+}
+
+/// An RFC 7946 FeatureCollection whose features are written as they are made,
+/// with foreign members beside them.
+#[derive(Serialize)]
+#[serde(bound = "")]
+pub struct LazyFeatureCollection<I: Iterator<Item = geojson::Feature>> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    features: LazySeq<I>,
+    #[serde(flatten)]
+    foreign: geojson::JsonObject,
+}
+
+impl<I: Iterator<Item = geojson::Feature>> LazyFeatureCollection<I> {
+    /// The collection of `features`, with `foreign` members.
+    pub fn new(features: I, foreign: geojson::JsonObject) -> Self {
+        Self { kind: "FeatureCollection", features: LazySeq::new(features), foreign }
+    }
+}
