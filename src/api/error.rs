@@ -172,11 +172,6 @@ impl ApiError {
         Self::new(status, "", status.canonical_reason().unwrap_or("Error"), detail)
     }
 
-    /// The HTTP status.
-    pub fn status_code(&self) -> StatusCode {
-        self.status
-    }
-
     fn problem(&self) -> Problem {
         Problem {
             kind: if self.slug.is_empty() {
