@@ -12,19 +12,10 @@
 
 use nalgebra::Vector3;
 
-use crate::time::EARTH_ROTATION_RAD_S;
+use crate::constants::{EARTH_RADIUS_KM, EARTH_ROTATION_RAD_S, WGS84_A_KM, WGS84_B_KM, WGS84_E2};
 
 /// A 3-vector in km or km/s, in the frame its name says.
 pub type Vector = Vector3<f64>;
-
-/// WGS84 semi-major axis, km.
-pub const WGS84_A_KM: f64 = 6_378.137;
-/// WGS84 flattening.
-pub const WGS84_F: f64 = 1.0 / 298.257_223_563;
-/// WGS84 first eccentricity squared, e² = f(2 − f).
-pub const WGS84_E2: f64 = WGS84_F * (2.0 - WGS84_F);
-/// Radius of the thesis' spherical Earth, km.
-pub const SPHERE_RADIUS_KM: f64 = 6_378.137;
 
 /// The Earth model for latitudes, heights and the local vertical.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -108,7 +99,7 @@ pub fn ecef_to_geodetic(r: &Vector) -> Geodetic {
 #[inline]
 fn wgs84_latitude_height(rho2: f64, z: f64) -> (f64, f64) {
     const A: f64 = WGS84_A_KM;
-    const B: f64 = WGS84_A_KM * (1.0 - WGS84_F);
+    const B: f64 = WGS84_B_KM;
     const EP2: f64 = WGS84_E2 / (1.0 - WGS84_E2);
     let p = rho2.sqrt();
     let r = (rho2 + z * z).sqrt();
@@ -147,7 +138,7 @@ impl Earth {
             Earth::Sphere => Geodetic {
                 lat_deg: libm::atan2(r.z, r.xy().norm()).to_degrees(),
                 lon_deg: longitude_deg(r),
-                alt_km: r.norm() - SPHERE_RADIUS_KM,
+                alt_km: r.norm() - EARTH_RADIUS_KM,
             },
         }
     }
@@ -163,7 +154,7 @@ impl Earth {
         let rho2 = r_teme.x * r_teme.x + r_teme.y * r_teme.y;
         let (lat_deg, alt_km) = match self {
             Earth::Wgs84 => wgs84_latitude_height(rho2, r_teme.z),
-            Earth::Sphere => (libm::atan2(r_teme.z, rho2.sqrt()).to_degrees(), r_teme.norm() - SPHERE_RADIUS_KM),
+            Earth::Sphere => (libm::atan2(r_teme.z, rho2.sqrt()).to_degrees(), r_teme.norm() - EARTH_RADIUS_KM),
         };
         Geodetic { lat_deg, lon_deg, alt_km }
     }
@@ -172,7 +163,7 @@ impl Earth {
     pub fn to_ecef(self, lat_deg: f64, lon_deg: f64, alt_km: f64) -> Vector {
         match self {
             Earth::Wgs84 => geodetic_to_ecef(lat_deg, lon_deg, alt_km),
-            Earth::Sphere => up_vector(lat_deg, lon_deg) * (SPHERE_RADIUS_KM + alt_km),
+            Earth::Sphere => up_vector(lat_deg, lon_deg) * (EARTH_RADIUS_KM + alt_km),
         }
     }
 }

@@ -7,6 +7,8 @@
 //! around it.
 //!
 //! ## Modules
+//! * [`constants`]: the Earth and gravity constants (WGS84, WGS72, μ, the Earth's
+//!   rotation rate), each with its source.
 //! * [`elements`]: TLE, 3LE and OMM parsing with precise errors (the thesis'
 //!   Extract_Orbit).
 //! * [`time`]: UTC instants, Julian dates, GMST (IAU-82).
@@ -33,6 +35,7 @@
 
 pub mod attitude;
 pub mod catalog;
+pub mod constants;
 pub mod elements;
 pub mod ephemeris;
 pub mod frames;

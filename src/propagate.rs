@@ -13,12 +13,11 @@
 //! bounds its cost), and a position inside the Earth (|r| < 6378.135 km, where
 //! Vallado's code sets error 6) is a decay error — the crate checks neither.
 
-use crate::elements::{ElementSet, MU_KM3_S2};
+use crate::constants::{DECAY_RADIUS_KM, MU_KM3_S2};
+use crate::elements::ElementSet;
 use crate::frames::Vector;
 use crate::time::Instant;
 
-/// Radius below which a satellite has decayed, km (WGS72 aₑ, Vallado's error 6).
-pub const DECAY_RADIUS_KM: f64 = 6_378.135;
 /// Default bound on |t − epoch|, days.
 pub const DEFAULT_MAX_DAYS_FROM_EPOCH: f64 = 3_650.0;
 /// Kepler's equation is solved to this |ΔE|, rad.

@@ -23,9 +23,6 @@ const NANOS_PER_DAY: i64 = 86_400 * NANOS_PER_SECOND;
 /// Julian date of the Unix epoch, 1970-01-01T00:00:00Z.
 const JD_UNIX_EPOCH: f64 = 2_440_587.5;
 
-/// Earth's rotation rate in rad/s, the value of Vallado's `teme2ecef`.
-pub const EARTH_ROTATION_RAD_S: f64 = 7.292_115_146_706_979e-5;
-
 /// A UTC instant with nanosecond resolution (leap seconds not counted).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Instant {

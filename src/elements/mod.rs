@@ -22,12 +22,9 @@ pub use omm::parse_omm;
 pub use tle::strict::checksum as tle_checksum;
 pub use tle::{CatalogEntry, parse_catalog, parse_tle};
 
+use crate::constants::{EARTH_RADIUS_KM, MU_KM3_S2};
 use crate::time::Instant;
 
-/// Gravitational parameter used for the semi-major axis, km³/s² (SPEC §2).
-pub const MU_KM3_S2: f64 = 398_600.441_8;
-/// Equatorial radius used for apogee and perigee altitudes, km.
-pub const EARTH_RADIUS_KM: f64 = 6_378.137;
 /// Orbits with a period at or above this many minutes are "deep space" (SDP4).
 pub const DEEP_SPACE_PERIOD_MIN: f64 = 225.0;
 

@@ -14,7 +14,8 @@
 use geographiclib_rs::{Geodesic, InverseGeodesic};
 
 use super::LonLat;
-use crate::frames::{Earth, Geodetic, SPHERE_RADIUS_KM, Vector, WGS84_A_KM, WGS84_F};
+use crate::constants::{EARTH_RADIUS_KM, WGS84_A_KM, WGS84_B_KM};
+use crate::frames::{Earth, Geodetic, Vector};
 
 /// The largest elevation error allowed at the middle of a drawn edge, degrees.
 pub const DENSIFY_TOLERANCE_DEG: f64 = 0.2;
@@ -22,7 +23,6 @@ pub const DENSIFY_TOLERANCE_DEG: f64 = 0.2;
 const MAX_DENSIFY_DEPTH: u32 = 12;
 /// Most boundary vertices densification may produce, bounding the work.
 pub const MAX_VERTICES: usize = 20_000;
-const WGS84_B_KM: f64 = WGS84_A_KM * (1.0 - WGS84_F);
 
 /// An access area.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,7 +50,7 @@ pub struct Footprint {
 /// The ground point in direction `u` (unit vector, ECEF) on the model surface.
 fn surface_point(earth: Earth, u: &Vector) -> Vector {
     match earth {
-        Earth::Sphere => u * SPHERE_RADIUS_KM,
+        Earth::Sphere => u * EARTH_RADIUS_KM,
         Earth::Wgs84 => {
             let a2 = WGS84_A_KM * WGS84_A_KM;
             let b2 = WGS84_B_KM * WGS84_B_KM;
@@ -123,7 +123,7 @@ impl Fan {
         match self.earth {
             Earth::Sphere => {
                 let mask = self.mask_deg.to_radians();
-                (SPHERE_RADIUS_KM * mask.cos() / radius).clamp(-1.0, 1.0).acos() - mask
+                (EARTH_RADIUS_KM * mask.cos() / radius).clamp(-1.0, 1.0).acos() - mask
             }
             Earth::Wgs84 => {
                 // Below the horizon of a sphere of the polar radius no ground point
@@ -214,7 +214,7 @@ pub fn footprint(r_ecef: &Vector, earth: Earth, min_elevation_deg: f64, points: 
 
     result.earth_central_angle_deg = max_psi.to_degrees();
     result.ground_radius_km = match earth {
-        Earth::Sphere => SPHERE_RADIUS_KM * max_psi,
+        Earth::Sphere => EARTH_RADIUS_KM * max_psi,
         Earth::Wgs84 => {
             let geodesic = Geodesic::wgs84();
             boundary

@@ -18,7 +18,8 @@
 //! evaluations where bisection takes 20); maxima by Brent's parabolic search
 //! (about 6 where golden section takes 22).
 
-use crate::elements::{ElementSet, MU_KM3_S2};
+use crate::constants::MU_KM3_S2;
+use crate::elements::ElementSet;
 use crate::frames::{Site, azimuth_deg, teme_to_ecef};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
@@ -88,7 +89,7 @@ impl OutOfView {
         Self {
             reach_rad,
             cos_reach: reach_rad.cos(),
-            rate_rad_s: 1.05 * rate_0.max(rate_1) + crate::time::EARTH_ROTATION_RAD_S,
+            rate_rad_s: 1.05 * rate_0.max(rate_1) + crate::constants::EARTH_ROTATION_RAD_S,
         }
     }
 

@@ -227,7 +227,7 @@ fn chain_agrees_with_skyfield_once_ut1_is_accounted_for() {
             ephemeris(&Propagator::new(&set, Model::Sgp4).unwrap(), &[time], Earth::Wgs84, Some(&site)).unwrap()[0];
         let sky = &case["skyfield"];
         // UT1 − UTC < 0: the Earth lags its UTC angle, longitudes are larger.
-        let rotation_deg = -f(&case["dut1_s"]) * satrack::time::EARTH_ROTATION_RAD_S.to_degrees();
+        let rotation_deg = -f(&case["dut1_s"]) * satrack::constants::EARTH_ROTATION_RAD_S.to_degrees();
         let lon_difference = f(&sky["lon_deg"]) - point.subpoint.lon_deg;
         assert!(
             (lon_difference - rotation_deg).abs() < 1e-8,
