@@ -2,8 +2,10 @@
 //! Earth, and topocentric look angles.
 //!
 //! ECEF here is TEME rotated about Z by GMST (IAU-82), Vallado's `teme2ecef`
-//! without polar motion (a pseudo-Earth-fixed frame whose pole differs from the
-//! ITRF's by the polar motion, at most about 0.5″, ~15 m at the surface).
+//! without polar motion: a pseudo-Earth-fixed frame whose pole differs from the
+//! ITRF's by the polar motion, some tenths of an arcsecond. Against Orekit with
+//! IERS data that moves positions by up to 17 m at the surface and about 50 m at
+//! GEO.
 //!
 //! The functions called once per sample take their sines and arctangents from
 //! the `libm` crate (musl's algorithms, within 1 ulp) rather than from the

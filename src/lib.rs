@@ -28,8 +28,9 @@
 //! ## Conventions
 //! * Units are in the names: `_km`, `_km_s`, `_deg`, `_rad`, `_m`, `_s`, `_min`.
 //! * SGP4 output is TEME. ECEF is TEME rotated about Z by GMST (IAU-82) with
-//!   UT1 = UTC and no polar motion: a few metres of frame error, plus at most
-//!   0.0038° of Earth rotation from |UT1 − UTC| ≤ 0.9 s.
+//!   UT1 = UTC and no polar motion: up to 17 m of frame error at the surface and
+//!   about 50 m at GEO, plus at most 0.0038° of Earth rotation from
+//!   |UT1 − UTC| ≤ 0.9 s.
 //! * Times are UTC [`time::Instant`]s, nanosecond resolution, leap seconds not counted.
 #![deny(missing_docs)]
 

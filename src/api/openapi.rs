@@ -17,8 +17,8 @@ attitude solutions out.\n\n\
 Conventions: every numeric field ends in its unit (`_deg`, `_km`, `_m`, `_s`, `_km_s`, `_min`, \
 `_rev_per_day`); times are RFC 3339 UTC; longitudes out are in [-180, 180), longitudes in may be \
 in [-180, 360]. SGP4 output is in TEME; ECEF is TEME rotated about Z by GMST (IAU-82) with \
-UT1 = UTC and no polar motion, which leaves metres of frame error and at most 0.0038 degrees of \
-Earth rotation (|UT1 - UTC| <= 0.9 s).\n\n\
+UT1 = UTC and no polar motion, which leaves up to 17 m of frame error at the surface (about 50 m \
+at GEO) and at most 0.0038 degrees of Earth rotation (|UT1 - UTC| <= 0.9 s).\n\n\
 Errors are RFC 9457 problem documents (`application/problem+json`): 400 malformed JSON, \
 413 body too large, 415 not JSON, 422 unusable values (with JSON pointers and, for element \
 sets, line and columns), 503 overloaded (with Retry-After), 404 and 405 for unknown routes \
