@@ -70,11 +70,24 @@ async fn every_operation_is_documented_with_its_errors() {
 #[tokio::test]
 async fn documented_examples_are_accepted() {
     let spec = get("/openapi.json").await.json();
-    for (path, name) in [("/v1/elements", "ElementsRequest"), ("/v1/ephemeris", "EphemerisRequest")] {
-        let example = &spec["components"]["schemas"][name]["example"];
-        let reply = post(path, example).await;
-        assert_eq!(reply.status, StatusCode::OK, "{path}: {}", String::from_utf8_lossy(&reply.body));
+    let mut posted = Vec::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, operation) in item.as_object().unwrap() {
+            let Some(body) = operation.get("requestBody") else { continue };
+            assert_eq!(method, "post", "{method} {path}: a request body on a method the test cannot send");
+            let media = &body["content"]["application/json"];
+            let example = match media["schema"]["$ref"].as_str() {
+                Some(reference) => &spec["components"]["schemas"][reference.rsplit('/').next().unwrap()]["example"],
+                None => &media["schema"]["example"],
+            };
+            assert!(example.is_object(), "{path}: no example request");
+            let reply = post(path, example).await;
+            assert_eq!(reply.status, StatusCode::OK, "{path}: {}", String::from_utf8_lossy(&reply.body));
+            posted.push(path.as_str());
+        }
     }
+    // Every compute endpoint takes a body; fewer would mean the walk above missed some.
+    assert!(posted.len() >= 9, "only {posted:?} have a documented request example");
 }
 
 #[tokio::test]
