@@ -93,10 +93,23 @@ impl Instant {
         self.unix_nanos.checked_add(nanos.round() as i64).map(Self::from_unix_nanos)
     }
 
-    /// This instant rounded to the nearest millisecond.
-    pub fn round_to_millis(self) -> Self {
-        const MS: i64 = 1_000_000;
-        Self::from_unix_nanos(self.unix_nanos.saturating_add(MS / 2).div_euclid(MS) * MS)
+    /// RFC 3339 in UTC rounded to the nearest 0.1 ms, always with four decimals of
+    /// a second: the resolution pass times are solved to.
+    ///
+    /// # Example
+    /// ```
+    /// let t = satrack::time::Instant::parse_rfc3339("2023-07-05T12:33:21.44295Z")?;
+    /// assert_eq!(t.to_rfc3339_tenth_millis(), "2023-07-05T12:33:21.4430Z");
+    /// let t = satrack::time::Instant::parse_rfc3339("1969-12-31T23:59:59.99996Z")?;
+    /// assert_eq!(t.to_rfc3339_tenth_millis(), "1970-01-01T00:00:00.0000Z");
+    /// # Ok::<(), satrack::time::TimeError>(())
+    /// ```
+    pub fn to_rfc3339_tenth_millis(self) -> String {
+        const TENTH_MS: i64 = 100_000;
+        let rounded = self.unix_nanos.saturating_add(TENTH_MS / 2).div_euclid(TENTH_MS) * TENTH_MS;
+        let datetime = DateTime::from_timestamp_nanos(rounded);
+        let tenths = datetime.timestamp_subsec_nanos() / TENTH_MS as u32;
+        format!("{}.{tenths:04}Z", datetime.format("%Y-%m-%dT%H:%M:%S"))
     }
 
     /// Seconds from `earlier` to `self` (negative when `self` is earlier).

@@ -62,8 +62,9 @@ orbit_request! {
 /// One pass.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct PassDto {
-    /// Acquisition of signal (elevation rising through the mask), RFC 3339; the
-    /// window start for a pass in progress then.
+    /// Acquisition of signal (elevation rising through the mask), RFC 3339 to
+    /// 0.1 ms (four decimals of a second), as are `tca` and `los`; the window
+    /// start for a pass in progress then.
     pub aos: String,
     /// Time of the greatest elevation.
     pub tca: String,
@@ -89,9 +90,9 @@ pub struct PassDto {
 impl From<&Pass> for PassDto {
     fn from(p: &Pass) -> Self {
         Self {
-            aos: p.aos.round_to_millis().to_string(),
-            tca: p.tca.round_to_millis().to_string(),
-            los: p.los.round_to_millis().to_string(),
+            aos: p.aos.to_rfc3339_tenth_millis(),
+            tca: p.tca.to_rfc3339_tenth_millis(),
+            los: p.los.to_rfc3339_tenth_millis(),
             max_elevation_deg: p.max_elevation_deg,
             aos_azimuth_deg: p.aos_azimuth_deg,
             tca_azimuth_deg: p.tca_azimuth_deg,

@@ -240,3 +240,50 @@ fn skipping_stays_sound_years_from_the_epoch() {
     }
     assert!(checked >= 30, "{checked} objects and sites");
 }
+
+#[tokio::test]
+async fn pass_times_are_printed_to_the_tenth_of_a_millisecond() {
+    // The roots are solved to 1e-4 s; a coarser print would put the reported
+    // azimuths at a time the answer does not name.
+    let iss = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+               2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+    let observer = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10});
+    let reply = post(
+        "/v1/passes",
+        &json!({"tle": iss, "observer": observer, "start": "2023-07-05T00:00:00Z", "duration_s": 259_200}),
+    )
+    .await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    let body = reply.json();
+    let printed = body["passes"].as_array().unwrap();
+    assert!(printed.len() >= 10, "{} passes", printed.len());
+    let set = parse_tle(iss, true).unwrap();
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
+    let found = passes(&set, &propagator, &site, start, start.checked_add_seconds(259_200.0).unwrap(), 0.0).unwrap();
+    assert_eq!(found.len(), printed.len());
+    let (mut worst_time_s, mut worst_azimuth_deg) = (0.0f64, 0.0f64);
+    for (pass, solved) in printed.iter().zip(&found) {
+        for (event, time, azimuth) in [
+            ("aos", solved.aos, solved.aos_azimuth_deg),
+            ("tca", solved.tca, solved.tca_azimuth_deg),
+            ("los", solved.los, solved.los_azimuth_deg),
+        ] {
+            let text = pass[event].as_str().unwrap();
+            let decimals = text.rsplit_once('.').map(|(_, fraction)| fraction).unwrap_or_default();
+            assert!(
+                decimals.len() == 5 && decimals.ends_with('Z') && decimals[..4].bytes().all(|b| b.is_ascii_digit()),
+                "{event} {text}: not four decimals of a second"
+            );
+            let shown = Instant::parse_rfc3339(text).unwrap();
+            worst_time_s = worst_time_s.max(shown.seconds_since(time).abs());
+            assert!((f(&pass[&format!("{event}_azimuth_deg")]) - azimuth).abs() < 1e-9, "{event} {text}: azimuth");
+            let look = ephemeris(&propagator, &[shown], Earth::Wgs84, Some(&site)).unwrap()[0].look.unwrap();
+            worst_azimuth_deg = worst_azimuth_deg.max(angle_diff_deg(look.azimuth_deg, azimuth));
+        }
+    }
+    assert!(worst_time_s <= 5e-5, "printed times off the solved ones by up to {worst_time_s} s");
+    // Printed to the millisecond they were 0.01° off on the near-zenith passes.
+    assert!(worst_azimuth_deg < 2e-3, "azimuths at the printed times off by up to {worst_azimuth_deg}°");
+}
