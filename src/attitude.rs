@@ -1,7 +1,7 @@
 //! Pointing the boresight (body X) at a ground target (the thesis'
 //! Attitude_Estimation).
 //!
-//! Frames (SPEC §2, normative): LVLH is the thesis' orbital frame, O3 = −r/|r|
+//! Frames (docs/conventions.md §2, normative): LVLH is the thesis' orbital frame, O3 = −r/|r|
 //! (towards the Earth's centre), O2 = −(r × v)/|r × v| (opposite the orbit
 //! normal), O1 = O2 × O3 (≈ the velocity on a circular orbit), the CCSDS LVLH.
 //! The zero attitude is nadir pointing: body X = O3, Y = O1, Z = O2, whose

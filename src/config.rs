@@ -145,7 +145,7 @@ pub struct Limits {
 }
 
 impl Limits {
-    /// The defaults (SPEC §4).
+    /// The defaults (docs/api.md §3).
     pub const DEFAULT: Limits = Limits {
         max_body_bytes: 4 * 1024 * 1024,
         max_samples: 100_000,

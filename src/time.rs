@@ -198,7 +198,7 @@ pub enum GridError {
 }
 
 /// The instants start, start + step, … up to and including `stop` when it falls
-/// on the grid (SPEC §2: 2 h at 60 s is 121 samples). Each instant is computed
+/// on the grid (docs/conventions.md §2: 2 h at 60 s is 121 samples). Each instant is computed
 /// from its index, so no rounding accumulates along the grid.
 ///
 /// # Errors

@@ -62,7 +62,7 @@ impl ElementSet {
     }
 
     /// Semi-major axis in km from the mean motion by Kepler's third law:
-    /// a = (μ / (2πn/86400)²)^(1/3), μ = 398600.4418 km³/s² (thesis §4.5, SPEC §2).
+    /// a = (μ / (2πn/86400)²)^(1/3), μ = 398600.4418 km³/s² (thesis §4.5, docs/conventions.md §2).
     ///
     /// # Example
     /// ```

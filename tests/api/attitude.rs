@@ -200,13 +200,13 @@ async fn the_thesis_protocol_against_the_independent_reference() {
 
 #[tokio::test]
 async fn figure_26_is_out_of_view_under_satracks_models() {
-    // SPEC §1: a = 33720 km (n = 1.40273), i = 45°, e = 0.6, other elements 0,
+    // docs/conventions.md §1: a = 33720 km (n = 1.40273), i = 45°, e = 0.6, other elements 0,
     // epoch 2009 day 314, two hours after epoch, target lon 300° lat 30°.
     let tle = "Figure 26\n1 99999U 06001A 09314.00000000 -.00000000 00000-0 00000+0 0 0015\n2 99999 45.0000 000.0000 6000000 000.0000 000.0000 1.40273000 0018";
     let body = json!({"tle": tle, "strict": false, "model": "kepler", "earth": "sphere", "time": "2009-11-10T02:00:00Z", "target": {"lat_deg": 30, "lon_deg": 300}});
     let reply = post("/v1/attitude", &body).await.json();
     assert_eq!(reply["visible"], false);
-    // SPEC's figures are rounded to 0.01°; the independent reference has them exactly.
+    // Those figures are rounded to 0.01°; the independent reference has them exactly.
     assert!((f(&reply["subpoint"]["lat_deg"]) - 40.18).abs() < 0.01, "{reply}");
     assert!((f(&reply["subpoint"]["lon_deg"]) - 43.00).abs() < 0.01, "{reply}");
     let fixture = fixture_json("attitude_reference.json");

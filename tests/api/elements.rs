@@ -143,7 +143,7 @@ async fn orbita1_matches_the_thesis() {
     let (_, text) = thesis_sets().into_iter().find(|(name, _)| name == "Orbita1").unwrap();
     let reply = post("/v1/elements", &json!({"tle": text, "strict": false})).await;
     let body = reply.json();
-    // Thesis §1 / SPEC: n = 1.40273 rev/day gives a = 33709.51 km with μ = 398600.4418.
+    // The thesis (docs/conventions.md §1): n = 1.40273 rev/day gives a = 33709.51 km with μ = 398600.4418.
     assert_eq!(body["mean_motion_rev_per_day"], 1.40273);
     assert!((f(&body["semi_major_axis_km"]) - 33_709.51).abs() < 0.005, "{body}");
     assert_eq!(body["ke"].as_array().unwrap().len(), 8);
