@@ -1,0 +1,298 @@
+// The world map: an SVG equirectangular map (x = longitude, y = -latitude, in
+// degrees) with the land, the graticule, the ground track, the access area, the
+// sub-satellite and target stars and the catalog dots; panned and zoomed
+// through its viewBox.
+
+import { $, svgEl } from './dom.js';
+import { clamp, fmt, fmtLat, fmtLon, normLon, r3 } from './format.js';
+import { state } from './state.js';
+
+const MIN_VIEW_W = 360 / 64;
+
+const svg = $('map');
+
+function lineD(coords) {
+  let d = '';
+  for (let i = 0; i < coords.length; i++) {
+    const c = coords[i];
+    d += (i ? 'L' : 'M') + r3(c[0]) + ',' + r3(-c[1]);
+  }
+  return d;
+}
+
+// One ring of the land: unwrap the longitudes so that a ring that crosses
+// ±180 stays continuous, close a ring that goes round a pole along the pole,
+// and repeat it shifted by ±360° where it leaves the map.
+function landRingD(ring) {
+  if (ring.length < 3) return '';
+  const pts = [];
+  let prev = null;
+  let shift = 0;
+  for (const c of ring) {
+    let x = c[0] + shift;
+    if (prev != null) {
+      while (x - prev > 180) { x -= 360; shift -= 360; }
+      while (x - prev < -180) { x += 360; shift += 360; }
+    }
+    pts.push([x, c[1]]);
+    prev = x;
+  }
+  const net = pts[pts.length - 1][0] - pts[0][0];
+  if (Math.abs(net) > 180) {
+    const meanLat = pts.reduce((s, p) => s + p[1], 0) / pts.length;
+    const pole = meanLat < 0 ? -90 : 90;
+    pts.push([pts[pts.length - 1][0], pole], [pts[0][0], pole]);
+  }
+  let minX = Infinity, maxX = -Infinity;
+  for (const p of pts) { if (p[0] < minX) minX = p[0]; if (p[0] > maxX) maxX = p[0]; }
+  let d = '';
+  for (const k of [-720, -360, 0, 360, 720]) {
+    if (minX + k >= 180 || maxX + k <= -180) continue;
+    d += lineD(k ? pts.map((p) => [p[0] + k, p[1]]) : pts) + 'Z';
+  }
+  return d;
+}
+
+function polygonsOf(geom) {
+  if (!geom) return [];
+  if (geom.type === 'Polygon') return [geom.coordinates];
+  if (geom.type === 'MultiPolygon') return geom.coordinates;
+  if (geom.type === 'GeometryCollection') return geom.geometries.flatMap(polygonsOf);
+  return [];
+}
+
+// Fetches the land (Natural Earth, served with the page) and draws it; answers
+// its rings, arrays of [lon, lat], for the 3-D view.
+export async function loadLand() {
+  const res = await fetch('/static/land.geojson');
+  if (!res.ok) throw new Error(`HTTP ${res.status}`);
+  const data = await res.json();
+  const g = $('land');
+  const frag = document.createDocumentFragment();
+  const feats = data.type === 'FeatureCollection' ? data.features : [data];
+  const rings = [];
+  for (const f of feats) {
+    for (const poly of polygonsOf(f.geometry || f)) {
+      const d = poly.map(landRingD).join('');
+      if (d) frag.append(svgEl('path', { d }));
+      for (const ring of poly) rings.push(ring);
+    }
+  }
+  g.replaceChildren(frag);
+  return rings;
+}
+
+export function drawGraticule() {
+  const g = $('graticule');
+  for (let lon = -150; lon <= 150; lon += 30) {
+    g.append(svgEl('line', { x1: lon, y1: -90, x2: lon, y2: 90, class: lon === 0 ? 'meridian0' : '' }));
+  }
+  for (let lat = -60; lat <= 60; lat += 30) {
+    g.append(svgEl('line', { x1: -180, y1: -lat, x2: 180, y2: -lat, class: lat === 0 ? 'equator' : '' }));
+  }
+  const edges = $('edges');
+  edges.append(
+    svgEl('line', { x1: -180, y1: -90, x2: -180, y2: 90, class: 'edge' }),
+    svgEl('line', { x1: 180, y1: -90, x2: 180, y2: 90, class: 'edge' }),
+  );
+  const labels = $('labels');
+  for (let lon = -180; lon <= 180; lon += 30) {
+    const t = svgEl('text', { 'data-lon': lon, 'text-anchor': 'middle' });
+    t.textContent = lon === 0 ? '0°' : `${Math.abs(lon)}°${lon < 0 ? 'W' : 'E'}`;
+    if (Math.abs(lon) === 180) t.textContent = '±180°';
+    labels.append(t);
+  }
+  for (let lat = -60; lat <= 60; lat += 30) {
+    const t = svgEl('text', { 'data-lat': lat });
+    t.textContent = lat === 0 ? '0°' : `${Math.abs(lat)}°${lat < 0 ? 'S' : 'N'}`;
+    labels.append(t);
+  }
+}
+
+const STAR_D = (() => {
+  let d = '';
+  for (let i = 0; i < 10; i++) {
+    const r = i % 2 ? 0.42 : 1;
+    const a = -Math.PI / 2 + i * Math.PI / 5;
+    d += (i ? 'L' : 'M') + (r * Math.cos(a)).toFixed(4) + ',' + (r * Math.sin(a)).toFixed(4);
+  }
+  return d + 'Z';
+})();
+
+// map units (degrees) per screen pixel
+function unitsPerPx() {
+  const w = svg.getBoundingClientRect().width;
+  return w > 0 ? state.view.w / w : 360 / 900;
+}
+
+const markers = { subpoint: null, target: null };
+
+export function placeStar(id, pos, sizePx) {
+  const e = $(id);
+  markers[id] = pos;
+  if (!pos) { e.setAttribute('visibility', 'hidden'); return; }
+  const s = sizePx * unitsPerPx();
+  e.setAttribute('d', STAR_D);
+  e.setAttribute('transform', `translate(${r3(pos.lon)},${r3(-pos.lat)}) scale(${s.toPrecision(4)})`);
+  e.setAttribute('visibility', 'visible');
+}
+
+// Keep markers, dots and labels the same size on screen at any zoom.
+function rescale() {
+  const k = unitsPerPx();
+  if (markers.subpoint) placeStar('subpoint', markers.subpoint, 10);
+  if (markers.target) placeStar('target', markers.target, 9);
+  const r = (3.2 * k).toPrecision(4);
+  for (const c of $('catalog-dots').children) c.setAttribute('r', r);
+  const v = state.view;
+  const fs = (10 * k).toPrecision(4);
+  $('labels').setAttribute('stroke-width', (2.5 * k).toPrecision(4));
+  const sparse = 30 / k < 44; // less than 44 px between meridians: label every 60°
+  for (const t of $('labels').children) {
+    t.setAttribute('font-size', fs);
+    if (t.hasAttribute('data-lon')) {
+      const lon = Number(t.getAttribute('data-lon'));
+      t.setAttribute('visibility', sparse && lon % 60 !== 0 && Math.abs(lon) !== 180 ? 'hidden' : 'visible');
+      const x = clamp(lon, -180 + 19 * k, 180 - 19 * k);
+      t.setAttribute('x', r3(x));
+      t.setAttribute('y', r3(Math.min(90, v.y + v.h) - 4 * k));
+    } else {
+      t.setAttribute('x', r3(Math.max(-180, v.x) + 4 * k));
+      t.setAttribute('y', r3(-Number(t.getAttribute('data-lat')) - 3 * k));
+    }
+  }
+}
+
+export function setView(v) {
+  const w = clamp(v.w, MIN_VIEW_W, 360);
+  const hh = w / 2;
+  const x = clamp(v.x, -180, 180 - w);
+  const y = clamp(v.y, -90, 90 - hh);
+  state.view = { x, y, w, h: hh };
+  svg.setAttribute('viewBox', `${r3(x)} ${r3(y)} ${r3(w)} ${r3(hh)}`);
+  svg.classList.toggle('zoomed', w < 359.999);
+  rescale();
+}
+
+function zoomAt(factor, ux, uy) {
+  const v = state.view;
+  const w = clamp(v.w * factor, MIN_VIEW_W, 360);
+  const f = w / v.w;
+  setView({ x: ux - (ux - v.x) * f, y: uy - (uy - v.y) * f, w });
+}
+
+function zoomCenter(factor) {
+  const v = state.view;
+  zoomAt(factor, v.x + v.w / 2, v.y + v.h / 2);
+}
+
+// screen pixel -> map units through the current viewBox
+export function toMap(clientX, clientY) {
+  const m = svg.getScreenCTM();
+  if (!m) return null;
+  const p = new DOMPoint(clientX, clientY).matrixTransform(m.inverse());
+  return { x: p.x, y: p.y };
+}
+
+// onClick(clientX, clientY) runs on a click that is not the end of a drag.
+export function setupMapInput(onClick) {
+  let drag = null;
+  svg.addEventListener('pointerdown', (e) => {
+    if (e.button !== 0) return;
+    drag = { id: e.pointerId, x: e.clientX, y: e.clientY, view: { ...state.view }, moved: false };
+  });
+  svg.addEventListener('pointermove', (e) => {
+    const p = toMap(e.clientX, e.clientY);
+    if (p && p.x >= -180 && p.x <= 180 && p.y >= -90 && p.y <= 90) {
+      $('map-coords').textContent = `${fmtLat(-p.y)}  ${fmtLon(p.x)}`;
+    }
+    if (!drag || drag.id !== e.pointerId) return;
+    const dx = e.clientX - drag.x;
+    const dy = e.clientY - drag.y;
+    if (!drag.moved && Math.hypot(dx, dy) > 4) {
+      drag.moved = true;
+      svg.classList.add('panning');
+      try { svg.setPointerCapture(e.pointerId); } catch (_) { /* not capturable */ }
+    }
+    if (drag.moved) {
+      const k = drag.view.w / svg.getBoundingClientRect().width;
+      setView({ x: drag.view.x - dx * k, y: drag.view.y - dy * k, w: drag.view.w });
+    }
+  });
+  const end = (e, click) => {
+    if (!drag || drag.id !== e.pointerId) return;
+    const wasDrag = drag.moved;
+    drag = null;
+    svg.classList.remove('panning');
+    if (click && !wasDrag) onClick(e.clientX, e.clientY);
+  };
+  svg.addEventListener('pointerup', (e) => end(e, true));
+  svg.addEventListener('pointercancel', (e) => end(e, false));
+  svg.addEventListener('pointerleave', () => { $('map-coords').textContent = ''; });
+  svg.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    const p = toMap(e.clientX, e.clientY);
+    if (!p) return;
+    const factor = Math.exp(clamp(e.deltaY, -300, 300) * (e.deltaMode === 1 ? 0.05 : 0.0015));
+    zoomAt(factor, p.x, p.y);
+  }, { passive: false });
+  $('zoom-in').addEventListener('click', () => zoomCenter(1 / 1.6));
+  $('zoom-out').addEventListener('click', () => zoomCenter(1.6));
+  $('zoom-reset').addEventListener('click', () => setView({ x: -180, y: -90, w: 360 }));
+  if (typeof ResizeObserver === 'function') new ResizeObserver(() => rescale()).observe(svg);
+  else window.addEventListener('resize', rescale);
+}
+
+export function renderTrack(fc) {
+  const g = $('tracks');
+  const frag = document.createDocumentFragment();
+  const line = (fc.features || []).find((f) => f.geometry && /LineString$/.test(f.geometry.type));
+  let parts = [];
+  if (line) parts = line.geometry.type === 'LineString' ? [line.geometry.coordinates] : line.geometry.coordinates;
+  for (const part of parts) {
+    if (!part || part.length < 2) continue;
+    frag.append(svgEl('path', { class: 'track', d: lineD(part) }));
+  }
+  g.replaceChildren(frag);
+}
+
+export function renderFootprint(feature) {
+  state.footprint = feature;
+  const g = $('footprints');
+  const frag = document.createDocumentFragment();
+  for (const poly of polygonsOf(feature && feature.geometry)) {
+    const d = poly.map((ring) => lineD(ring) + 'Z').join('');
+    if (d) frag.append(svgEl('path', { class: 'footprint', d }));
+  }
+  g.replaceChildren(frag);
+}
+
+export function markStale(stale) {
+  $('overlay').classList.toggle('stale', stale);
+}
+
+// The catalog's positions as dots; answers how many were drawn.
+export function drawCatalogDots(features) {
+  const g = $('catalog-dots');
+  const frag = document.createDocumentFragment();
+  let count = 0;
+  for (const f of features) {
+    if (!f.geometry || f.geometry.type !== 'Point') continue;
+    const [lon, lat] = f.geometry.coordinates;
+    if (!Number.isFinite(lon) || !Number.isFinite(lat)) continue;
+    const p = f.properties || {};
+    const c = svgEl('circle', { class: 'catalog-dot', cx: r3(normLon(lon)), cy: r3(-lat), r: 1 });
+    const title = svgEl('title');
+    title.textContent = `${p.name || 'NORAD ' + p.norad_id} (${p.norad_id}), ${fmt(p.alt_km, 0)} km`;
+    c.append(title);
+    frag.append(c);
+    count++;
+  }
+  g.replaceChildren(frag);
+  rescale();
+  return count;
+}
+
+export function clearCatalogDots() {
+  $('catalog-dots').replaceChildren();
+}
