@@ -11,7 +11,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
-use crate::elements::ElementsError;
+use crate::elements::{ElementsError, closest_name};
 use crate::propagate::PropagationError;
 use crate::time::GridError;
 
@@ -251,22 +251,64 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
         })?;
         let mut deserializer = serde_json::Deserializer::from_slice(&bytes);
         let value: T = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
-            let mut pointer = pointer(error.path());
+            let pointer = pointer(error.path());
             let inner = error.into_inner();
-            // serde reports a missing field at its parent; point at the field itself.
-            if let Some(field) =
-                inner.to_string().strip_prefix("missing field `").and_then(|rest| rest.split('`').next())
-            {
-                pointer = format!("{pointer}/{}", escape_pointer(field));
-            }
             match inner.classify() {
-                serde_json::error::Category::Data => ApiError::invalid(InputError::at(pointer, inner.to_string())),
+                serde_json::error::Category::Data => ApiError::invalid(shape_error(pointer, &inner)),
                 _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),
             }
         })?;
         deserializer.end().map_err(|error| ApiError::malformed(format!("the body is not valid JSON: {error}")))?;
         Ok(ApiJson(value))
     }
+}
+
+/// The input error of JSON that does not fit the request's shape.
+///
+/// serde reports a missing or repeated field at the object that holds it, so the
+/// field is appended to point at it (an unknown one is already in the path, as
+/// its key was read). An unknown field's message names
+/// the near miss when there is one: serde lists the expected fields as
+/// `` expected one of `a`, `b` `` (or `` expected `a` or `b` ``).
+fn shape_error(pointer: String, error: &serde_json::Error) -> InputError {
+    let text = error.to_string();
+    // serde_json appends " at line L column C" to every message.
+    let message = text.rsplit_once(" at line ").map_or(text.as_str(), |(message, _)| message);
+    let quoted = |prefix: &str| message.strip_prefix(prefix).and_then(|rest| rest.split('`').next());
+    let field = ["missing field `", "duplicate field `", "duplicate key `", "unknown field `"]
+        .into_iter()
+        .find_map(|prefix| quoted(prefix).map(|field| (prefix, field)));
+    let Some((prefix, field)) = field else {
+        return InputError::at(pointer, text);
+    };
+    if prefix != "unknown field `" {
+        return InputError::at(format!("{pointer}/{}", escape_pointer(field)), text);
+    }
+    let expected: Vec<&str> = message
+        .split_once("expected ")
+        .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
+        .unwrap_or_default();
+    let mut message = format!("unknown field \"{field}\"");
+    if let Some(suggestion) = near_miss(field, &expected) {
+        message.push_str(&format!(": did you mean \"{suggestion}\"?"));
+    }
+    if expected.is_empty() {
+        message.push_str(" (this object takes no fields)");
+    } else {
+        message.push_str(&format!(" (the fields here: {})", expected.join(", ")));
+    }
+    InputError::at(pointer, message)
+}
+
+/// The expected field `field` most likely stands for: the closest by edit
+/// distance when at most half the longer name changes (`altitude_m` → `alt_m`),
+/// or one that `field` begins (`lat` → `lat_deg`).
+fn near_miss<'a>(field: &str, expected: &[&'a str]) -> Option<&'a str> {
+    let lower = field.to_ascii_lowercase();
+    closest_name(field, expected.iter().copied())
+        .filter(|(candidate, distance)| 2 * distance <= candidate.len().max(field.len()))
+        .map(|(candidate, _)| candidate)
+        .or_else(|| expected.iter().copied().find(|candidate| lower.len() >= 3 && candidate.starts_with(&lower)))
 }
 
 fn pointer(path: &serde_path_to_error::Path) -> String {

@@ -80,10 +80,13 @@ pub(crate) fn default_strict() -> bool {
 /// Declares a request struct with the orbit-source fields first.
 ///
 /// The fields are written out in every request (rather than `#[serde(flatten)]`)
-/// so that deserialisation errors keep their exact JSON pointers.
+/// so that deserialisation errors keep their exact JSON pointers, and so that
+/// `deny_unknown_fields` works (serde cannot combine it with `flatten`): a
+/// misspelt optional field would otherwise be ignored and its default used.
 macro_rules! orbit_request {
     ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $(#[$meta])*
+        #[serde(deny_unknown_fields)]
         pub struct $name {
             /// A TLE: two lines, or three with a name line first (a `0 ` prefix on the
             /// name is dropped). `\n` or `\r\n` line ends; blank lines around the set and
@@ -91,7 +94,10 @@ macro_rules! orbit_request {
             #[serde(default)]
             pub tle: Option<String>,
             /// A CelesTrak OMM JSON object (the `FORMAT=json` GP data) instead of `tle`.
-            #[serde(default)]
+            /// Its keys are CelesTrak's; keys this service does not read are accepted
+            /// (CelesTrak and Space-Track add keys over time) unless one looks like a
+            /// misspelling of a key it reads. A key given twice is refused.
+            #[serde(default, deserialize_with = "crate::api::source::unique_keys")]
             #[schema(value_type = Option<Object>)]
             pub omm: Option<serde_json::Value>,
             /// The propagation model.
@@ -211,6 +217,7 @@ pub fn parse_time(text: &str, pointer: &str) -> Result<Instant, ApiError> {
 
 /// An observer on the ground (or above it).
 #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
 #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
 pub struct Observer {
     /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
@@ -244,5 +251,84 @@ impl Observer {
             }
         }
         Ok(())
+    }
+}
+
+/// Reads an optional JSON value as `serde_json::Value` does, but refuses an object
+/// holding a key twice: `Value` keeps the last one silently, so
+/// `{"MEAN_MOTION": 15.5, "MEAN_MOTION": 1e-300}` would be read as the second.
+///
+/// # Errors
+/// `duplicate key `KEY``, at the object holding it (the extractor appends the key).
+pub(crate) fn unique_keys<'de, D: serde::Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Option<serde_json::Value>, D::Error> {
+    Ok(Option::<UniqueKeys>::deserialize(deserializer)?.map(|value| value.0))
+}
+
+/// A JSON value whose objects have distinct keys, at any depth.
+struct UniqueKeys(serde_json::Value);
+
+impl<'de> Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(UniqueKeysVisitor).map(UniqueKeys)
+    }
+}
+
+struct UniqueKeysVisitor;
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeysVisitor {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+        formatter.write_str("a JSON value")
+    }
+
+    fn visit_bool<E>(self, value: bool) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_i64<E>(self, value: i64) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_u64<E>(self, value: u64) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_f64<E>(self, value: f64) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_str<E>(self, value: &str) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_string<E>(self, value: String) -> Result<Self::Value, E> {
+        Ok(value.into())
+    }
+
+    fn visit_unit<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+        let mut items = Vec::new();
+        while let Some(UniqueKeys(item)) = seq.next_element()? {
+            items.push(item);
+        }
+        Ok(serde_json::Value::Array(items))
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let mut object = serde_json::Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if object.contains_key(&key) {
+                return Err(serde::de::Error::custom(format_args!("duplicate key `{key}`")));
+            }
+            let UniqueKeys(value) = map.next_value()?;
+            object.insert(key, value);
+        }
+        Ok(serde_json::Value::Object(object))
     }
 }

@@ -174,6 +174,23 @@ impl fmt::Display for ElementsError {
     }
 }
 
+/// The candidate closest to `word` by Levenshtein distance, ignoring case, with
+/// that distance: what "did you mean" suggestions are made of. `None` when there
+/// are no candidates.
+///
+/// # Example
+/// ```
+/// let best = satrack::elements::closest_name("MEAN_MOTOIN", ["BSTAR", "MEAN_MOTION"]);
+/// assert_eq!(best, Some(("MEAN_MOTION", 2)));
+/// ```
+pub fn closest_name<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<(&'a str, usize)> {
+    let word = word.to_ascii_lowercase();
+    candidates
+        .into_iter()
+        .map(|candidate| (candidate, strsim::levenshtein(&word, &candidate.to_ascii_lowercase())))
+        .min_by_key(|&(_, distance)| distance)
+}
+
 /// Where a value sits in the input, so that a range check can name it.
 #[derive(Debug, Clone)]
 pub(crate) struct Place {
