@@ -12,6 +12,8 @@
 //! SDP4 resonance integrator steps 720 min at a time from the epoch, so the span
 //! bounds its cost), and a position inside the Earth (|r| < 6378.135 km, where
 //! Vallado's code sets error 6) is a decay error — the crate checks neither.
+//! So is a position beyond the Earth's Hill sphere ([`HILL_RADIUS_KM`]) an error,
+//! and the kepler model refuses outright an orbit whose apogee lies beyond it.
 
 use crate::elements::{ElementSet, MU_KM3_S2};
 use crate::frames::Vector;
@@ -21,6 +23,10 @@ use crate::time::Instant;
 pub const DECAY_RADIUS_KM: f64 = 6_378.135;
 /// Default bound on |t − epoch|, days.
 pub const DEFAULT_MAX_DAYS_FROM_EPOCH: f64 = 3_650.0;
+/// Radius of the Earth's Hill sphere, km: 1 au × (M⊕ / 3M☉)^(1/3) ≈ 1.4965e6 km,
+/// rounded up. Beyond it the Sun's pull dominates the Earth's, so neither a
+/// two-body Earth orbit nor SGP4's perturbations of one describe the motion.
+pub const HILL_RADIUS_KM: f64 = 1.5e6;
 /// Kepler's equation is solved to this |ΔE|, rad.
 const KEPLER_TOLERANCE_RAD: f64 = 1e-12;
 
@@ -110,7 +116,18 @@ struct TwoBody {
 }
 
 impl TwoBody {
-    fn new(set: &ElementSet) -> Self {
+    /// # Errors
+    /// The reason, when the orbit reaches beyond the Hill sphere.
+    fn new(set: &ElementSet) -> Result<Self, String> {
+        let apogee_km = set.semi_major_axis_km() * (1.0 + set.elements.eccentricity);
+        if apogee_km > HILL_RADIUS_KM {
+            return Err(format!(
+                "the apogee radius a(1 + e) = {apogee_km:.4e} km lies beyond the Earth's Hill sphere \
+                 ({HILL_RADIUS_KM:.1e} km), where the Sun's pull dominates: the mean motion \
+                 {} rev/day describes no two-body Earth orbit",
+                set.elements.mean_motion
+            ));
+        }
         let e = &set.elements;
         let (raan, i, argp) =
             (e.right_ascension.to_radians(), e.inclination.to_radians(), e.argument_of_perigee.to_radians());
@@ -119,14 +136,14 @@ impl TwoBody {
         let (so, co) = raan.sin_cos();
         let (si, ci) = i.sin_cos();
         let (sw, cw) = argp.sin_cos();
-        Self {
+        Ok(Self {
             a_km: set.semi_major_axis_km(),
             e: e.eccentricity,
             mean_motion_rad_s: e.mean_motion * std::f64::consts::TAU / 86_400.0,
             mean_anomaly_0_rad: e.mean_anomaly.to_radians(),
             p: Vector::new(co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si),
             q: Vector::new(-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si),
-        }
+        })
     }
 
     /// State `dt_s` seconds after the epoch. M = M₀ + n Δt; E − e sin E = M by
@@ -177,7 +194,8 @@ impl Propagator {
     ///
     /// # Errors
     /// [`PropagationError::Elements`] when SGP4 rejects the elements (e.g. a
-    /// negative Brouwer mean motion).
+    /// negative Brouwer mean motion), or for the kepler model an apogee beyond
+    /// the Earth's Hill sphere.
     ///
     /// # Example
     /// ```
@@ -195,7 +213,9 @@ impl Propagator {
                 sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements)
                     .map_err(|error| PropagationError::Elements { model: "sgp4", reason: error.to_string() })?,
             )),
-            Model::Kepler => Engine::Kepler(TwoBody::new(set)),
+            Model::Kepler => Engine::Kepler(
+                TwoBody::new(set).map_err(|reason| PropagationError::Elements { model: "kepler", reason })?,
+            ),
         };
         Ok(Self { engine, epoch: set.epoch, max_days_from_epoch: DEFAULT_MAX_DAYS_FROM_EPOCH, opsmode: Opsmode::Afspc })
     }
@@ -221,7 +241,7 @@ impl Propagator {
     ///
     /// # Errors
     /// [`PropagationError`] when the time is out of the allowed span, SGP4
-    /// diverges, or the satellite has decayed.
+    /// diverges, the satellite has decayed, or it is beyond the Hill sphere.
     pub fn at(&self, time: Instant) -> Result<StateVector, PropagationError> {
         self.sampler().at(time)
     }
@@ -305,6 +325,17 @@ impl Sampler<'_> {
         }
         if radius_squared < DECAY_RADIUS_KM * DECAY_RADIUS_KM {
             return Err(PropagationError::Decayed { time, radius_km: radius_squared.sqrt() });
+        }
+        // SGP4 accepts mean motions that put the satellite millions of km out.
+        if radius_squared > HILL_RADIUS_KM * HILL_RADIUS_KM {
+            return Err(PropagationError::Diverged {
+                time,
+                reason: format!(
+                    "the satellite is {:.4e} km from the Earth's centre, beyond its Hill sphere ({HILL_RADIUS_KM:.1e} km): \
+                     the elements describe no Earth orbit",
+                    radius_squared.sqrt()
+                ),
+            });
         }
         Ok(state)
     }

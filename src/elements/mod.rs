@@ -30,6 +30,12 @@ pub const MU_KM3_S2: f64 = 398_600.441_8;
 pub const EARTH_RADIUS_KM: f64 = 6_378.137;
 /// Orbits with a period at or above this many minutes are "deep space" (SDP4).
 pub const DEEP_SPACE_PERIOD_MIN: f64 = 225.0;
+/// The least mean motion accepted, rev/day: the least a TLE's mean-motion field
+/// (`nn.nnnnnnnn`, columns 53–63 of line 2) can write. Physical orbits stay far
+/// above it (the real catalog's least is 0.046, and an orbit reaching beyond the
+/// Earth's Hill sphere needs less than 0.0047), but Vallado's verification case
+/// 33334 (1e-5) must parse so that SGP4 can refuse it, as his code does.
+pub const MIN_MEAN_MOTION_REV_PER_DAY: f64 = 1e-8;
 
 /// A validated element set.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,8 +83,7 @@ impl ElementSet {
     /// # Ok::<(), satrack::elements::ElementsError>(())
     /// ```
     pub fn semi_major_axis_km(&self) -> f64 {
-        let n_rad_s = self.elements.mean_motion * std::f64::consts::TAU / 86_400.0;
-        (MU_KM3_S2 / (n_rad_s * n_rad_s)).cbrt()
+        semi_major_axis_km(self.elements.mean_motion)
     }
 
     /// Orbital period 1440/n in minutes.
@@ -204,8 +209,27 @@ impl Place {
     }
 }
 
+/// A number as an error message shows it: `1e-300`, not 300 zeros.
+fn number_text(value: f64) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-4..1e15).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// a = (μ / (2πn/86400)²)^(1/3) in km for a mean motion `n` in rev/day.
+fn semi_major_axis_km(mean_motion_rev_per_day: f64) -> f64 {
+    let n_rad_s = mean_motion_rev_per_day * std::f64::consts::TAU / 86_400.0;
+    (MU_KM3_S2 / (n_rad_s * n_rad_s)).cbrt()
+}
+
 /// The value checks that apply whatever the encoding: every number finite, angles
-/// within their ranges, eccentricity in [0, 1), mean motion positive.
+/// within their ranges, eccentricity in [0, 1), mean motion at least
+/// [`MIN_MEAN_MOTION_REV_PER_DAY`], and an orbit that rises above the Earth: an
+/// apogee radius a(1 + e) below the decay radius (6378.135 km, where SGP4 counts a
+/// satellite decayed) puts every point of the orbit underground, so no model
+/// could give one valid position.
 pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) -> Place) -> Result<(), ElementsError> {
     let ranges: [(&str, f64, f64, bool, &str); 6] = [
         ("inclination", elements.inclination, 180.0, true, "degrees in [0, 180]"),
@@ -213,13 +237,20 @@ pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) ->
         ("arg_perigee", elements.argument_of_perigee, 360.0, true, "degrees in [0, 360]"),
         ("mean_anomaly", elements.mean_anomaly, 360.0, true, "degrees in [0, 360]"),
         ("eccentricity", elements.eccentricity, 1.0, false, "a number in [0, 1)"),
-        ("mean_motion", elements.mean_motion, f64::INFINITY, false, "a positive number of revolutions per day"),
+        (
+            "mean_motion",
+            elements.mean_motion,
+            f64::INFINITY,
+            false,
+            "at least 1e-8 revolutions per day (the least a TLE can write)",
+        ),
     ];
     for (field, value, max, max_included, expected) in ranges {
-        let below = if field == "mean_motion" { value <= 0.0 } else { value < 0.0 };
+        let min = if field == "mean_motion" { MIN_MEAN_MOTION_REV_PER_DAY } else { 0.0 };
+        let below = value < min;
         let above = if max_included { value > max } else { value >= max };
         if !value.is_finite() || below || above {
-            return Err(place_of(field).error(field, format!("{value}"), expected));
+            return Err(place_of(field).error(field, number_text(value), expected));
         }
     }
     for (field, value) in [
@@ -228,8 +259,24 @@ pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) ->
         ("bstar", elements.drag_term),
     ] {
         if !value.is_finite() {
-            return Err(place_of(field).error(field, format!("{value}"), "a finite number"));
+            return Err(place_of(field).error(field, number_text(value), "a finite number"));
         }
+    }
+    let e = elements.eccentricity;
+    let apogee_km = semi_major_axis_km(elements.mean_motion) * (1.0 + e);
+    if apogee_km < crate::propagate::DECAY_RADIUS_KM {
+        // The mean motion whose apogee radius is exactly the decay radius.
+        let a_km = crate::propagate::DECAY_RADIUS_KM / (1.0 + e);
+        let most = (MU_KM3_S2 / a_km.powi(3)).sqrt() * 86_400.0 / std::f64::consts::TAU;
+        return Err(place_of("mean_motion").error(
+            "mean_motion",
+            number_text(elements.mean_motion),
+            format!(
+                "at most {most:.4} revolutions per day at eccentricity {e}: more puts the whole orbit inside the \
+                 Earth (apogee radius {apogee_km:.1} km < {} km)",
+                crate::propagate::DECAY_RADIUS_KM
+            ),
+        ));
     }
     Ok(())
 }

@@ -3,10 +3,57 @@
 //! Keys follow CCSDS 502.0-B-3 as CelesTrak writes them. Numbers may be JSON
 //! numbers or numeric strings. Errors name the key; the HTTP layer turns that into
 //! a JSON pointer (`/omm/MEAN_MOTION`).
+//!
+//! Keys this parser does not read are accepted: CelesTrak adds keys over time and
+//! Space-Track's GP objects carry some 40 (`TLE_LINE1`, `DECAY_DATE`, …), so
+//! refusing them would break real objects. A key within two edits (ignoring
+//! case) of a key this parser reads that the object lacks is refused instead, as
+//! a misspelling: `MEAN_MOTION_DOTT` would otherwise leave ṅ at its default 0.
 
 use serde_json::{Map, Value};
 
 use super::{ElementSet, ElementsError, Place, check_values};
+
+/// Every key [`parse_omm`] reads.
+const KEYS: [&str; 17] = [
+    "OBJECT_NAME",
+    "OBJECT_ID",
+    "EPOCH",
+    "MEAN_MOTION",
+    "ECCENTRICITY",
+    "INCLINATION",
+    "RA_OF_ASC_NODE",
+    "ARG_OF_PERICENTER",
+    "MEAN_ANOMALY",
+    "EPHEMERIS_TYPE",
+    "CLASSIFICATION_TYPE",
+    "NORAD_CAT_ID",
+    "ELEMENT_SET_NO",
+    "REV_AT_EPOCH",
+    "BSTAR",
+    "MEAN_MOTION_DOT",
+    "MEAN_MOTION_DDOT",
+];
+
+/// Edits (ignoring case) within which an unknown key counts as a misspelling.
+const MISSPELLING_EDITS: usize = 2;
+
+/// The first unknown key that looks like a misspelling of a key the object lacks.
+fn misspelt_key(object: &Map<String, Value>) -> Result<(), ElementsError> {
+    for key in object.keys().filter(|key| !KEYS.contains(&key.as_str())) {
+        let absent = KEYS.iter().copied().filter(|known| !object.contains_key(*known));
+        if let Some((known, edits)) = super::closest_name(key, absent)
+            && edits <= MISSPELLING_EDITS
+        {
+            return Err(error(
+                key,
+                "a key this parser does not read",
+                format!("{known}, which the object lacks (unknown keys are ignored, but this looks like a misspelling)"),
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// Earliest and latest epoch years accepted from OMM (TLE years cover 1957–2056).
 const YEARS: std::ops::RangeInclusive<i32> = 1957..=2100;
@@ -67,7 +114,9 @@ fn text<'a>(object: &'a Map<String, Value>, key: &str) -> Result<Option<&'a str>
 /// Optional, with their defaults: `OBJECT_NAME`, `OBJECT_ID`,
 /// `CLASSIFICATION_TYPE` (U), `EPHEMERIS_TYPE` (0), `ELEMENT_SET_NO` (0),
 /// `REV_AT_EPOCH` (0), `MEAN_MOTION_DOT` (0), `MEAN_MOTION_DDOT` (0).
-/// `EPOCH` is UTC, `YYYY-MM-DDThh:mm:ss[.ffffff]` with an optional `Z`.
+/// `EPOCH` is UTC, `YYYY-MM-DDThh:mm:ss[.ffffff]` with an optional `Z`. Other
+/// keys are ignored unless one is a near miss of a key the object lacks (see the
+/// module documentation).
 ///
 /// # Errors
 /// An [`ElementsError`] whose `field` is the offending key.
@@ -88,6 +137,7 @@ fn text<'a>(object: &'a Map<String, Value>, key: &str) -> Result<Option<&'a str>
 /// ```
 pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
     let object = value.as_object().ok_or_else(|| error("omm", describe(value), "a CelesTrak OMM JSON object"))?;
+    misspelt_key(object)?;
     let epoch_text = text(object, "EPOCH")?.ok_or_else(|| {
         error("EPOCH", "nothing", "a UTC date-time such as 2023-07-04T11:36:21.893472: EPOCH is required")
     })?;
