@@ -6,6 +6,13 @@
 //! nanosecond, which keeps minutes-since-epoch exact far below the 1 µs that a
 //! 1 cm position tolerance on a LEO needs.
 //!
+//! UTC's leap seconds are not counted, as in POSIX time: a 60th second is
+//! accepted only where one happened (23:59:60 UTC on a day in
+//! [`TAI_MINUS_UTC`]), and `23:59:60.f` is the same instant as the next day's
+//! `00:00:00.f`, as chrono and POSIX count it. So differences across a leap
+//! second come out one second short, and the leap second itself shares its
+//! instants with the second after it.
+//!
 //! Sidereal time follows the IAU-82 expression that SGP4 itself uses (Vallado,
 //! *Fundamentals of Astrodynamics and Applications*, 4th ed., Eq. 3-47,
 //! `gstime`), evaluated with UT1 = UTC. |UT1 − UTC| is kept below 0.9 s by leap
@@ -16,7 +23,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use chrono::{DateTime, Datelike, NaiveDateTime, SecondsFormat, Timelike, Utc};
+use chrono::{DateTime, Datelike, NaiveDate, NaiveDateTime, SecondsFormat, Timelike, Utc};
 
 const NANOS_PER_SECOND: i64 = 1_000_000_000;
 const NANOS_PER_DAY: i64 = 86_400 * NANOS_PER_SECOND;
@@ -25,6 +32,82 @@ const JD_UNIX_EPOCH: f64 = 2_440_587.5;
 
 /// Earth's rotation rate in rad/s, the value of Vallado's `teme2ecef`.
 pub const EARTH_ROTATION_RAD_S: f64 = 7.292_115_146_706_979e-5;
+
+/// TAI − UTC in whole seconds from the first day (0h UTC) of each month listed:
+/// `(year, month, seconds)`, from 1972-01-01, when UTC began to step by whole
+/// leap seconds, to the last leap second, inserted at the end of 2016-12-31.
+/// Every entry after the first follows a leap second at 23:59:60 UTC on the last
+/// day of the month before.
+///
+/// Source: IERS Bulletin C (Earth Orientation Center of IERS, Paris Observatory),
+/// complete as of Bulletin C 67 (8 January 2024), which keeps TAI − UTC = 37 s
+/// "from 2017 January 1, 0h UTC, until further notice". A new bulletin that
+/// announces a leap second adds one entry here.
+pub const TAI_MINUS_UTC: [(i32, u32, i32); 28] = [
+    (1972, 1, 10),
+    (1972, 7, 11),
+    (1973, 1, 12),
+    (1974, 1, 13),
+    (1975, 1, 14),
+    (1976, 1, 15),
+    (1977, 1, 16),
+    (1978, 1, 17),
+    (1979, 1, 18),
+    (1980, 1, 19),
+    (1981, 7, 20),
+    (1982, 7, 21),
+    (1983, 7, 22),
+    (1985, 7, 23),
+    (1988, 1, 24),
+    (1990, 1, 25),
+    (1991, 1, 26),
+    (1992, 7, 27),
+    (1993, 7, 28),
+    (1994, 7, 29),
+    (1996, 1, 30),
+    (1997, 7, 31),
+    (1999, 1, 32),
+    (2006, 1, 33),
+    (2009, 1, 34),
+    (2012, 7, 35),
+    (2015, 7, 36),
+    (2017, 1, 37),
+];
+
+/// TAI − UTC at `time`, seconds, from [`TAI_MINUS_UTC`]: 37 from 2017 on.
+///
+/// Before 1972 UTC ran at offset rates and fractional steps; this gives the
+/// 1972 value, 10 s, there (the true offset fell from 9.9 s at the end of 1971
+/// to 1.4 s in 1961). A leap second's own instants (see the module
+/// documentation) get the value after it.
+///
+/// # Example
+/// ```
+/// use satrack::time::{Instant, tai_minus_utc_s};
+/// let t = Instant::parse_rfc3339("2009-11-24T00:00:00Z")?;
+/// assert_eq!(tai_minus_utc_s(t), 34);
+/// # Ok::<(), satrack::time::TimeError>(())
+/// ```
+pub fn tai_minus_utc_s(time: Instant) -> i32 {
+    let date = time.to_datetime();
+    let month = (date.year(), date.month());
+    TAI_MINUS_UTC.iter().rev().find(|&&(y, m, _)| month >= (y, m)).map_or(TAI_MINUS_UTC[0].2, |&(_, _, s)| s)
+}
+
+/// Whether a UTC day ended with a leap second (a 23:59:60 happened on it).
+pub fn ends_with_leap_second(date: NaiveDate) -> bool {
+    let Some(next) = date.succ_opt() else { return false };
+    next.day() == 1 && TAI_MINUS_UTC[1..].iter().any(|&(y, m, _)| (next.year(), next.month()) == (y, m))
+}
+
+/// Whether a date-time, in UTC, is valid as to leap seconds: chrono accepts a 60th
+/// second at any minute of any day (it stores it as second 59 with a nanosecond
+/// count of a second or more), but only 23:59:60 of [`ends_with_leap_second`] days
+/// ever happened.
+pub fn leap_second_exists(utc: &NaiveDateTime) -> bool {
+    utc.nanosecond() < 1_000_000_000
+        || ((utc.hour(), utc.minute(), utc.second()) == (23, 59, 59) && ends_with_leap_second(utc.date()))
+}
 
 /// A UTC instant with nanosecond resolution (leap seconds not counted).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -38,6 +121,15 @@ pub enum TimeError {
     /// The text is not an RFC 3339 timestamp.
     #[error("expected an RFC 3339 UTC timestamp such as 2009-11-24T00:00:00Z, found {found:?}")]
     NotRfc3339 {
+        /// The offending text, shortened.
+        found: String,
+    },
+    /// A 60th second where UTC had none.
+    #[error(
+        "timestamp {found:?} has a 60th second, which UTC had only at 23:59:60 on days that ended with a leap \
+         second (the last: 2016-12-31)"
+    )]
+    NoLeapSecond {
         /// The offending text, shortened.
         found: String,
     },
@@ -60,10 +152,13 @@ impl Instant {
         self.unix_nanos
     }
 
-    /// Parses an RFC 3339 timestamp; any offset is converted to UTC.
+    /// Parses an RFC 3339 timestamp; any offset is converted to UTC. A 60th
+    /// second must be a real leap second (23:59:60 UTC at the end of a day in
+    /// [`TAI_MINUS_UTC`]) and is the same instant as the next day's first second.
     ///
     /// # Errors
-    /// [`TimeError`] when the text is not RFC 3339 or lies outside 1677–2262.
+    /// [`TimeError`] when the text is not RFC 3339, has a 60th second where UTC had
+    /// none, or lies outside 1677–2262.
     ///
     /// # Example
     /// ```
@@ -73,6 +168,9 @@ impl Instant {
     /// ```
     pub fn parse_rfc3339(text: &str) -> Result<Self, TimeError> {
         let parsed = DateTime::parse_from_rfc3339(text).map_err(|_| TimeError::NotRfc3339 { found: shorten(text) })?;
+        if !leap_second_exists(&parsed.naive_utc()) {
+            return Err(TimeError::NoLeapSecond { found: shorten(text) });
+        }
         Self::from_datetime(&parsed.naive_utc()).ok_or_else(|| TimeError::OutOfRange { found: shorten(text) })
     }
 
@@ -280,6 +378,49 @@ mod tests {
     fn offsets_are_converted_to_utc() {
         let t = Instant::parse_rfc3339("2009-11-23T21:00:00-03:00").unwrap();
         assert_eq!(t.to_string(), "2009-11-24T00:00:00.000Z");
+    }
+
+    #[test]
+    fn a_60th_second_only_where_a_leap_second_was() {
+        let leap = Instant::parse_rfc3339("2016-12-31T23:59:60.5Z").unwrap();
+        assert_eq!(leap, Instant::parse_rfc3339("2017-01-01T00:00:00.5Z").unwrap());
+        // The same second, written with an offset.
+        assert_eq!(Instant::parse_rfc3339("2016-12-31T20:59:60.5-03:00").unwrap(), leap);
+        assert!(Instant::parse_rfc3339("1972-06-30T23:59:60Z").is_ok());
+        assert!(Instant::parse_rfc3339("2015-06-30T23:59:60Z").is_ok());
+        for text in [
+            "2009-11-24T23:59:60Z",
+            "2016-12-31T12:34:60Z",
+            "2016-12-30T23:59:60Z",
+            "2017-06-30T23:59:60Z",
+            "1971-12-31T23:59:60Z",
+            "2016-12-31T23:59:60+01:00",
+        ] {
+            let error = Instant::parse_rfc3339(text).unwrap_err();
+            assert!(matches!(error, TimeError::NoLeapSecond { .. }), "{text}: {error}");
+        }
+    }
+
+    #[test]
+    fn tai_minus_utc_steps_after_each_leap_second() {
+        let at = |text: &str| tai_minus_utc_s(Instant::parse_rfc3339(text).unwrap());
+        assert_eq!(at("1960-01-01T00:00:00Z"), 10);
+        assert_eq!(at("1972-06-30T23:59:59.999Z"), 10);
+        assert_eq!(at("1972-07-01T00:00:00Z"), 11);
+        assert_eq!(at("2016-12-31T23:59:59Z"), 36);
+        assert_eq!(at("2016-12-31T23:59:60Z"), 37);
+        assert_eq!(at("2025-01-01T00:00:00Z"), 37);
+        // One leap second per entry, so the count rises by one each time.
+        for pair in TAI_MINUS_UTC.windows(2) {
+            assert_eq!(pair[1].2, pair[0].2 + 1, "{pair:?}");
+            assert!((pair[1].0, pair[1].1) > (pair[0].0, pair[0].1), "{pair:?}");
+            assert!([1, 7].contains(&pair[1].1), "leap seconds so far all ended June or December: {pair:?}");
+        }
+        let leap_days = (1960..2030)
+            .flat_map(|year| (1..=366).filter_map(move |day| NaiveDate::from_yo_opt(year, day)))
+            .filter(|&date| ends_with_leap_second(date))
+            .count();
+        assert_eq!(leap_days, 27);
     }
 
     #[test]

@@ -146,13 +146,14 @@ pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
         "%Y-%m-%dT%H:%M:%S%.f",
     )
     .ok()
-    .filter(|d| YEARS.contains(&chrono::Datelike::year(d)))
+    .filter(|d| YEARS.contains(&chrono::Datelike::year(d)) && crate::time::leap_second_exists(d))
     .ok_or_else(|| {
         error(
             "EPOCH",
             format!("{:?}", crate::time::shorten(epoch_text)),
             format!(
-                "a UTC date-time such as 2023-07-04T11:36:21.893472 in the years {}-{}",
+                "a UTC date-time such as 2023-07-04T11:36:21.893472 in the years {}-{} (a 60th second only \
+                 where UTC had a leap second)",
                 YEARS.start(),
                 YEARS.end()
             ),
