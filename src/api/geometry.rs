@@ -112,6 +112,12 @@ orbit_request! {
 /// the −180 edge (so Leaflet, MapLibre and OpenLayers draw it as is), and with
 /// `points: true` one Point feature per sample. The track feature's properties:
 /// name, norad_id, start, stop, step_s, samples, model, earth.
+///
+/// Every LineString of the track has at least two positions (RFC 7946 §3.1.4).
+/// A track of one sample (`duration_s: 0`, or shorter than `step_s`) is still a
+/// MultiLineString feature, with empty `coordinates` (allowed by RFC 7946 §3.1):
+/// map libraries draw nothing and clients keep one geometry type to read; the
+/// sample itself is there as a Point with `points: true`.
 #[utoipa::path(post, path = "/v1/ground-track", tag = "geometry", operation_id = "compute_ground_track",
     request_body = GroundTrackRequest,
     responses((status = 200, description = "The track", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]

@@ -62,6 +62,11 @@ fn antimeridian_latitude(a: LonLat, b: LonLat) -> f64 {
 /// A step of more than 180° in longitude between neighbours is taken as a
 /// crossing (the shorter way round).
 ///
+/// Every part has at least two positions, as an RFC 7946 LineString must
+/// (§3.1.4): a part of one, which a lone sample makes, or a sample on −180° at
+/// an end of the path (the crossing point then being the sample itself), is left
+/// out, so a path of fewer than two points gives no parts.
+///
 /// # Example
 /// ```
 /// let parts = satrack::geo::track::split_at_antimeridian(&[[170.0, 0.0], [-170.0, 10.0]]);
@@ -94,7 +99,7 @@ pub fn split_at_antimeridian(points: &[LonLat]) -> Vec<Vec<LonLat>> {
     if !current.is_empty() {
         parts.push(current);
     }
-    parts.retain(|part| !part.is_empty());
+    parts.retain(|part| part.len() >= 2);
     parts
 }
 
@@ -109,6 +114,23 @@ mod tests {
         assert_eq!(*parts[0].last().unwrap(), [-180.0, parts[1][0][1]]);
         assert_eq!(parts[1][0][0], 180.0);
         assert!(parts[1][0][1].abs() < 1e-9, "the crossing of a symmetric step is on the equator");
+    }
+
+    #[test]
+    fn no_part_has_fewer_than_two_positions() {
+        assert!(split_at_antimeridian(&[]).is_empty());
+        assert!(split_at_antimeridian(&[[10.0, 20.0]]).is_empty(), "one sample is no line");
+        // A last sample on −180 after an eastward crossing: the part after the cut
+        // would be that sample alone.
+        let parts = split_at_antimeridian(&[[170.0, 0.0], [179.0, 1.0], [-180.0, 2.0]]);
+        assert_eq!(parts.len(), 1, "{parts:?}");
+        assert_eq!(parts[0].len(), 3);
+        assert_eq!(parts[0].last().unwrap()[0], 180.0);
+        // A first sample on −180 followed by a westward crossing: the part before it.
+        let parts = split_at_antimeridian(&[[-180.0, 2.0], [179.0, 1.0], [170.0, 0.0]]);
+        assert_eq!(parts.len(), 1, "{parts:?}");
+        assert_eq!(parts[0][0][0], 180.0);
+        assert!(parts.iter().all(|part| part.len() >= 2));
     }
 
     #[test]

@@ -30,7 +30,9 @@ fn assert_rfc7946_geometry(geometry: &Value) {
         "MultiPolygon" => geometry["coordinates"].as_array().unwrap().iter().collect(),
         "MultiLineString" => {
             for line in geometry["coordinates"].as_array().unwrap() {
-                line.as_array().unwrap().iter().for_each(in_range);
+                let positions = line.as_array().unwrap();
+                assert!(positions.len() >= 2, "a LineString has at least 2 positions: {line}");
+                positions.iter().for_each(in_range);
             }
             return;
         }
@@ -495,5 +497,49 @@ async fn ground_track_work_is_bounded() {
         let problem = assert_problem(&post("/v1/ground-track", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
         assert_eq!(problem["errors"][0]["pointer"], pointer, "{body}");
         assert!(problem["detail"].as_str().unwrap().contains(says), "{problem}");
+    }
+}
+
+#[tokio::test]
+async fn a_track_of_one_sample_is_an_empty_multilinestring() {
+    let fixture = fixture_json("ground_track_reference.json");
+    let iss = &fixture["tracks"][0];
+    for (duration_s, step_s) in [(0.0, 120.0), (60.0, 120.0)] {
+        let body = json!({"tle": tle_of(iss), "start": iss["start"], "duration_s": duration_s, "step_s": step_s,
+                          "points": true});
+        let reply = post("/v1/ground-track", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let collection = reply.json();
+        let track = &collection["features"][0];
+        assert_eq!(track["geometry"]["type"], "MultiLineString");
+        assert_eq!(track["geometry"]["coordinates"], json!([]), "{duration_s} s: no LineString of one position");
+        assert_eq!(track["properties"]["samples"], 1);
+        let points = &collection["features"].as_array().unwrap()[1..];
+        assert_eq!(points.len(), 1);
+        assert_eq!(points[0]["geometry"]["type"], "Point");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Tracks of any length and step, from any start, cut into LineStrings of two
+    /// positions or more.
+    #[test]
+    fn track_lines_have_two_positions_or_more(
+        start_s in 0u32..86_400,
+        samples in prop_oneof![Just(1u32), 2u32..40],
+        step_s in prop_oneof![1.0f64..60.0, 60.0f64..3_000.0],
+    ) {
+        let fixture = fixture_json("ground_track_reference.json");
+        let iss = &fixture["tracks"][0];
+        let start = Instant::parse_rfc3339(iss["start"].as_str().unwrap()).unwrap()
+            .checked_add_seconds(f64::from(start_s)).unwrap();
+        let body = json!({"tle": tle_of(iss), "start": start.to_string(),
+                          "duration_s": step_s * f64::from(samples - 1), "step_s": step_s});
+        let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        let reply = runtime.block_on(post("/v1/ground-track", &body));
+        prop_assert_eq!(reply.status, StatusCode::OK);
+        assert_rfc7946_geometry(&reply.json()["features"][0]["geometry"]);
     }
 }
