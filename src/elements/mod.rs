@@ -242,7 +242,7 @@ pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) ->
             elements.mean_motion,
             f64::INFINITY,
             false,
-            "at least 1e-8 revolutions per day (the least a TLE can write)",
+            "a positive number of revolutions per day, at least 1e-8 (the least a TLE can write)",
         ),
     ];
     for (field, value, max, max_included, expected) in ranges {

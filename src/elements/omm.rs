@@ -48,7 +48,9 @@ fn misspelt_key(object: &Map<String, Value>) -> Result<(), ElementsError> {
             return Err(error(
                 key,
                 "a key this parser does not read",
-                format!("{known}, which the object lacks (unknown keys are ignored, but this looks like a misspelling)"),
+                format!(
+                    "{known}, which the object lacks (unknown keys are ignored, but this looks like a misspelling)"
+                ),
             ));
         }
     }

@@ -275,3 +275,138 @@ async fn alpha5_catalog_numbers_decode() {
     assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
     assert_eq!(reply.json()["norad_id"], 270_000);
 }
+
+/// ISS_2023 with `mean_motion` written in columns 53–63 of line 2.
+fn iss_with_mean_motion(mean_motion: &str) -> String {
+    let lines: Vec<&str> = ISS_2023.lines().collect();
+    let line2 = format!("{}{mean_motion:>11}{}", &lines[2][..52], &lines[2][63..]);
+    format!("{}\n{}\n{}", lines[0], lines[1], with_checksum(&line2))
+}
+
+#[tokio::test]
+async fn mean_motions_that_are_no_orbit_are_refused_naming_the_field() {
+    let omm_with = |n: f64| {
+        let mut omm = iss_omm();
+        omm["MEAN_MOTION"] = json!(n);
+        json!({"omm": omm})
+    };
+    for (body, pointer, says) in [
+        (omm_with(1e-300), "/omm/MEAN_MOTION", "found 1e-300, expected a positive number of revolutions per day"),
+        (omm_with(1e-24), "/omm/MEAN_MOTION", "at least 1e-8"),
+        (omm_with(0.0), "/omm/MEAN_MOTION", "at least 1e-8"),
+        (omm_with(30.0), "/omm/MEAN_MOTION", "at most 17.045"),
+        (omm_with(1e300), "/omm/MEAN_MOTION", "whole orbit inside the Earth"),
+        (json!({"tle": iss_with_mean_motion("17.50000000")}), "/tle", "whole orbit inside the Earth"),
+        (json!({"tle": iss_with_mean_motion("0.000000001"), "strict": false}), "/tle", "at least 1e-8"),
+    ] {
+        let problem = assert_problem(&post("/v1/elements", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
+        let error = &problem["errors"][0];
+        assert_eq!(error["pointer"], pointer, "{problem}");
+        assert!(error["field"].as_str().unwrap().eq_ignore_ascii_case("mean_motion"), "{problem}");
+        assert!(error["message"].as_str().unwrap().contains(says), "{says}: {problem}");
+    }
+    // Vallado's 33334 (1e-5 rev/day) is read, and refused by the models instead.
+    let reply = post("/v1/elements", &omm_with(1e-5)).await;
+    assert_eq!(reply.status, StatusCode::OK);
+    assert!(f(&reply.json()["semi_major_axis_km"]).is_finite());
+    for (model, n) in [("kepler", 1e-5), ("kepler", 4e-3), ("sgp4", 1e-3), ("sgp4", 4e-3)] {
+        // The 2008 ISS set, for which SGP4 runs at these mean motions (the 2023 one
+        // fails on its own: its eccentricity goes negative).
+        let omm = json!({
+            "EPOCH": "2008-09-20T12:25:40.104192", "MEAN_MOTION": n, "ECCENTRICITY": 0.0006703,
+            "INCLINATION": 51.6416, "RA_OF_ASC_NODE": 247.4627, "ARG_OF_PERICENTER": 130.536,
+            "MEAN_ANOMALY": 325.0288, "NORAD_CAT_ID": 25544, "BSTAR": -1.1606e-5
+        });
+        let body = json!({"omm": omm, "model": model, "times": ["2008-09-20T12:30:00Z"]});
+        let problem = assert_problem(&post("/v1/ephemeris", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
+        assert!(problem["detail"].as_str().unwrap().contains("Hill sphere"), "{model} at {n}: {problem}");
+    }
+}
+
+/// Every number in `value` (nulls only where a name may be absent).
+fn assert_no_null_numbers(value: &Value, path: &str) {
+    match value {
+        Value::Null => {
+            assert!(path.ends_with("/name") || path.ends_with("/international_designator"), "null at {path}")
+        }
+        Value::Array(items) => {
+            items.iter().enumerate().for_each(|(i, v)| assert_no_null_numbers(v, &format!("{path}/{i}")))
+        }
+        Value::Object(map) => map.iter().for_each(|(k, v)| assert_no_null_numbers(v, &format!("{path}/{k}"))),
+        _ => {}
+    }
+}
+
+#[tokio::test]
+async fn accepted_element_sets_answer_with_numbers_and_real_altitudes() {
+    let (mut answered, mut refused) = (0, 0);
+    for n in [1e-300, 1e-24, 1e-9, 1e-8, 1e-5, 1e-3, 4.7e-3, 0.01, 0.05, 1.0, 2.0, 15.5, 16.9, 17.06, 17.5, 30.0, 1e300]
+    {
+        for e in [0.0, 0.5, 0.99] {
+            for model in ["sgp4", "kepler"] {
+                let mut omm = iss_omm();
+                omm["MEAN_MOTION"] = json!(n);
+                omm["ECCENTRICITY"] = json!(e);
+                let source = json!({"omm": omm, "model": model});
+                let with = |extra: Value| {
+                    let mut body = source.clone();
+                    body.as_object_mut().unwrap().extend(extra.as_object().unwrap().clone());
+                    body
+                };
+                for (path, body) in [
+                    ("/v1/elements", source.clone()),
+                    (
+                        "/v1/ephemeris",
+                        with(json!({"start": "2023-07-05T00:00:00Z", "stop": "2023-07-06T00:00:00Z", "step_s": 10800})),
+                    ),
+                    ("/v1/ground-track", with(json!({"duration_s": 86400, "step_s": 3600}))),
+                    ("/v1/orbit", with(json!({"points": 16}))),
+                ] {
+                    let reply = post(path, &body).await;
+                    let what = format!("{path} n = {n:e}, e = {e}, {model}");
+                    if reply.status == StatusCode::UNPROCESSABLE_ENTITY {
+                        assert_problem(&reply, StatusCode::UNPROCESSABLE_ENTITY);
+                        refused += 1;
+                        continue;
+                    }
+                    assert_eq!(reply.status, StatusCode::OK, "{what}");
+                    let answer = reply.json();
+                    assert_no_null_numbers(&answer, &what);
+                    for point in answer["points"].as_array().into_iter().flatten() {
+                        let alt_km = f(&point["alt_km"]);
+                        assert!(alt_km > -1.0 && alt_km < 1.5e6, "{what}: altitude {alt_km} km");
+                    }
+                    answered += 1;
+                }
+            }
+        }
+    }
+    assert!(answered > 100 && refused > 100, "{answered} answered, {refused} refused");
+}
+
+#[test]
+fn the_real_catalog_and_vallado_sets_still_propagate_under_both_models() {
+    use satrack::propagate::{Model, Propagator};
+    let catalog = parse_catalog(&fixture_text("catalog/active-2023-07-04.txt"), true);
+    assert_eq!(catalog.len(), 8_109);
+    for entry in &catalog {
+        let set = entry.result.as_ref().unwrap_or_else(|e| panic!("set {}: {e}", entry.index));
+        for model in [Model::Sgp4, Model::Kepler] {
+            let propagator =
+                Propagator::new(set, model).unwrap_or_else(|e| panic!("set {} {model:?}: {e}", entry.index));
+            let state = propagator.at(set.epoch).unwrap_or_else(|e| panic!("set {} {model:?}: {e}", entry.index));
+            assert!(state.position_km.norm() < 1e6, "set {} {model:?}", entry.index);
+        }
+    }
+    let text = fixture_text("vallado/SGP4-VER.TLE");
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("1 ") || l.starts_with("2 ")).collect();
+    assert_eq!(lines.len(), 66);
+    for pair in lines.chunks(2) {
+        let tle = format!("{}\n{}", &pair[0][..69], &pair[1][..69]);
+        let set = parse_tle(&tle, true).or_else(|_| parse_tle(&tle, false)).unwrap_or_else(|e| panic!("{tle}: {e}"));
+        assert!(Propagator::new(&set, Model::Sgp4).is_ok(), "{tle}");
+        // 33334's 1e-5 rev/day puts its apogee 1.4e8 km out: SGP4 refuses it at
+        // its first propagation, the two-body model at once.
+        assert_eq!(Propagator::new(&set, Model::Kepler).is_ok(), set.norad_id() != 33334, "{tle}");
+    }
+}

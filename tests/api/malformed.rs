@@ -369,3 +369,155 @@ async fn request_level_errors() {
     assert_problem(&reply, StatusCode::METHOD_NOT_ALLOWED);
     assert_eq!(reply.headers.get("allow").unwrap(), "POST");
 }
+
+fn iss_tle() -> String {
+    three(NAME, L1, L2)
+}
+
+#[tokio::test]
+async fn unknown_fields_are_refused_naming_the_near_miss() {
+    let tle = iss_tle();
+    let station = json!({"lat_deg": -30.0, "lon_deg": -51.0});
+    for (path, body, pointer, suggestion) in [
+        ("/v1/footprint", json!({"tle": tle, "min_elevaton_deg": 10}), "/min_elevaton_deg", Some("min_elevation_deg")),
+        (
+            "/v1/passes",
+            json!({"tle": tle, "observer": {"lat_deg": -30.0, "lon_deg": -51.0, "altitude_m": 10}}),
+            "/observer/altitude_m",
+            Some("alt_m"),
+        ),
+        ("/v1/attitude", json!({"tle": tle, "target": {"lat_deg": 40.0, "lon": 60.0}}), "/target/lon", Some("lon_deg")),
+        (
+            "/v1/ephemeris",
+            json!({"tle": tle, "times": ["2008-09-20T12:30:00Z"],
+                   "observer": {"lat_deg": 1.0, "lon_deg": 2.0, "elevation_mask": 5}}),
+            "/observer/elevation_mask",
+            None,
+        ),
+        ("/v1/elements", json!({"tle": tle, "stict": false}), "/stict", Some("strict")),
+        ("/v1/orbit", json!({"tle": tle, "point": 64}), "/point", Some("points")),
+        ("/v1/ground-track", json!({"tle": tle, "duration": 60}), "/duration", Some("duration_s")),
+        (
+            "/v1/positions",
+            json!({"tle": tle, "time": "2008-09-20T12:30:00Z", "Earth": "sphere"}),
+            "/Earth",
+            Some("earth"),
+        ),
+        (
+            "/v1/catalog-passes",
+            json!({"tle": tle, "observer": station, "start": "2008-09-20T12:30:00Z", "min_elevation": 10}),
+            "/min_elevation",
+            Some("min_elevation_deg"),
+        ),
+        (
+            "/v1/catalog-passes",
+            json!({"tle": tle, "observer": {"lat_deg": 1.0, "lon_deg": 2.0, "x": 0}, "start": "2008-09-20T12:30:00Z"}),
+            "/observer/x",
+            None,
+        ),
+    ] {
+        let problem = assert_problem(&post(path, &body).await, StatusCode::UNPROCESSABLE_ENTITY);
+        assert_eq!(problem["type"], "urn:satrack:problem:invalid-request", "{path}: {problem}");
+        let error = &problem["errors"][0];
+        assert_eq!(error["pointer"], pointer, "{path}: {problem}");
+        let message = error["message"].as_str().unwrap();
+        let field = pointer.rsplit('/').next().unwrap();
+        assert!(message.starts_with(&format!("unknown field \"{field}\"")), "{path}: {message}");
+        match suggestion {
+            Some(near) => assert!(message.contains(&format!("did you mean \"{near}\"?")), "{path}: {message}"),
+            None => assert!(!message.contains("did you mean"), "{path}: {message}"),
+        }
+        assert!(message.contains("the fields here:"), "{path}: {message}");
+    }
+}
+
+#[tokio::test]
+async fn repeated_keys_are_refused_at_the_key() {
+    let tle = serde_json::to_string(&iss_tle()).unwrap();
+    let omm = r#"{"OBJECT_NAME": "ISS (ZARYA)", "EPOCH": "2008-09-20T12:25:40.104192", "MEAN_MOTION": 15.72125391,
+        "ECCENTRICITY": 0.0006703, "INCLINATION": 51.6416, "RA_OF_ASC_NODE": 247.4627, "ARG_OF_PERICENTER": 130.536,
+        "MEAN_ANOMALY": 325.0288, "NORAD_CAT_ID": 25544, "BSTAR": -1.1606e-5"#;
+    assert_eq!(
+        post_raw("/v1/elements", "application/json", format!(r#"{{"omm": {omm}}}}}"#)).await.status,
+        StatusCode::OK
+    );
+    for (path, body, pointer) in [
+        ("/v1/elements", format!(r#"{{"tle": {tle}, "model": "sgp4", "tle": {tle}}}"#), "/tle"),
+        (
+            "/v1/passes",
+            format!(r#"{{"tle": {tle}, "observer": {{"lat_deg": 1, "lon_deg": 2, "lat_deg": 3}}}}"#),
+            "/observer/lat_deg",
+        ),
+        ("/v1/elements", format!(r#"{{"omm": {omm}, "MEAN_MOTION": 1e-300}}}}"#), "/omm/MEAN_MOTION"),
+        ("/v1/elements", format!(r#"{{"omm": {omm}, "BSTAR": 0}}, "model": "kepler"}}"#), "/omm/BSTAR"),
+    ] {
+        let problem =
+            assert_problem(&post_raw(path, "application/json", body.clone()).await, StatusCode::UNPROCESSABLE_ENTITY);
+        let error = &problem["errors"][0];
+        assert_eq!(error["pointer"], pointer, "{body}: {problem}");
+        let key = pointer.rsplit('/').next().unwrap();
+        let message = error["message"].as_str().unwrap();
+        assert!(message.contains("duplicate") && message.contains(&format!("`{key}`")), "{message}");
+    }
+}
+
+#[tokio::test]
+async fn omm_accepts_keys_it_does_not_read_but_not_misspellings() {
+    // A Space-Track GP object: CelesTrak's keys and many more.
+    let space_track = json!({
+        "CCSDS_OMM_VERS": "2.0", "COMMENT": "GENERATED VIA SPACE-TRACK.ORG API", "CREATION_DATE": "2023-07-04T18:16:08",
+        "ORIGINATOR": "18 SPCS", "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "CENTER_NAME": "EARTH",
+        "REF_FRAME": "TEME", "TIME_SYSTEM": "UTC", "MEAN_ELEMENT_THEORY": "SGP4", "EPOCH": "2023-07-04T11:36:21.893472",
+        "MEAN_MOTION": "15.49533251", "ECCENTRICITY": "0.0000584", "INCLINATION": "51.6388", "RA_OF_ASC_NODE": "239.6867",
+        "ARG_OF_PERICENTER": "94.6274", "MEAN_ANOMALY": "310.4783", "EPHEMERIS_TYPE": "0", "CLASSIFICATION_TYPE": "U",
+        "NORAD_CAT_ID": "25544", "ELEMENT_SET_NO": "999", "REV_AT_EPOCH": "40457", "BSTAR": "-0.0021640",
+        "MEAN_MOTION_DOT": "-0.00120065", "MEAN_MOTION_DDOT": "0.0000000000000", "SEMIMAJOR_AXIS": "6795.926",
+        "PERIOD": "92.931", "APOAPSIS": "418.188", "PERIAPSIS": "417.394", "OBJECT_TYPE": "PAYLOAD", "RCS_SIZE": "LARGE",
+        "COUNTRY_CODE": "ISS", "LAUNCH_DATE": "1998-11-20", "SITE": "TTMTR", "DECAY_DATE": null, "FILE": "3990436",
+        "GP_ID": "234560529", "TLE_LINE0": "0 ISS (ZARYA)",
+        "TLE_LINE1": "1 25544U 98067A   23185.48359830 -.00120065  00000+0 -21640-2 0  9990",
+        "TLE_LINE2": "2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577"
+    });
+    let reply = post("/v1/elements", &json!({"omm": space_track})).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    for (wrong, right) in [("MEAN_MOTION_DOTT", "MEAN_MOTION_DOT"), ("bstar", "BSTAR"), ("ECCENTRICTY", "ECCENTRICITY")]
+    {
+        let mut omm = space_track.clone();
+        let value = omm.as_object_mut().unwrap().remove(right).unwrap();
+        omm[wrong] = value;
+        let problem =
+            assert_problem(&post("/v1/elements", &json!({"omm": omm})).await, StatusCode::UNPROCESSABLE_ENTITY);
+        let error = &problem["errors"][0];
+        assert_eq!(error["pointer"], format!("/omm/{wrong}"), "{problem}");
+        assert!(error["message"].as_str().unwrap().contains(&format!("expected {right}")), "{problem}");
+    }
+}
+
+#[tokio::test]
+async fn a_60th_second_only_where_utc_had_a_leap_second() {
+    let tle = iss_tle();
+    let problem = assert_problem(
+        &post("/v1/footprint", &json!({"tle": tle, "time": "2009-11-24T23:59:60Z"})).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    );
+    assert_eq!(problem["errors"][0]["pointer"], "/time");
+    assert!(problem["detail"].as_str().unwrap().contains("leap second"), "{problem}");
+    let problem = assert_problem(
+        &post("/v1/ephemeris", &json!({"tle": tle, "times": ["2012-06-30T23:59:60Z", "2012-07-01T12:59:60Z"]})).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    );
+    assert_eq!(problem["errors"][0]["pointer"], "/times/1");
+
+    // The real one at the end of 2016 is the instant of 2017-01-01T00:00:00.
+    let reply = post("/v1/footprint", &json!({"tle": tle, "time": "2016-12-31T23:59:60Z"})).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    assert_eq!(reply.json()["properties"]["time"], "2017-01-01T00:00:00.000Z");
+
+    let omm = json!({
+        "EPOCH": "2008-09-20T23:59:60", "MEAN_MOTION": 15.72125391, "ECCENTRICITY": 0.0006703, "INCLINATION": 51.6416,
+        "RA_OF_ASC_NODE": 247.4627, "ARG_OF_PERICENTER": 130.536, "MEAN_ANOMALY": 325.0288, "NORAD_CAT_ID": 25544,
+        "BSTAR": -1.1606e-5
+    });
+    let problem = assert_problem(&post("/v1/elements", &json!({"omm": omm})).await, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(problem["errors"][0]["pointer"], "/omm/EPOCH");
+}
