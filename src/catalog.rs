@@ -78,6 +78,9 @@ impl Catalog {
             .par_iter()
             .map(|entry| {
                 let failure = |reason: String| CatalogFailure { index: entry.index, line: entry.first_line, reason };
+                if options.cancel.is_cancelled() {
+                    return Err(failure(PropagationError::Cancelled.to_string()));
+                }
                 let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
                 let propagator = Propagator::new(set, options.model)
                     .map_err(|e| failure(e.to_string()))?

@@ -32,10 +32,11 @@ use crate::time::Instant;
 /// of work).
 pub const CHECK_EVERY: u32 = 256;
 
-/// The cost of one step of SDP4's resonance integrator, in propagations. One
-/// step is about 60 ns against about 300 ns for a propagation with its frames
-/// (criterion bench `resonance_step`); it is rounded up.
-pub const RESONANCE_STEP: f64 = 0.25;
+/// The cost of one step of SDP4's resonance integrator (720 min), in
+/// propagations: one step is about 130 ns against about 300 ns for a
+/// propagation with its frames (criterion benches `resonance_step` and
+/// `per_sample`), rounded up.
+pub const RESONANCE_STEP: f64 = 0.5;
 
 /// Minutes per step of SDP4's resonance integrator.
 const RESONANCE_STEP_MIN: f64 = 720.0;

@@ -4,6 +4,7 @@
 mod attitude;
 mod catalog;
 mod common;
+mod cost;
 mod elements;
 mod geometry;
 mod malformed;

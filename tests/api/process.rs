@@ -11,13 +11,13 @@ fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
-struct Server {
-    child: Child,
-    port: u16,
+pub struct Server {
+    pub child: Child,
+    pub port: u16,
 }
 
 impl Server {
-    fn start(extra: &[&str]) -> Self {
+    pub fn start(extra: &[&str]) -> Self {
         let port = free_port();
         let child = Command::new(BINARY)
             .args(["--bind", &format!("127.0.0.1:{port}")])
@@ -50,7 +50,7 @@ impl Drop for Server {
 }
 
 /// A raw HTTP/1.1 request; returns the status code and the body length.
-fn request(port: u16, method: &str, path: &str, body: &str) -> (u16, usize) {
+pub fn request(port: u16, method: &str, path: &str, body: &str) -> (u16, usize) {
     let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
     stream.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
     write!(

@@ -1,0 +1,174 @@
+//! What one request may cost, tried from outside over a socket against the real
+//! binary: CPU seconds, work left running after a timeout or a disconnect, peak
+//! memory at the concurrency limit, and work refused before it starts.
+
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+use serde_json::json;
+
+use crate::process::{Server, request};
+
+const MERIDIAN_7: &str = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
+                          2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585\n";
+const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                   2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n";
+
+/// These tests measure a server's CPU time: one at a time, so that they do
+/// not measure each other's load.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// CPU seconds the process has used (user + system).
+fn cpu_s(server: &Server) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.child.id())).unwrap();
+    // The fields after the command name, which is in parentheses.
+    let fields: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..].split(' ').collect();
+    let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
+    ticks / 100.0
+}
+
+/// The process's peak resident memory, MiB.
+fn peak_rss_mib(server: &Server) -> f64 {
+    let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
+    let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
+    line.split_whitespace().nth(1).unwrap().parse::<f64>().unwrap() / 1024.0
+}
+
+/// CPU seconds the process uses over the next `seconds` of wall time.
+fn cpu_over(server: &Server, seconds: f64) -> f64 {
+    let before = cpu_s(server);
+    std::thread::sleep(Duration::from_secs_f64(seconds));
+    cpu_s(server) - before
+}
+
+fn year_from_epoch(years: f64) -> String {
+    // MERIDIAN 7's epoch is 2023-07-04T11:17:23Z (day 185.47041009).
+    let epoch = satrack::time::Instant::parse_rfc3339("2023-07-04T11:17:23.432776Z").unwrap();
+    epoch.checked_add_seconds(years * 365.0 * 86_400.0).unwrap().to_string()
+}
+
+#[test]
+fn times_alternating_about_the_epoch_cost_two_integrator_walks_not_one_each() {
+    let _serial = serial();
+    let server = Server::start(&[]);
+    // Before, every sample restarted the resonance integrator from the epoch:
+    // 20,000 × 7,200 steps, 24 CPU-s in a release build.
+    let times: Vec<String> = (0..20_000).map(|k| year_from_epoch(if k % 2 == 0 { -9.8 } else { 9.8 })).collect();
+    let body = json!({"tle": MERIDIAN_7, "times": times}).to_string();
+    let before = cpu_s(&server);
+    let (status, length) = request(server.port, "POST", "/v1/ephemeris", &body);
+    let used = cpu_s(&server) - before;
+    assert_eq!(status, 200);
+    assert!(length > 20_000 * 300, "{length} bytes");
+    assert!(used < 5.0, "{used} CPU-s for one request");
+}
+
+#[test]
+fn work_far_from_the_epoch_is_refused_before_it_starts() {
+    let _serial = serial();
+    let server = Server::start(&[]);
+    let observer = json!({"lat_deg": -30.0346, "lon_deg": -51.2177});
+    for (path, body) in [
+        // 16,290 copies of a Molniya ten years on: 78 CPU-s before, accepted.
+        ("/v1/catalog-passes", json!({"tle": MERIDIAN_7.repeat(16_290), "observer": observer, "start": year_from_epoch(9.9)})),
+        // 20,000 positions ten years on: 7,200 integrator steps each.
+        ("/v1/positions", json!({"tle": MERIDIAN_7.repeat(20_000), "time": year_from_epoch(9.9)})),
+    ] {
+        let before = cpu_s(&server);
+        let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
+        let body = body.to_string();
+        write!(
+            stream,
+            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+            body.len()
+        )
+        .unwrap();
+        let mut response = String::new();
+        stream.read_to_string(&mut response).unwrap();
+        let used = cpu_s(&server) - before;
+        assert!(response.starts_with("HTTP/1.1 422"), "{path}: {}", &response[..response.len().min(600)]);
+        assert!(response.contains("propagations of work") && response.contains("the limit is 50000000"), "{response}");
+        assert!(used < 2.0, "{path}: {used} CPU-s to refuse");
+    }
+}
+
+/// The whole catalog's passes for a day: seconds of work in a debug build.
+fn heavy_body() -> String {
+    let catalog = crate::common::fixture_text("catalog/active-2023-07-04.txt");
+    json!({"tle": catalog, "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}, "start": "2023-07-05T00:00:00Z"})
+        .to_string()
+}
+
+fn post_elements(port: u16) -> u16 {
+    request(port, "POST", "/v1/elements", &json!({"tle": ISS}).to_string()).0
+}
+
+#[test]
+fn timed_out_work_stops_and_holds_its_slot_until_it_has() {
+    let _serial = serial();
+    let server = Server::start(&["--request-timeout-s", "1", "--concurrency-limit", "1"]);
+    let started = Instant::now();
+    let (status, _) = request(server.port, "POST", "/v1/catalog-passes", &heavy_body());
+    assert_eq!(status, 503);
+    assert!(started.elapsed() < Duration::from_secs(5), "answered at the timeout: {:?}", started.elapsed());
+    // The work stopped with the answer: nothing runs on, and the slot is free.
+    let after = cpu_over(&server, 1.0);
+    assert!(after < 0.3, "{after} CPU-s of work after the 503");
+    assert_eq!(post_elements(server.port), 200);
+}
+
+#[test]
+fn a_client_that_goes_away_stops_its_work() {
+    let _serial = serial();
+    let server = Server::start(&["--concurrency-limit", "1"]);
+    let body = heavy_body();
+    let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
+    write!(
+        stream,
+        "POST /v1/catalog-passes HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    // Working: the one slot is taken.
+    std::thread::sleep(Duration::from_millis(1_500));
+    assert!(cpu_over(&server, 0.5) > 0.3, "the work was running");
+    assert_eq!(post_elements(server.port), 503, "its slot is held while it works");
+    drop(stream);
+    std::thread::sleep(Duration::from_millis(300));
+    let after = cpu_over(&server, 1.0);
+    assert!(after < 0.3, "{after} CPU-s of work after the client left");
+    assert_eq!(post_elements(server.port), 200, "and its slot is free");
+}
+
+#[test]
+fn peak_memory_at_the_concurrency_limit_stays_under_the_deployment_limit() {
+    // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).
+    const LIMIT_MIB: f64 = 512.0;
+    let _serial = serial();
+    let server = Server::start(&[]);
+    let port = server.port;
+    // 64 (the concurrency limit) ephemerides of 50,000 samples with look angles
+    // at once: 1.4 GB of answers in all, and 4.1 GB peak before.
+    let body = json!({
+        "tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-05T13:53:19Z", "step_s": 1,
+        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10},
+    })
+    .to_string();
+    let clients: Vec<_> = (0..64)
+        .map(|_| {
+            let body = body.clone();
+            std::thread::spawn(move || request(port, "POST", "/v1/ephemeris", &body))
+        })
+        .collect();
+    let statuses: Vec<u16> = clients.into_iter().map(|c| c.join().unwrap().0).collect();
+    let served = statuses.iter().filter(|&&s| s == 200).count();
+    assert!(statuses.iter().all(|&s| s == 200 || s == 503), "{statuses:?}");
+    assert!(served >= 8, "{served} served");
+    let peak = peak_rss_mib(&server);
+    assert!(peak < LIMIT_MIB, "peak RSS {peak} MiB");
+}
