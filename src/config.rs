@@ -80,6 +80,46 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
     pub request_timeout_s: u64,
 
+    /// Time a client has to send a request's line and headers, seconds, counted
+    /// from the connection's start or from its first byte after a response; past
+    /// it the connection gets 408 and is closed (slowloris).
+    #[arg(long, env = "SATRACK_HEADER_READ_TIMEOUT_S", default_value_t = 10,
+          value_parser = clap::value_parser!(u64).range(1..=600))]
+    pub header_read_timeout_s: u64,
+
+    /// Time a request body may take to arrive in full, seconds; past it the
+    /// request gets 408.
+    #[arg(long, env = "SATRACK_BODY_READ_TIMEOUT_S", default_value_t = 20,
+          value_parser = clap::value_parser!(u64).range(1..=3_600))]
+    pub body_read_timeout_s: u64,
+
+    /// Time a keep-alive connection may wait for its next request, seconds; then
+    /// it is closed. Above the 60 s idle timeout of common load balancers, so
+    /// that they close first and never reuse a connection being closed here.
+    #[arg(long, env = "SATRACK_IDLE_TIMEOUT_S", default_value_t = 75,
+          value_parser = clap::value_parser!(u64).range(1..=3_600))]
+    pub idle_timeout_s: u64,
+
+    /// Time a response may make no progress, seconds (a client that stops
+    /// reading); then the connection is closed and its memory freed.
+    #[arg(long, env = "SATRACK_WRITE_TIMEOUT_S", default_value_t = 20,
+          value_parser = clap::value_parser!(u64).range(1..=3_600))]
+    pub write_timeout_s: u64,
+
+    /// Open connections served at once; past it a new connection is answered 503
+    /// and closed, except for a few kept for GET /healthz so that probes still
+    /// answer. Lowered at start to fit the open-file limit.
+    #[arg(long, env = "SATRACK_MAX_CONNECTIONS", default_value_t = 1_024,
+          value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub max_connections: u64,
+
+    /// On SIGTERM or SIGINT: time in-flight requests have to finish, seconds,
+    /// before every connection is closed and the process exits 0. Keep it below
+    /// the orchestrator's grace period minus any preStop pause.
+    #[arg(long, env = "SATRACK_DRAIN_TIMEOUT_S", default_value_t = 30,
+          value_parser = clap::value_parser!(u64).range(0..=3_600))]
+    pub drain_timeout_s: u64,
+
     /// Origins allowed by CORS, comma-separated (`*` for any); none by default.
     #[arg(long, env = "SATRACK_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
@@ -104,6 +144,12 @@ impl Default for Config {
             max_days_from_epoch: Limits::DEFAULT.max_days_from_epoch,
             concurrency_limit: 64,
             request_timeout_s: 30,
+            header_read_timeout_s: 10,
+            body_read_timeout_s: 20,
+            idle_timeout_s: 75,
+            write_timeout_s: 20,
+            max_connections: 1_024,
+            drain_timeout_s: 30,
             cors_origins: Vec::new(),
             command: None,
         }

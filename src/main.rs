@@ -5,11 +5,11 @@ use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, TcpStream};
 use std::time::Duration;
 
 use clap::Parser;
+use satrack::api::serve;
 use satrack::config::{Command, Config, LogFormat};
 use tracing_subscriber::EnvFilter;
 
-#[tokio::main]
-async fn main() -> std::process::ExitCode {
+fn main() -> std::process::ExitCode {
     let config = Config::parse();
     if config.command == Some(Command::Healthcheck) {
         return healthcheck(config.bind);
@@ -23,6 +23,21 @@ async fn main() -> std::process::ExitCode {
         tracing::error!("invalid configuration: {message}");
         return std::process::ExitCode::from(2);
     }
+    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+        Ok(runtime) => runtime,
+        Err(error) => {
+            tracing::error!("cannot start the runtime: {error}");
+            return std::process::ExitCode::FAILURE;
+        }
+    };
+    let code = runtime.block_on(run(config));
+    // Computations of requests cut off at the drain deadline may still run on
+    // blocking threads; waiting for them would unbound the exit.
+    runtime.shutdown_background();
+    code
+}
+
+async fn run(config: Config) -> std::process::ExitCode {
     let listener = match tokio::net::TcpListener::bind(config.bind).await {
         Ok(listener) => listener,
         Err(error) => {
@@ -31,20 +46,14 @@ async fn main() -> std::process::ExitCode {
         }
     };
     tracing::info!("satrack listening on http://{}", config.bind);
-    let served = axum::serve(listener, satrack::api::app(&config)).with_graceful_shutdown(shutdown_signal()).await;
-    match served {
-        Ok(()) => {
-            tracing::info!("shut down cleanly");
-            std::process::ExitCode::SUCCESS
-        }
-        Err(error) => {
-            tracing::error!("server error: {error}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    let settings = serve::Settings::new(&config);
+    serve::serve(listener, satrack::api::app(&config), settings, shutdown_signal()).await;
+    tracing::info!("shut down cleanly");
+    std::process::ExitCode::SUCCESS
 }
 
-/// Resolves on SIGINT or SIGTERM; in-flight requests then finish before exit.
+/// Resolves on SIGINT or SIGTERM; in-flight requests then have the drain
+/// timeout to finish.
 async fn shutdown_signal() {
     let interrupt = async {
         let _ = tokio::signal::ctrl_c().await;

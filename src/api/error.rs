@@ -2,8 +2,10 @@
 //! extractor whose rejections use it, and the middleware that makes every other
 //! non-2xx response (the framework's own) a problem document too.
 
+use std::time::Duration;
+
 use axum::body::{Body, Bytes};
-use axum::extract::{FromRequest, Request};
+use axum::extract::{FromRequest, Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
@@ -150,6 +152,19 @@ impl ApiError {
         Self::new(StatusCode::BAD_REQUEST, "malformed-json", "Malformed JSON", detail)
     }
 
+    /// 408: the client took too long to send its request.
+    pub fn request_timeout(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::REQUEST_TIMEOUT, "request-timeout", "Request timeout", detail)
+    }
+
+    /// 413: the body is, or is declared to be, larger than this server accepts.
+    pub fn too_large() -> Self {
+        Self::status(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)",
+        )
+    }
+
     /// 503 with Retry-After: too many requests at once, or a request that ran too long.
     pub fn unavailable(detail: impl Into<String>, retry_after_s: u64) -> Self {
         let mut problem = Self::new(StatusCode::SERVICE_UNAVAILABLE, "overloaded", "Service overloaded", detail);
@@ -239,12 +254,19 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
                 "send the request body as JSON with Content-Type: application/json",
             ));
         }
-        let bytes = Bytes::from_request(request, state).await.map_err(|rejection| {
+        let read_timeout = request.extensions().get::<BodyBounds>().map(|bounds| bounds.read_timeout);
+        let read = Bytes::from_request(request, state);
+        // Bounded in time as a whole, not per chunk: a body trickling in a byte at a
+        // time must not hold the request (and what it holds) open indefinitely.
+        let read = match read_timeout {
+            Some(limit) => tokio::time::timeout(limit, read).await.map_err(|_| {
+                ApiError::request_timeout(format!("the request body did not arrive within {} s", limit.as_secs()))
+            })?,
+            None => read.await,
+        };
+        let bytes = read.map_err(|rejection| {
             if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                ApiError::status(
-                    StatusCode::PAYLOAD_TOO_LARGE,
-                    "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)",
-                )
+                ApiError::too_large()
             } else {
                 ApiError::malformed(rejection.body_text())
             }
@@ -281,6 +303,43 @@ fn pointer(path: &serde_path_to_error::Path) -> String {
         .collect()
 }
 
+/// Longest request target (path and query) accepted, bytes; longer is 414.
+pub const MAX_URI_BYTES: usize = 8 * 1024;
+
+/// The body limits of a server, checked on the request head by
+/// [`request_bounds`] and applied to the body by [`ApiJson`].
+#[derive(Debug, Clone, Copy)]
+pub struct BodyBounds {
+    /// Largest body, bytes.
+    pub max_bytes: u64,
+    /// Time the whole body may take to arrive.
+    pub read_timeout: Duration,
+}
+
+/// Answers from the request head alone what needs no body: 414 for a target
+/// longer than [`MAX_URI_BYTES`], and 413 for a declared `Content-Length` past
+/// the body limit. The latter comes before anything reads the body, so a client
+/// that sent `Expect: 100-continue` gets the 413 and never a `100 Continue`.
+pub async fn request_bounds(State(bounds): State<BodyBounds>, mut request: Request, next: Next) -> Response {
+    let target = request.uri().path_and_query().map_or(0, |target| target.as_str().len());
+    if target > MAX_URI_BYTES {
+        return ApiError::status(
+            StatusCode::URI_TOO_LONG,
+            format!("the request target is {target} bytes; at most {MAX_URI_BYTES} are accepted"),
+        )
+        .into_response();
+    }
+    let declared = request.headers().get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
+    if declared.is_some_and(|length| length > bounds.max_bytes) {
+        // The body stays unread, so the connection cannot carry another request.
+        let mut response = ApiError::too_large().into_response();
+        response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+        return response;
+    }
+    request.extensions_mut().insert(bounds);
+    next.run(request).await
+}
+
 /// Makes every error response a problem document (the framework's 404, 405, 413
 /// and others come with plain bodies) and logs server errors.
 pub async fn problem_responses(request: Request, next: Next) -> Response {
@@ -302,13 +361,14 @@ pub async fn problem_responses(request: Request, next: Next) -> Response {
     let detail = match status {
         StatusCode::NOT_FOUND => format!("no resource at {uri}; see /docs for the API"),
         StatusCode::METHOD_NOT_ALLOWED => format!("{method} is not allowed on {uri}; see /docs for the API"),
-        StatusCode::PAYLOAD_TOO_LARGE => {
-            "the request body is larger than this server accepts (see x-satrack-limits in /openapi.json)".to_owned()
-        }
         _ => status.canonical_reason().unwrap_or("error").to_owned(),
     };
+    let replacement = match status {
+        StatusCode::PAYLOAD_TOO_LARGE => ApiError::too_large(),
+        _ => ApiError::status(status, detail),
+    }
+    .into_response();
     let (mut parts, _) = response.into_parts();
-    let replacement = ApiError::status(status, detail).into_response();
     parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
     parts.headers.remove(header::CONTENT_LENGTH);
     let (_, body) = replacement.into_parts();

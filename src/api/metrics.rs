@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use axum::extract::{MatchedPath, Request};
-use axum::http::header;
+use axum::http::{Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
@@ -42,27 +42,65 @@ pub fn propagations(count: usize) {
     metrics::counter!("satrack_propagations_total").increment(count as u64);
 }
 
-/// Records every request: count and latency by route, method and status, and the
-/// number in flight.
+/// The method label: the methods the API knows, and "other" for any other
+/// token, so that clients cannot create label values (and memory) at will.
+fn method_label(method: &Method) -> &'static str {
+    match *method {
+        Method::GET => "GET",
+        Method::HEAD => "HEAD",
+        Method::POST => "POST",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::PATCH => "PATCH",
+        Method::OPTIONS => "OPTIONS",
+        _ => "other",
+    }
+}
+
+/// The status label of a request whose client went away before its response.
+pub const DISCONNECTED: &str = "disconnected";
+
+/// One request in flight: counted in the gauge while it lives, and in the totals
+/// when it ends, with its response's status or, when the client disconnected and
+/// the request was dropped unanswered, [`DISCONNECTED`].
+struct InFlight {
+    route: String,
+    method: &'static str,
+    start: Instant,
+    status: Option<StatusCode>,
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        metrics::gauge!("satrack_http_requests_in_flight").decrement(1.0);
+        let status = self.status.map_or_else(|| DISCONNECTED.to_owned(), |s| s.as_u16().to_string());
+        let labels =
+            [("route", std::mem::take(&mut self.route)), ("method", self.method.to_owned()), ("status", status)];
+        metrics::counter!("satrack_http_requests_total", &labels).increment(1);
+        metrics::histogram!("satrack_http_request_duration_seconds", &labels)
+            .record(self.start.elapsed().as_secs_f64());
+    }
+}
+
+/// Records every request: count and latency by route (the matched route
+/// template, or "unmatched"), method and status, and the number in flight.
 pub async fn record(request: Request, next: Next) -> Response {
     let route = request.extensions().get::<MatchedPath>().map_or("unmatched", |p| p.as_str()).to_owned();
-    let method = request.method().to_string();
-    let in_flight = metrics::gauge!("satrack_http_requests_in_flight");
-    in_flight.increment(1.0);
-    let start = Instant::now();
+    metrics::gauge!("satrack_http_requests_in_flight").increment(1.0);
+    let mut in_flight = InFlight { route, method: method_label(request.method()), start: Instant::now(), status: None };
     let response = next.run(request).await;
-    in_flight.decrement(1.0);
-    let labels = [("route", route), ("method", method), ("status", response.status().as_u16().to_string())];
-    metrics::counter!("satrack_http_requests_total", &labels).increment(1);
-    metrics::histogram!("satrack_http_request_duration_seconds", &labels).record(start.elapsed().as_secs_f64());
+    in_flight.status = Some(response.status());
     response
 }
 
 /// Prometheus metrics.
 ///
 /// `satrack_http_requests_total` and `satrack_http_request_duration_seconds`
-/// (histogram) by route, method and status; `satrack_http_requests_in_flight`;
-/// `satrack_propagations_total` (samples propagated).
+/// (histogram) by route (template, or "unmatched"), method (GET, HEAD, POST,
+/// PUT, DELETE, PATCH, OPTIONS or "other") and status (the code, or
+/// "disconnected" when the client left before the answer);
+/// `satrack_http_requests_in_flight`; `satrack_propagations_total` (samples
+/// propagated).
 #[utoipa::path(get, path = "/metrics", tag = "service", operation_id = "get_metrics",
     responses((status = 200, description = "Prometheus text format", content_type = "text/plain", body = String)))]
 pub async fn get_metrics() -> impl IntoResponse {

@@ -14,6 +14,7 @@ pub mod metrics;
 pub mod openapi;
 pub mod page;
 pub mod passes;
+pub mod serve;
 pub mod source;
 pub mod system;
 
@@ -110,12 +111,18 @@ pub fn guarded<S: Clone + Send + Sync + 'static>(router: Router<S>, config: &Con
     )
 }
 
-/// The layers every route gets: body limit, panic catching (500), CORS, request
-/// tracing, and problem documents for every error response.
+/// The layers every route gets: body limits (size, declared size, read time),
+/// panic catching (500), CORS, request tracing, metrics, and problem documents
+/// for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
+    let bounds = error::BodyBounds {
+        max_bytes: config.max_body_bytes,
+        read_timeout: Duration::from_secs(config.body_read_timeout_s),
+    };
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
-        .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()));
+        .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()))
+        .layer(axum::middleware::from_fn_with_state(bounds, error::request_bounds));
     let router = match cors(&config.cors_origins) {
         Some(cors) => router.layer(cors),
         None => router,
