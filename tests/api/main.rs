@@ -4,6 +4,7 @@
 mod attitude;
 mod catalog;
 mod common;
+mod connections;
 mod elements;
 mod geometry;
 mod malformed;
