@@ -31,8 +31,8 @@ spec:
         prometheus.io/port: "8080"
         prometheus.io/path: /metrics
     spec:
-      # Longer than the 30 s per-request timeout plus the 5 s preStop pause, so
-      # that SIGTERM's drain of in-flight requests finishes before SIGKILL.
+      # 5 s preStop pause + 30 s drain (SATRACK_DRAIN_TIMEOUT_S, which covers the
+      # 30 s request timeout) + 5 s to close and exit = 40 s before SIGKILL.
       terminationGracePeriodSeconds: 40
       automountServiceAccountToken: false
       enableServiceLinks: false
@@ -68,6 +68,11 @@ spec:
             - name: SATRACK_CONCURRENCY_LIMIT
               value: "64"
             - name: SATRACK_REQUEST_TIMEOUT_S
+              value: "30"
+            # After SIGTERM, in-flight requests get this long, then every
+            # connection is closed: at most the grace period (40) minus the
+            # preStop pause (5) minus a 5 s margin.
+            - name: SATRACK_DRAIN_TIMEOUT_S
               value: "30"
           resources:
             # Peak RSS is about 30 MiB plus per-request buffers of up to a few

@@ -522,16 +522,16 @@ impl AsyncRead for Watched {
 impl AsyncWrite for Watched {
     fn poll_write(mut self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &[u8]) -> Poll<io::Result<usize>> {
         let this = &mut *self;
-        if this.replacement.is_none() && this.activity.in_service.load(Ordering::Relaxed) == 0 {
-            if let Some((start, status)) = hyper_error_answer(buf)
-                && let Some(problem) = this.canned.replacing(status)
-            {
-                if start > 0 {
-                    // What comes before belongs to an earlier response.
-                    return this.poll_write_timed(cx, &buf[..start]);
-                }
-                this.replacement = Some((problem.clone(), 0));
+        if this.replacement.is_none()
+            && this.activity.in_service.load(Ordering::Relaxed) == 0
+            && let Some((start, status)) = hyper_error_answer(buf)
+            && let Some(problem) = this.canned.replacing(status)
+        {
+            if start > 0 {
+                // What comes before belongs to an earlier response.
+                return this.poll_write_timed(cx, &buf[..start]);
             }
+            this.replacement = Some((problem.clone(), 0));
         }
         let Some((problem, mut written)) = this.replacement.take() else {
             return this.poll_write_timed(cx, buf);

@@ -384,3 +384,20 @@ fn junk_methods_do_not_grow_metrics_and_disconnects_leave_the_gauge_and_are_coun
         std::thread::sleep(Duration::from_millis(100));
     }
 }
+
+#[test]
+fn help_lists_the_connection_flags_with_their_environment_variables() {
+    let output = Command::new(BINARY).arg("--help").output().unwrap();
+    let help = String::from_utf8(output.stdout).unwrap();
+    for name in [
+        "header-read-timeout-s",
+        "body-read-timeout-s",
+        "idle-timeout-s",
+        "write-timeout-s",
+        "max-connections",
+        "drain-timeout-s",
+    ] {
+        let env = format!("SATRACK_{}", name.to_uppercase().replace('-', "_"));
+        assert!(help.contains(&format!("--{name}")) && help.contains(&env), "--{name} / {env} missing from --help");
+    }
+}
