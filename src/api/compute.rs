@@ -92,7 +92,7 @@ impl AppState {
                 memory: Arc::new(Semaphore::new(permits(limits.memory_budget_mib * 1024))),
                 catalog_pool,
                 timeout,
-                write_timeout: timeout,
+                write_timeout: Duration::from_secs(config.write_timeout_s),
             }),
         }
     }

@@ -5,6 +5,7 @@ mod attitude;
 mod catalog;
 mod common;
 mod cost;
+mod connections;
 mod elements;
 mod geometry;
 mod malformed;
