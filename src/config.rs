@@ -117,6 +117,13 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
     pub body_read_timeout_s: u64,
 
+    /// Memory the request bodies being read at once may take, MiB: a body is
+    /// admitted with its declared length (or --max-body-bytes when it has none)
+    /// before it is read; past it the request gets 503 and Retry-After.
+    #[arg(long, env = "SATRACK_BODY_MEMORY_MIB", default_value_t = 64,
+          value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
+    pub body_memory_mib: u64,
+
     /// Time a keep-alive connection may wait for its next request, seconds; then
     /// it is closed. Above the 60 s idle timeout of common load balancers, so
     /// that they close first and never reuse a connection being closed here.
@@ -173,6 +180,7 @@ impl Default for Config {
             request_timeout_s: Limits::DEFAULT.request_timeout_s,
             header_read_timeout_s: 10,
             body_read_timeout_s: 20,
+            body_memory_mib: 64,
             idle_timeout_s: 75,
             write_timeout_s: 20,
             max_connections: 1_024,
@@ -232,7 +240,7 @@ impl Limits {
         max_pass_days: 14,
         max_catalog_pass_days: 1,
         max_work: 50_000_000,
-        memory_budget_mib: 320,
+        memory_budget_mib: 256,
         max_days_from_epoch: 3_650,
         request_timeout_s: 30,
     };

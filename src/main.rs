@@ -19,6 +19,9 @@ fn main() -> std::process::ExitCode {
         LogFormat::Text => tracing_subscriber::fmt().with_env_filter(filter).init(),
         LogFormat::Json => tracing_subscriber::fmt().json().with_env_filter(filter).init(),
     }
+    // A panic (caught, and answered 500, by the request's work) is logged in the
+    // configured format, with its message and place, not as bare text on stderr.
+    std::panic::set_hook(Box::new(|info| tracing::error!(panic = %info, "panic")));
     if let Err(message) = config.validate() {
         tracing::error!("invalid configuration: {message}");
         return std::process::ExitCode::from(2);

@@ -64,19 +64,28 @@ spec:
             - name: SATRACK_LOG_FORMAT
               value: json
             # Compute requests in flight per pod; more are answered at once with
-            # 503 and Retry-After: 1 (load shedding, not queueing).
+            # 503 and Retry-After: 2 (load shedding, not queueing).
             - name: SATRACK_CONCURRENCY_LIMIT
               value: "64"
             - name: SATRACK_REQUEST_TIMEOUT_S
               value: "30"
+            # The memory budgets that resources.limits.memory below is sized for.
+            - name: SATRACK_MEMORY_BUDGET_MIB
+              value: "256"
+            - name: SATRACK_BODY_MEMORY_MIB
+              value: "64"
+            - name: SATRACK_MAX_CONNECTIONS
+              value: "1024"
             # After SIGTERM, in-flight requests get this long, then every
             # connection is closed: at most the grace period (40) minus the
             # preStop pause (5) minus a 5 s margin.
             - name: SATRACK_DRAIN_TIMEOUT_S
               value: "30"
           resources:
-            # Peak RSS is about 30 MiB plus per-request buffers of up to a few
-            # tens of MiB; CPU is what the work is bound by.
+            # The memory limit covers the budgets: 30 MiB at rest + 256 MiB of
+            # requests' working memory (SATRACK_MEMORY_BUDGET_MIB) + 64 MiB of
+            # bodies being read (SATRACK_BODY_MEMORY_MIB) + 129 MiB of connection
+            # buffers (1,032 connections x 128 KiB) = 479 MiB; see README.md.
             requests:
               cpu: 250m
               memory: 64Mi

@@ -283,11 +283,11 @@ pub async fn compute(
         };
         // An error past the first chunk ends the stream without its Done: the
         // connection then closes rather than delivering a truncated document.
-        if let Err(error) = (encoded.encode)(&mut writer).and_then(|()| writer.finish()) {
-            if let Some((head, _)) = writer.head.take() {
-                tracing::error!(%error, "the answer could not be encoded");
-                let _ = head.send(Err(ApiError::internal()));
-            }
+        if let Err(error) = (encoded.encode)(&mut writer).and_then(|()| writer.finish())
+            && let Some((head, _)) = writer.head.take()
+        {
+            tracing::error!(%error, "the answer could not be encoded");
+            let _ = head.send(Err(ApiError::internal()));
         }
         drop(job);
     });

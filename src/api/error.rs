@@ -261,7 +261,23 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
                 "send the request body as JSON with Content-Type: application/json",
             ));
         }
-        let read_timeout = request.extensions().get::<BodyBounds>().map(|bounds| bounds.read_timeout);
+        let bounds = request.extensions().get::<BodyBounds>().cloned();
+        let read_timeout = bounds.as_ref().map(|bounds| bounds.read_timeout);
+        // The body's memory is admitted before it is read, and held until it is parsed.
+        let _admitted = match &bounds {
+            Some(bounds) => {
+                let declared = request
+                    .headers()
+                    .get(header::CONTENT_LENGTH)
+                    .and_then(|v| v.to_str().ok()?.parse::<u64>().ok())
+                    .unwrap_or(bounds.max_bytes);
+                let kib = u32::try_from(declared.min(bounds.max_bytes).div_ceil(1024).max(1)).unwrap_or(u32::MAX);
+                Some(bounds.memory.clone().try_acquire_many_owned(kib).map_err(|_| {
+                    ApiError::unavailable("too many request bodies are being read at once; retry shortly", 2)
+                })?)
+            }
+            None => None,
+        };
         let read = Bytes::from_request(request, state);
         // Bounded in time as a whole, not per chunk: a body trickling in a byte at a
         // time must not hold the request (and what it holds) open indefinitely.
@@ -357,12 +373,14 @@ pub const MAX_URI_BYTES: usize = 8 * 1024;
 
 /// The body limits of a server, checked on the request head by
 /// [`request_bounds`] and applied to the body by [`ApiJson`].
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct BodyBounds {
     /// Largest body, bytes.
     pub max_bytes: u64,
     /// Time the whole body may take to arrive.
     pub read_timeout: Duration,
+    /// The memory of the bodies being read at once, one permit per KiB.
+    pub memory: std::sync::Arc<tokio::sync::Semaphore>,
 }
 
 /// Answers from the request head alone what needs no body: 414 for a target

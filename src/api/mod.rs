@@ -80,6 +80,11 @@ pub fn finish(router: Router, config: &Config) -> Router {
     let bounds = error::BodyBounds {
         max_bytes: config.max_body_bytes,
         read_timeout: Duration::from_secs(config.body_read_timeout_s),
+        memory: Arc::new(tokio::sync::Semaphore::new(
+            usize::try_from(config.body_memory_mib * 1024)
+                .unwrap_or(usize::MAX)
+                .min(tokio::sync::Semaphore::MAX_PERMITS),
+        )),
     };
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))

@@ -396,8 +396,9 @@ pub struct CatalogPassesResponse {
 ///
 /// The search of `/v1/passes` for every set, on all cores: the 8,109-object
 /// catalog for a day takes about a second. The search grids of all the sets
-/// together (each window divided by its set's search step, 1–300 s) are bounded
-/// by max_catalog_pass_samples. Sets that fail are listed in `errors` with their
+/// together (each window divided by its set's search step, 1–300 s), with the
+/// resonance integrator's walks out to the window, are bounded by max_work
+/// before any search starts. Sets that fail are listed in `errors` with their
 /// index, line and reason; the rest are still answered.
 #[utoipa::path(post, path = "/v1/catalog-passes", tag = "propagation", operation_id = "compute_catalog_passes",
     request_body = CatalogPassesRequest,

@@ -75,7 +75,10 @@ fn work_far_from_the_epoch_is_refused_before_it_starts() {
     let observer = json!({"lat_deg": -30.0346, "lon_deg": -51.2177});
     for (path, body) in [
         // 16,290 copies of a Molniya ten years on: 78 CPU-s before, accepted.
-        ("/v1/catalog-passes", json!({"tle": MERIDIAN_7.repeat(16_290), "observer": observer, "start": year_from_epoch(9.9)})),
+        (
+            "/v1/catalog-passes",
+            json!({"tle": MERIDIAN_7.repeat(16_290), "observer": observer, "start": year_from_epoch(9.9)}),
+        ),
         // 20,000 positions ten years on: 7,200 integrator steps each.
         ("/v1/positions", json!({"tle": MERIDIAN_7.repeat(20_000), "time": year_from_epoch(9.9)})),
     ] {

@@ -4,8 +4,8 @@
 mod attitude;
 mod catalog;
 mod common;
-mod cost;
 mod connections;
+mod cost;
 mod elements;
 mod geometry;
 mod malformed;

@@ -149,6 +149,7 @@ fn help_lists_every_flag_with_its_environment_variable() {
         ("--memory-budget-mib", "SATRACK_MEMORY_BUDGET_MIB"),
         ("--catalog-threads", "SATRACK_CATALOG_THREADS"),
         ("--catalog-concurrency", "SATRACK_CATALOG_CONCURRENCY"),
+        ("--body-memory-mib", "SATRACK_BODY_MEMORY_MIB"),
         ("--max-days-from-epoch", "SATRACK_MAX_DAYS_FROM_EPOCH"),
         ("--concurrency-limit", "SATRACK_CONCURRENCY_LIMIT"),
         ("--request-timeout-s", "SATRACK_REQUEST_TIMEOUT_S"),
