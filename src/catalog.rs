@@ -136,24 +136,15 @@ impl Catalog {
         earth: Earth,
     ) -> Result<Vec<Result<CatalogPosition, CatalogFailure>>, PropagationError> {
         let gmst = time.gmst_rad();
-        let found: Vec<_> = self
-            .members
-            .par_iter()
-            .map(|member| {
-                let member = member.as_ref().map_err(Clone::clone)?;
-                if self.cancel.is_cancelled() {
-                    return Err(member.failure(&PropagationError::Cancelled));
-                }
-                let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
-                Ok(CatalogPosition {
-                    index: member.index,
-                    name: member.set.name().map(str::to_owned),
-                    norad_id: member.set.norad_id(),
-                    subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
-                })
+        self.each(|member| {
+            let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
+            Ok(CatalogPosition {
+                index: member.index,
+                name: member.set.name().map(str::to_owned),
+                norad_id: member.set.norad_id(),
+                subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
             })
-            .collect();
-        self.checked(found)
+        })
     }
 
     /// Every entry's passes over `site` between `start` and `stop` at or above
@@ -187,6 +178,25 @@ impl Catalog {
         stop: Instant,
         min_elevation_deg: f64,
     ) -> Result<Vec<Result<CatalogPasses, CatalogFailure>>, PropagationError> {
+        self.each(|member| {
+            let found = crate::passes::passes(&member.set, &member.propagator, site, start, stop, min_elevation_deg)
+                .map_err(|e| member.failure(&e))?;
+            Ok(CatalogPasses {
+                index: member.index,
+                name: member.set.name().map(str::to_owned),
+                norad_id: member.set.norad_id(),
+                passes: found,
+            })
+        })
+    }
+
+    /// `work` for every member that has a propagator, on all cores, in catalog
+    /// order; members whose work has not started when the token is raised are
+    /// failures, and so is the whole when it was raised.
+    fn each<T: Send>(
+        &self,
+        work: impl Fn(&Member) -> Result<T, CatalogFailure> + Sync,
+    ) -> Result<Vec<Result<T, CatalogFailure>>, PropagationError> {
         let found: Vec<_> = self
             .members
             .par_iter()
@@ -195,25 +205,12 @@ impl Catalog {
                 if self.cancel.is_cancelled() {
                     return Err(member.failure(&PropagationError::Cancelled));
                 }
-                let found =
-                    crate::passes::passes(&member.set, &member.propagator, site, start, stop, min_elevation_deg)
-                        .map_err(|e| member.failure(&e))?;
-                Ok(CatalogPasses {
-                    index: member.index,
-                    name: member.set.name().map(str::to_owned),
-                    norad_id: member.set.norad_id(),
-                    passes: found,
-                })
+                work(member)
             })
             .collect();
-        self.checked(found)
-    }
-
-    fn checked<T>(&self, found: T) -> Result<T, PropagationError> {
         if self.cancel.is_cancelled() { Err(PropagationError::Cancelled) } else { Ok(found) }
     }
 }
-
 /// The passes of one satellite of a catalog.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CatalogPasses {

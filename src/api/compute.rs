@@ -246,7 +246,8 @@ pub async fn compute(
     let limits = state.limits;
     let token = cancel.clone();
     tokio::task::spawn_blocking(move || {
-        let _slots = (slot, catalog_slot);
+        let mut held = vec![slot];
+        held.extend(catalog_slot);
         let mut job = Job { cancel: token.clone(), limits, memory: runner.memory.clone(), reserved: None };
         let run = AssertUnwindSafe(|| match pool {
             Pool::Own => work(&mut job),
@@ -263,13 +264,14 @@ pub async fn compute(
         });
         // Whatever the work answered, past its deadline it was (or should have
         // been) stopped.
-        if token.timed_out() {
-            let _ = head_tx.send(Err(timed_out(timeout)));
-            return;
-        }
+        // The work is over: what it held is released before its answer goes
+        // out, so that a client's next request finds it free.
+        held.extend(job.reserved.take());
+        let result = if token.timed_out() { Err(timed_out(timeout)) } else { result };
         let encoded = match result {
             Ok(encoded) => encoded,
             Err(error) => {
+                drop(held);
                 let _ = head_tx.send(Err(error));
                 return;
             }
@@ -280,6 +282,7 @@ pub async fn compute(
             tx,
             handle,
             write_timeout: runner.write_timeout,
+            held,
         };
         // An error past the first chunk ends the stream without its Done: the
         // connection then closes rather than delivering a truncated document.
@@ -289,7 +292,6 @@ pub async fn compute(
             tracing::error!(%error, "the answer could not be encoded");
             let _ = head.send(Err(ApiError::internal()));
         }
-        drop(job);
     });
     match tokio::time::timeout(timeout + Duration::from_secs(1), head_rx).await {
         Ok(Ok(Ok(Head::Complete(content_type, body)))) => {
@@ -323,6 +325,8 @@ struct ChunkWriter {
     tx: mpsc::Sender<Chunk>,
     handle: tokio::runtime::Handle,
     write_timeout: Duration,
+    /// The slots and the memory, held until the last chunk is handed over.
+    held: Vec<OwnedSemaphorePermit>,
 }
 
 impl ChunkWriter {
@@ -349,12 +353,14 @@ impl ChunkWriter {
     fn finish(&mut self) -> std::io::Result<()> {
         if let Some((head, content_type)) = self.head.take() {
             let body = std::mem::take(&mut self.buffer);
+            self.held.clear();
             let _ = head.send(Ok(Head::Complete(content_type, body)));
             return Ok(());
         }
         if !self.buffer.is_empty() {
             self.flush_chunk()?;
         }
+        self.held.clear();
         self.send(Chunk::Done)
     }
 }

@@ -11,7 +11,6 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::source::{EarthName, HasOrbitSource, ModelName, Observer, orbit_request, parse_time};
 use crate::ephemeris::{EphemerisPoint, point_from_state};
-use crate::frames::Site;
 use crate::time::{Instant, time_grid};
 use crate::work::sampling;
 
@@ -36,7 +35,6 @@ orbit_request! {
         pub step_s: Option<f64>,
         /// Explicit times (RFC 3339), in any order, instead of a grid.
         #[serde(default)]
-        #[schema(max_items = 100000)]
         pub times: Option<Vec<String>>,
         /// A ground observer: adds azimuth, elevation, range and range rate.
         #[serde(default)]
@@ -206,7 +204,7 @@ pub async fn compute_ephemeris(
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
         let earth = request.earth.into();
-        let site = request.observer.map(|o| Site::new(earth, o.lat_deg, o.lon_deg, o.alt_m));
+        let site = request.observer.map(|o| o.site(earth));
         // The rest of the chain runs as the points are written.
         let points = times
             .into_iter()

@@ -276,7 +276,7 @@ orbit_request! {
         pub time: Option<String>,
         /// Points over one revolution, [2, max_samples].
         #[serde(default = "default_points")]
-        #[schema(default = 256, minimum = 2, maximum = 100000)]
+        #[schema(default = 256, minimum = 2)]
         pub points: usize,
     }
 }

@@ -21,7 +21,6 @@ use super::source::{
 use crate::catalog::{Catalog, CatalogFailure, CatalogOptions};
 use crate::config::Limits;
 use crate::elements::{CatalogEntry, parse_catalog};
-use crate::frames::Site;
 use crate::passes::{Pass, passes, search_samples, search_work};
 
 fn default_duration() -> f64 {
@@ -151,8 +150,7 @@ pub async fn compute_passes(
             "/duration_s",
             "ask for a shorter window, or one nearer the epoch",
         )?;
-        let o = request.observer;
-        let site = Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m);
+        let site = request.observer.site(request.earth.into());
         let found = passes(&set, &propagator, &site, start, stop, request.min_elevation_deg)
             .map_err(|e| ApiError::propagation(&e, "/start"))?;
         Ok(Encoded::json(PassesResponse {
@@ -424,8 +422,7 @@ pub async fn compute_catalog_passes(
             "/tle",
             "shorten the window, split the catalog, or drop the sets far from their epochs",
         )?;
-        let o = request.observer;
-        let site = Site::new(request.earth.into(), o.lat_deg, o.lon_deg, o.alt_m);
+        let site = request.observer.site(request.earth.into());
         let mut found = Vec::new();
         let mut errors = Vec::new();
         let results = catalog

@@ -236,6 +236,11 @@ pub struct Observer {
 }
 
 impl Observer {
+    /// The observer as a site on `earth`.
+    pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
+        crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
+    }
+
     /// Checks the ranges.
     ///
     /// # Errors

@@ -119,3 +119,15 @@ async fn health() {
     assert_eq!(reply.status, StatusCode::OK);
     assert_eq!(reply.json(), serde_json::json!({"status": "ok"}));
 }
+
+#[test]
+fn schema_bounds_follow_the_configured_limits() {
+    let limits = satrack::config::Config { max_samples: 1_234, max_pass_days: 3, ..Default::default() }.limits();
+    let spec: serde_json::Value = serde_json::from_str(&satrack::api::openapi_document(&limits)).unwrap();
+    let schemas = &spec["components"]["schemas"];
+    assert_eq!(schemas["EphemerisRequest"]["properties"]["times"]["maxItems"], 1_234);
+    assert_eq!(schemas["OrbitRequest"]["properties"]["points"]["maximum"], 1_234);
+    assert_eq!(schemas["PassesRequest"]["properties"]["duration_s"]["maximum"], 3 * 86_400);
+    assert_eq!(spec["x-satrack-limits"]["max_work"], limits.max_work);
+    assert_eq!(spec["x-satrack-limits"]["memory_budget_mib"], limits.memory_budget_mib);
+}
