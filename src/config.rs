@@ -161,33 +161,13 @@ pub struct Config {
 }
 
 impl Default for Config {
-    /// The defaults of every flag, ignoring the environment.
+    /// The defaults of every flag, ignoring the environment: what clap gives for
+    /// an empty command line with the environment variables taken off, so that
+    /// each default is written once, in its flag's attribute.
     fn default() -> Self {
-        Self {
-            bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
-            log_format: LogFormat::Text,
-            max_body_bytes: Limits::DEFAULT.max_body_bytes,
-            max_samples: Limits::DEFAULT.max_samples,
-            max_catalog_sets: Limits::DEFAULT.max_catalog_sets,
-            max_pass_days: Limits::DEFAULT.max_pass_days,
-            max_catalog_pass_days: Limits::DEFAULT.max_catalog_pass_days,
-            max_work: Limits::DEFAULT.max_work,
-            memory_budget_mib: Limits::DEFAULT.memory_budget_mib,
-            catalog_threads: 0,
-            catalog_concurrency: 2,
-            max_days_from_epoch: Limits::DEFAULT.max_days_from_epoch,
-            concurrency_limit: 64,
-            request_timeout_s: Limits::DEFAULT.request_timeout_s,
-            header_read_timeout_s: 10,
-            body_read_timeout_s: 20,
-            body_memory_mib: 64,
-            idle_timeout_s: 75,
-            write_timeout_s: 20,
-            max_connections: 1_024,
-            drain_timeout_s: 30,
-            cors_origins: Vec::new(),
-            command: None,
-        }
+        let command = <Self as clap::CommandFactory>::command().mut_args(|arg| arg.env(None::<&str>));
+        let matches = command.try_get_matches_from(["satrack"]).expect("every flag has a valid default");
+        <Self as clap::FromArgMatches>::from_arg_matches(&matches).expect("the defaults make a configuration")
     }
 }
 
@@ -269,5 +249,20 @@ impl Config {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_the_flags_defaults() {
+        let config = Config::default();
+        assert_eq!(config.concurrency_limit, 64);
+        assert_eq!(config.limits(), Limits::DEFAULT);
+        assert_eq!(config.bind, SocketAddr::from(([127, 0, 0, 1], 8080)));
+        assert_eq!((config.header_read_timeout_s, config.max_connections, config.catalog_threads), (10, 1_024, 0));
+        assert!(config.cors_origins.is_empty() && config.command.is_none());
     }
 }
