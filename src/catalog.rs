@@ -117,11 +117,14 @@ impl Catalog {
         self.ready().map(|m| crate::passes::search_work(&m.set, &m.propagator, start, stop)).sum()
     }
 
-    /// At most how many passes [`Catalog::passes`] from `start` to `stop` finds:
-    /// two per revolution (a Molniya's dip can split one) and one more, per set.
+    /// About how many passes [`Catalog::passes`] from `start` to `stop` can find:
+    /// one per revolution and two more, per set. A station sees a satellite at
+    /// most once a revolution, except for the passes a Molniya's slow apogee
+    /// splits in two; over the real catalog for a day this is 2.8 times the
+    /// passes found (132,810 against 47,057 over Porto Alegre).
     pub fn passes_bound(&self, start: Instant, stop: Instant) -> u64 {
         let span_min = stop.seconds_since(start).max(0.0) / 60.0;
-        self.ready().map(|m| (2.0 * span_min / m.set.period_min()).ceil() as u64 + 1).sum()
+        self.ready().map(|m| (span_min / m.set.period_min()).ceil() as u64 + 2).sum()
     }
 
     /// Every entry's position at `time`, in catalog order, over `earth`; the

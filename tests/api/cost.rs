@@ -175,3 +175,40 @@ fn peak_memory_at_the_concurrency_limit_stays_under_the_deployment_limit() {
     let peak = peak_rss_mib(&server);
     assert!(peak < LIMIT_MIB, "peak RSS {peak} MiB");
 }
+
+#[test]
+fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
+    let _serial = serial();
+    let server = Server::start(&["--catalog-concurrency", "2"]);
+    let port = server.port;
+    let heavy: Vec<_> = (0..2)
+        .map(|_| {
+            let body = heavy_body();
+            std::thread::spawn(move || request(port, "POST", "/v1/catalog-passes", &body).0)
+        })
+        .collect();
+    // Both catalogs are at work on the catalog pool.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        let (status, _) =
+            request(port, "POST", "/v1/positions", &json!({"tle": ISS, "time": "2023-07-05T00:00:00Z"}).to_string());
+        if status == 503 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "a third catalog request was never refused");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // A third catalog is refused at once rather than queued behind them, and
+    // the other requests are still answered promptly.
+    let started = Instant::now();
+    let small = json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-05T01:00:00Z", "step_s": 60});
+    assert_eq!(request(port, "POST", "/v1/ephemeris", &small.to_string()).0, 200);
+    assert!(
+        started.elapsed() < Duration::from_secs(2),
+        "an ephemeris took {:?} beside two catalogs",
+        started.elapsed()
+    );
+    for catalog in heavy {
+        assert_eq!(catalog.join().unwrap(), 200);
+    }
+}
