@@ -138,3 +138,33 @@ async fn cors_is_off_by_default_and_exact_when_configured() {
     assert_eq!(wildcard.get("access-control-allow-origin").unwrap(), "*");
     assert!(wildcard.get("access-control-allow-credentials").is_none(), "never credentials with a wildcard");
 }
+
+/// A log sink for the test below.
+#[derive(Clone, Default)]
+struct Sink(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl std::io::Write for Sink {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.0.lock().unwrap().extend_from_slice(data);
+        Ok(data.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[tokio::test]
+async fn a_panic_is_logged_with_its_message_in_the_configured_format() {
+    let sink = Sink::default();
+    let writer = sink.clone();
+    // JSON lines, as `--log-format json` sets up; the only subscriber this test binary installs.
+    let subscriber = tracing_subscriber::fmt().json().with_writer(move || writer.clone()).finish();
+    tracing::subscriber::set_global_default(subscriber).expect("no other test installs a subscriber");
+    let (status, _, _) = call(test_app(&Config::default()), "/boom").await;
+    assert_eq!(status, StatusCode::INTERNAL_SERVER_ERROR);
+    let logs = String::from_utf8(sink.0.lock().unwrap().clone()).unwrap();
+    let line = logs.lines().find(|l| l.contains("a bug in the work")).unwrap_or_else(|| panic!("not logged:\n{logs}"));
+    let record: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(record["level"], "ERROR");
+    assert_eq!(record["fields"]["panic"], "a bug in the work");
+}
