@@ -5,6 +5,9 @@
 //! * `satrack_teme`: satrack's sampler (guards, decay check, resonance state).
 //! * `full_point`: propagate + GMST + TEME→ECEF + WGS84 geodetic (an ephemeris point).
 //! * `full_point_with_observer`: the same plus look angles from a site.
+//! * `service_ephemeris_with_observer`: what `/v1/ephemeris` runs: a
+//!   propagator with a cancel token, the states evaluated first, then the rest
+//!   of the chain.
 //!
 //! Then a 24 h ground track, and the passes of the whole 8,109-object catalog
 //! over one station for 24 h (on all cores), and the cost of a step of SDP4's
@@ -15,7 +18,7 @@ use std::hint::black_box;
 
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::{parse_catalog, parse_tle};
-use satrack::ephemeris::point;
+use satrack::ephemeris::{ephemeris, point};
 use satrack::frames::{Earth, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::propagate::{Model, Opsmode, Propagator};
@@ -77,6 +80,12 @@ fn bench(c: &mut Criterion) {
                     black_box(point(&mut sampler, t, Earth::Wgs84, Some(&site)).unwrap());
                 }
             })
+        });
+        // What /v1/ephemeris does: a propagator carrying a cancel token, the states
+        // first (Propagator::states), then the rest of the chain per point.
+        let cancellable = propagator.clone().with_cancel(Cancel::new());
+        group.bench_function(BenchmarkId::new("service_ephemeris_with_observer", name), |b| {
+            b.iter(|| black_box(ephemeris(&cancellable, &times, Earth::Wgs84, Some(&site)).unwrap()))
         });
     }
     group.finish();
