@@ -10,13 +10,10 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
-use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, orbit_request, time_or};
+use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request};
 use crate::attitude::{Target, attitude};
+use crate::time::Instant;
 use crate::work::sampling;
-
-fn default_min_elevation() -> f64 {
-    0.0
-}
 
 orbit_request! {
     /// An attitude request: point body X at a ground target.
@@ -33,13 +30,24 @@ orbit_request! {
         /// The ground target.
         pub target: Observer,
         /// Elevation mask at the target, degrees in [0, 90].
-        #[serde(default = "default_min_elevation")]
+        #[serde(default = "crate::api::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model: visibility by the WGS84 vertical, or on the sphere the
         /// thesis' central-angle test (the geocentric vertical).
         #[serde(default)]
         pub earth: EarthName,
+    }
+}
+
+impl AttitudeRequest {
+    /// Checks the target and the mask; the time, if given.
+    fn check(&self) -> Result<(Target, Option<Instant>), ApiError> {
+        self.target.validate("/target")?;
+        elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
+        let time = optional_time(self.time.as_deref(), "/time")?;
+        let Observer { lat_deg, lon_deg, alt_m } = self.target;
+        Ok((Target { lat_deg, lon_deg, alt_m }, time))
     }
 }
 
@@ -158,13 +166,11 @@ pub async fn compute_attitude(
     ApiJson(request): ApiJson<AttitudeRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        request.target.validate("/target")?;
-        elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
+        let (target, time) = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
-        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        let time = time.unwrap_or(set.epoch);
         job.admit(sampling(&propagator, 1, time, time), 0, "/time", "ask for a time nearer the epoch")?;
         let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
-        let target = Target { lat_deg: request.target.lat_deg, lon_deg: request.target.lon_deg, alt_m: request.target.alt_m };
         super::metrics::propagations(1);
         let solution = attitude(&teme, time.gmst_rad(), target, request.earth.into(), request.min_elevation_deg);
         let reason = (!solution.visible).then(|| {

@@ -186,7 +186,7 @@ impl Encoded {
 
     /// `value` as GeoJSON (`application/geo+json`).
     pub fn geojson<T: Serialize + Send + 'static>(value: T) -> Self {
-        Self::with(super::geometry::GEO_JSON, value)
+        Self::with(super::geojson::GEO_JSON, value)
     }
 
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
@@ -442,24 +442,5 @@ where
             Some(iter) => serializer.collect_seq(iter),
             None => Err(serde::ser::Error::custom("a lazy sequence is written once")),
         }
-    }
-}
-
-/// An RFC 7946 FeatureCollection whose features are written as they are made,
-/// with foreign members beside them.
-#[derive(Serialize)]
-#[serde(bound = "")]
-pub struct LazyFeatureCollection<I: Iterator<Item = geojson::Feature>> {
-    #[serde(rename = "type")]
-    kind: &'static str,
-    features: LazySeq<I>,
-    #[serde(flatten)]
-    foreign: geojson::JsonObject,
-}
-
-impl<I: Iterator<Item = geojson::Feature>> LazyFeatureCollection<I> {
-    /// The collection of `features`, with `foreign` members.
-    pub fn new(features: I, foreign: geojson::JsonObject) -> Self {
-        Self { kind: "FeatureCollection", features: LazySeq::new(features), foreign }
     }
 }

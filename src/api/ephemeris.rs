@@ -10,7 +10,9 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::source::{EarthName, HasOrbitSource, ModelName, Observer, orbit_request, parse_time};
+use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, point_from_state};
+use crate::frames::Site;
 use crate::time::{Instant, time_grid};
 use crate::work::sampling;
 
@@ -130,7 +132,22 @@ struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
 /// its TEME state.
 const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
 
+/// An [`EphemerisRequest`] whose fields are checked.
+struct CheckedEphemeris {
+    times: Vec<Instant>,
+    site: Option<Site>,
+}
+
 impl EphemerisRequest {
+    /// Checks the grid or the times against `limits`, then the observer.
+    fn check(&self, limits: &Limits) -> Result<CheckedEphemeris, ApiError> {
+        let times = self.times(limits.max_samples)?;
+        if let Some(observer) = &self.observer {
+            observer.validate("/observer")?;
+        }
+        Ok(CheckedEphemeris { times, site: self.observer.map(|o| o.site(self.earth.into())) })
+    }
+
     fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
         let max = usize::try_from(max_samples).unwrap_or(usize::MAX);
         match (&self.times, &self.start, &self.stop, self.step_s) {
@@ -186,10 +203,7 @@ pub async fn compute_ephemeris(
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let times = request.times(job.limits().max_samples)?;
-        if let Some(observer) = &request.observer {
-            observer.validate("/observer")?;
-        }
+        let CheckedEphemeris { times, site } = request.check(job.limits())?;
         let (set, propagator) = request.source().propagator(job)?;
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
         let n = times.len() as u64;
@@ -204,7 +218,6 @@ pub async fn compute_ephemeris(
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
         let earth = request.earth.into();
-        let site = request.observer.map(|o| o.site(earth));
         // The rest of the chain runs as the points are written.
         let points = times
             .into_iter()

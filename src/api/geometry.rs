@@ -2,8 +2,7 @@
 //! thesis' View_SSP, View_IAA and View_Orbit.
 
 use axum::extract::State;
-use axum::http::header;
-use axum::response::{IntoResponse, Response};
+use axum::response::Response;
 use geojson::{Feature, Geometry, GeometryValue, JsonObject};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -11,69 +10,20 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
-use super::compute::{Encoded, LazyFeatureCollection, Pool, compute};
+use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
-use super::source::{EarthName, HasOrbitSource, ModelName, elevation_mask, orbit_request, time_or};
+use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, properties};
+use super::source::{EarthName, HasOrbitSource, ModelName, elevation_mask, optional_time, orbit_request, stop_after};
+use crate::config::Limits;
 use crate::frames::teme_to_ecef;
 use crate::geo::footprint::footprint;
 use crate::geo::track::{ground_track, split_at_antimeridian};
 use crate::orbit::orbit_geometry;
-use crate::time::time_grid;
+use crate::time::{Instant, time_grid};
 use crate::work::{Work, sampling};
-
-/// The media type of GeoJSON (RFC 7946).
-pub const GEO_JSON: &str = "application/geo+json";
-
-/// A GeoJSON body served as `application/geo+json`.
-pub struct GeoJson<T>(pub T);
-
-impl<T: Serialize> IntoResponse for GeoJson<T> {
-    fn into_response(self) -> Response {
-        match serde_json::to_vec(&self.0) {
-            Ok(body) => ([(header::CONTENT_TYPE, GEO_JSON)], body).into_response(),
-            Err(_) => ApiError::internal().into_response(),
-        }
-    }
-}
-
-/// An RFC 7946 FeatureCollection (schema for documentation).
-#[derive(ToSchema)]
-pub struct GeoJsonFeatureCollection {
-    /// Always "FeatureCollection".
-    #[schema(example = "FeatureCollection")]
-    pub r#type: String,
-    /// The features.
-    pub features: Vec<GeoJsonFeature>,
-}
-
-/// An RFC 7946 Feature (schema for documentation).
-#[derive(ToSchema)]
-pub struct GeoJsonFeature {
-    /// Always "Feature".
-    #[schema(example = "Feature")]
-    pub r#type: String,
-    /// A GeoJSON geometry: `{"type": "MultiLineString" | "Polygon" | "MultiPolygon" |
-    /// "Point", "coordinates": …}` in [longitude, latitude] degrees; null for an
-    /// empty access area.
-    #[schema(value_type = Option<Object>)]
-    pub geometry: Option<serde_json::Value>,
-    /// The feature's properties (see the operation).
-    #[schema(value_type = Object)]
-    pub properties: serde_json::Value,
-}
-
-fn properties(value: serde_json::Value) -> Option<JsonObject> {
-    match value {
-        serde_json::Value::Object(map) => Some(map),
-        _ => None,
-    }
-}
 
 const ISS_EXAMPLE: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
 
-fn default_duration() -> f64 {
-    86_400.0
-}
 fn default_track_step() -> f64 {
     120.0
 }
@@ -90,7 +40,7 @@ orbit_request! {
         #[serde(default)]
         pub start: Option<String>,
         /// Span of the track, seconds (the last sample is at start + duration when it falls on the grid).
-        #[serde(default = "default_duration")]
+        #[serde(default = "crate::api::source::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0)]
         pub duration_s: f64,
         /// Step between samples, seconds (the thesis: 119.6722 s, 720 frames a sidereal day).
@@ -103,6 +53,17 @@ orbit_request! {
         /// Add one Point feature per sample with its time and alt_km.
         #[serde(default)]
         pub points: bool,
+    }
+}
+
+impl GroundTrackRequest {
+    /// Checks the span; the start, if given. (The grid is built once the start
+    /// is known, from the element set's epoch when absent.)
+    fn check(&self) -> Result<Option<Instant>, ApiError> {
+        if !(self.duration_s.is_finite() && self.duration_s >= 0.0) {
+            return Err(ApiError::invalid(InputError::at("/duration_s", "must be a number of seconds ≥ 0")));
+        }
+        optional_time(self.start.as_deref(), "/start")
     }
 }
 
@@ -127,14 +88,10 @@ pub async fn compute_ground_track(
     ApiJson(request): ApiJson<GroundTrackRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
+        let start = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
-        let start = time_or(request.start.as_deref(), "/start", set.epoch)?;
-        if !(request.duration_s.is_finite() && request.duration_s >= 0.0) {
-            return Err(ApiError::invalid(InputError::at("/duration_s", "must be a number of seconds ≥ 0")));
-        }
-        let stop = start
-            .checked_add_seconds(request.duration_s)
-            .ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))?;
+        let start = start.unwrap_or(set.epoch);
+        let stop = stop_after(start, request.duration_s)?;
         let max = usize::try_from(job.limits().max_samples).unwrap_or(usize::MAX);
         let times = time_grid(start, stop, request.step_s, max).map_err(|e| ApiError::grid(&e, "/step_s"))?;
         let n = times.len() as u64;
@@ -177,10 +134,6 @@ pub async fn compute_ground_track(
 /// position in the cut line.
 const TRACK_SAMPLE_BYTES: u64 = 256;
 
-fn default_min_elevation() -> f64 {
-    0.0
-}
-
 orbit_request! {
     /// An access-area request.
     #[derive(Debug, Deserialize, ToSchema)]
@@ -190,7 +143,7 @@ orbit_request! {
         #[serde(default)]
         pub time: Option<String>,
         /// Elevation mask, degrees in [0, 90] (0: the thesis' horizon circle).
-        #[serde(default = "default_min_elevation")]
+        #[serde(default = "crate::api::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Boundary azimuths before densification, [3, 4096].
@@ -200,6 +153,20 @@ orbit_request! {
         /// Earth model: WGS84 (boundary solved on the ellipsoid) or the thesis' sphere.
         #[serde(default)]
         pub earth: EarthName,
+    }
+}
+
+impl FootprintRequest {
+    /// Checks the mask and the number of azimuths; the time, if given.
+    fn check(&self) -> Result<Option<Instant>, ApiError> {
+        elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
+        if !(3..=4096).contains(&self.points) {
+            return Err(ApiError::invalid(InputError::at(
+                "/points",
+                format!("must be in [3, 4096], found {}", self.points),
+            )));
+        }
+        optional_time(self.time.as_deref(), "/time")
     }
 }
 
@@ -222,15 +189,9 @@ pub async fn compute_footprint(
     ApiJson(request): ApiJson<FootprintRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        elevation_mask(request.min_elevation_deg, "/min_elevation_deg")?;
-        if !(3..=4096).contains(&request.points) {
-            return Err(ApiError::invalid(InputError::at(
-                "/points",
-                format!("must be in [3, 4096], found {}", request.points),
-            )));
-        }
+        let time = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
-        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        let time = time.unwrap_or(set.epoch);
         // The boundary: `points` azimuths, densified; a few solver steps each.
         let boundary = Work::evaluations(8 * request.points as u64);
         job.admit(sampling(&propagator, 1, time, time) + boundary, 0, "/time", "ask for a time nearer the epoch")?;
@@ -281,6 +242,20 @@ orbit_request! {
     }
 }
 
+impl OrbitRequest {
+    /// Checks the number of points against `limits`; the time, if given.
+    fn check(&self, limits: &Limits) -> Result<Option<Instant>, ApiError> {
+        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
+        if !(2..=max).contains(&self.points) {
+            return Err(ApiError::invalid(InputError::at(
+                "/points",
+                format!("must be in [2, {max}], found {}", self.points),
+            )));
+        }
+        optional_time(self.time.as_deref(), "/time")
+    }
+}
+
 /// One revolution in 3-D.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct OrbitResponse {
@@ -317,15 +292,9 @@ pub async fn compute_orbit(
     ApiJson(request): ApiJson<OrbitRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let max = usize::try_from(job.limits().max_samples).unwrap_or(usize::MAX);
-        if !(2..=max).contains(&request.points) {
-            return Err(ApiError::invalid(InputError::at(
-                "/points",
-                format!("must be in [2, {max}], found {}", request.points),
-            )));
-        }
+        let time = request.check(job.limits())?;
         let (set, propagator) = request.source().propagator(job)?;
-        let time = time_or(request.time.as_deref(), "/time", set.epoch)?;
+        let time = time.unwrap_or(set.epoch);
         let period_later = time.checked_add_seconds(set.period_min() * 60.0).unwrap_or(time);
         let n = request.points as u64;
         job.admit(sampling(&propagator, n + 1, time, period_later), n * 64, "/points", "ask for fewer points")?;

@@ -6,10 +6,12 @@
 //! the OpenAPI document are put in place.
 
 pub mod attitude;
+pub mod catalog;
 pub mod compute;
 pub mod elements;
 pub mod ephemeris;
 pub mod error;
+pub mod geojson;
 pub mod geometry;
 pub mod metrics;
 pub mod openapi;
@@ -45,6 +47,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .merge(geometry::router())
         .merge(attitude::router())
         .merge(passes::router())
+        .merge(catalog::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the

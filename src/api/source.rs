@@ -6,7 +6,9 @@ use utoipa::ToSchema;
 
 use super::compute::Job;
 use super::error::{ApiError, InputError};
-use crate::elements::{ElementSet, parse_omm, parse_tle};
+use crate::catalog::CatalogOptions;
+use crate::config::Limits;
+use crate::elements::{CatalogEntry, ElementSet, parse_catalog, parse_omm, parse_tle};
 use crate::frames::Earth;
 use crate::propagate::{Model, Opsmode, Propagator};
 use crate::time::Instant;
@@ -78,6 +80,16 @@ pub(crate) fn default_strict() -> bool {
     true
 }
 
+/// The default elevation mask, degrees: the horizon.
+pub(crate) fn default_min_elevation() -> f64 {
+    0.0
+}
+
+/// The default length of a window or a track, seconds: a day.
+pub(crate) fn default_duration() -> f64 {
+    86_400.0
+}
+
 /// Declares a request struct with the orbit-source fields first.
 ///
 /// The fields are written out in every request (rather than `#[serde(flatten)]`)
@@ -132,6 +144,45 @@ macro_rules! orbit_request {
     };
 }
 pub(crate) use orbit_request;
+
+/// Declares a catalog request struct: `tle` holding many element sets, then
+/// `model`, `strict` and `opsmode`, before the request's own fields.
+///
+/// Written out rather than flattened for the reasons [`orbit_request`] gives.
+macro_rules! catalog_request {
+    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $(#[$meta])*
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            /// A catalog: any number of 2LE and 3LE sets, mixed (at most max_catalog_sets,
+            /// 20000 by default).
+            pub tle: String,
+            /// The propagation model.
+            #[serde(default)]
+            pub model: $crate::api::source::ModelName,
+            /// Strict column-exact parsing (see the other operations).
+            #[serde(default = "crate::api::source::default_strict")]
+            #[schema(default = true)]
+            pub strict: bool,
+            /// SGP4 operation mode.
+            #[serde(default)]
+            pub opsmode: $crate::api::source::OpsmodeName,
+            $($body)*
+        }
+
+        impl $crate::api::source::HasCatalogSource for $name {
+            fn catalog_source(&self) -> $crate::api::source::CatalogRef<'_> {
+                $crate::api::source::CatalogRef {
+                    tle: &self.tle,
+                    model: self.model,
+                    strict: self.strict,
+                    opsmode: self.opsmode,
+                }
+            }
+        }
+    };
+}
+pub(crate) use catalog_request;
 
 /// The orbit-source fields of a request.
 #[derive(Debug, Clone, Copy)]
@@ -190,12 +241,125 @@ impl SourceRef<'_> {
     }
 }
 
-/// An optional RFC 3339 time field, or `default` when absent.
+/// The catalog fields of a request.
+#[derive(Debug, Clone, Copy)]
+pub struct CatalogRef<'a> {
+    /// The catalog's text.
+    pub tle: &'a str,
+    /// Model.
+    pub model: ModelName,
+    /// Strict TLE parsing.
+    pub strict: bool,
+    /// SGP4 operation mode.
+    pub opsmode: OpsmodeName,
+}
+
+/// Requests that carry a catalog.
+pub trait HasCatalogSource {
+    /// The request's catalog fields.
+    fn catalog_source(&self) -> CatalogRef<'_>;
+}
+
+impl CatalogRef<'_> {
+    /// The sets of the catalog, within the limit on their number.
+    ///
+    /// # Errors
+    /// 422 at `/tle` when there are none or more than `max_catalog_sets`.
+    pub fn entries(&self, limits: &Limits) -> Result<Vec<CatalogEntry>, ApiError> {
+        let entries = parse_catalog(self.tle, self.strict);
+        let max = usize::try_from(limits.max_catalog_sets).unwrap_or(usize::MAX);
+        if entries.len() > max {
+            return Err(ApiError::invalid(InputError::at(
+                "/tle",
+                format!("{} element sets; the limit is {max}", entries.len()),
+            )));
+        }
+        if entries.is_empty() {
+            return Err(ApiError::invalid(InputError::at("/tle", "no element sets found")));
+        }
+        Ok(entries)
+    }
+
+    /// How the job propagates the catalog's sets: the model, the mode, the span
+    /// limit and the job's token.
+    pub fn options(&self, job: &Job) -> CatalogOptions {
+        CatalogOptions {
+            model: self.model.into(),
+            opsmode: self.opsmode.into(),
+            max_days_from_epoch: job.limits().max_days_from_epoch as f64,
+            cancel: job.cancel(),
+        }
+    }
+}
+
+/// An optional RFC 3339 time field (the element set's epoch stands in for an
+/// absent one once it is known).
 ///
 /// # Errors
 /// 422 at `pointer`.
-pub fn time_or(text: Option<&str>, pointer: &str, default: Instant) -> Result<Instant, ApiError> {
-    text.map_or(Ok(default), |t| parse_time(t, pointer))
+pub fn optional_time(text: Option<&str>, pointer: &str) -> Result<Option<Instant>, ApiError> {
+    text.map(|t| parse_time(t, pointer)).transpose()
+}
+
+/// `duration_s` after `start`.
+///
+/// # Errors
+/// 422 at `/duration_s` when the end lies past the last representable time.
+pub fn stop_after(start: Instant, duration_s: f64) -> Result<Instant, ApiError> {
+    start.checked_add_seconds(duration_s).ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))
+}
+
+/// A search window, `start` and `duration_s`, checked against its limit in days.
+#[derive(Debug, Clone, Copy)]
+pub struct Window {
+    start: Option<Instant>,
+    duration_s: f64,
+}
+
+impl Window {
+    /// Checks the length against `max_days`, then parses `start` (at `/start`).
+    ///
+    /// # Errors
+    /// 422 at `/duration_s` or `/start`.
+    pub fn check(start: Option<&str>, duration_s: f64, max_days: u64) -> Result<Self, ApiError> {
+        Self::check_length(duration_s, max_days)?;
+        Ok(Self { start: optional_time(start, "/start")?, duration_s })
+    }
+
+    /// As [`Window::check`] for a window whose start is required: its start and stop.
+    ///
+    /// # Errors
+    /// 422 at `/duration_s` or `/start`.
+    pub fn check_from(start: &str, duration_s: f64, max_days: u64) -> Result<(Instant, Instant), ApiError> {
+        Self::check_length(duration_s, max_days)?;
+        let start = parse_time(start, "/start")?;
+        Ok((start, stop_after(start, duration_s)?))
+    }
+
+    fn check_length(duration_s: f64, max_days: u64) -> Result<(), ApiError> {
+        let max_s = max_days as f64 * 86_400.0;
+        if (0.0..=max_s).contains(&duration_s) {
+            return Ok(());
+        }
+        Err(ApiError::invalid(InputError::at(
+            "/duration_s",
+            format!("must be in [0, {max_s}] s ({max_days} days), found {duration_s}"),
+        )))
+    }
+
+    /// The window's start and stop; `epoch` is the start when the request gave none.
+    ///
+    /// # Errors
+    /// As [`stop_after`].
+    pub fn bounds(&self, epoch: Instant) -> Result<(Instant, Instant), ApiError> {
+        let start = self.start.unwrap_or(epoch);
+        Ok((start, stop_after(start, self.duration_s)?))
+    }
+
+    /// The window's length, seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
 }
 
 /// An elevation mask in degrees, which must lie in [0, 90].
