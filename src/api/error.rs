@@ -91,67 +91,159 @@ fn escape_pointer(token: &str) -> String {
     token.replace('~', "~0").replace('/', "~1")
 }
 
+/// Every kind of problem this service names, with its `type`, title and status.
+///
+/// Plain HTTP errors (an unknown route, a method not allowed, a body or a head
+/// too large, a request hyper cannot parse) are not among them: they are
+/// `about:blank` problems titled by their status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProblemKind {
+    /// Well-formed JSON with values that cannot be used.
+    InvalidRequest,
+    /// An element set that does not parse.
+    InvalidElementSet,
+    /// The satellite is below the decay radius at a requested time.
+    SatelliteDecayed,
+    /// A requested time is past the limit on the distance from the epoch.
+    TimeOutOfRange,
+    /// The model rejected the elements or diverged.
+    PropagationFailed,
+    /// The estimated work or memory is over the budget.
+    TooMuchWork,
+    /// The body is not JSON.
+    MalformedJson,
+    /// The body did not arrive in time.
+    RequestTimeout,
+    /// The body is not sent as JSON.
+    UnsupportedMediaType,
+    /// No slot or memory free now, or the request ran out of time.
+    Overloaded,
+    /// A server bug.
+    Internal,
+}
+
+impl ProblemKind {
+    /// Every kind, in the order the documentation lists them.
+    pub const ALL: [Self; 11] = [
+        Self::InvalidRequest,
+        Self::InvalidElementSet,
+        Self::SatelliteDecayed,
+        Self::TimeOutOfRange,
+        Self::PropagationFailed,
+        Self::TooMuchWork,
+        Self::MalformedJson,
+        Self::RequestTimeout,
+        Self::UnsupportedMediaType,
+        Self::Overloaded,
+        Self::Internal,
+    ];
+
+    /// The slug, `type` without its `urn:satrack:problem:` prefix.
+    pub fn slug(self) -> &'static str {
+        match self {
+            Self::InvalidRequest => "invalid-request",
+            Self::InvalidElementSet => "invalid-element-set",
+            Self::SatelliteDecayed => "satellite-decayed",
+            Self::TimeOutOfRange => "time-out-of-range",
+            Self::PropagationFailed => "propagation-failed",
+            Self::TooMuchWork => "too-much-work",
+            Self::MalformedJson => "malformed-json",
+            Self::RequestTimeout => "request-timeout",
+            Self::UnsupportedMediaType => "unsupported-media-type",
+            Self::Overloaded => "overloaded",
+            Self::Internal => "internal",
+        }
+    }
+
+    /// The problem document's `title`.
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::InvalidRequest => "Invalid request",
+            Self::InvalidElementSet => "Invalid element set",
+            Self::SatelliteDecayed => "Satellite decayed",
+            Self::TimeOutOfRange => "Time too far from the epoch",
+            Self::PropagationFailed => "Propagation failed",
+            Self::TooMuchWork => "Request too costly",
+            Self::MalformedJson => "Malformed JSON",
+            Self::RequestTimeout => "Request timeout",
+            Self::UnsupportedMediaType => "Unsupported media type",
+            Self::Overloaded => "Service overloaded",
+            Self::Internal => "Internal server error",
+        }
+    }
+
+    /// The HTTP status.
+    pub fn status(self) -> StatusCode {
+        match self {
+            Self::InvalidRequest
+            | Self::InvalidElementSet
+            | Self::SatelliteDecayed
+            | Self::TimeOutOfRange
+            | Self::PropagationFailed
+            | Self::TooMuchWork => StatusCode::UNPROCESSABLE_ENTITY,
+            Self::MalformedJson => StatusCode::BAD_REQUEST,
+            Self::RequestTimeout => StatusCode::REQUEST_TIMEOUT,
+            Self::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            Self::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    /// The problem document's `type`.
+    pub fn uri(self) -> String {
+        format!("urn:satrack:problem:{}", self.slug())
+    }
+}
+
 /// Every error the HTTP layer answers with.
 #[derive(Debug, Clone)]
 pub struct ApiError {
     status: StatusCode,
-    slug: &'static str,
-    title: &'static str,
+    /// `None` for a plain HTTP problem (`about:blank`).
+    kind: Option<ProblemKind>,
     detail: String,
     errors: Vec<InputError>,
     retry_after_s: Option<u64>,
 }
 
 impl ApiError {
-    fn new(status: StatusCode, slug: &'static str, title: &'static str, detail: impl Into<String>) -> Self {
-        Self { status, slug, title, detail: detail.into(), errors: Vec::new(), retry_after_s: None }
+    fn new(kind: ProblemKind, detail: impl Into<String>) -> Self {
+        Self { status: kind.status(), kind: Some(kind), detail: detail.into(), errors: Vec::new(), retry_after_s: None }
     }
 
-    /// 422: well-formed JSON with values that cannot be used.
-    pub fn invalid(error: InputError) -> Self {
-        let mut problem =
-            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-request", "Invalid request", error.message.clone());
+    /// A problem of `kind` about one offending value.
+    fn input(kind: ProblemKind, error: InputError) -> Self {
+        let mut problem = Self::new(kind, error.message.clone());
         problem.errors.push(error);
         problem
     }
 
+    /// 422: well-formed JSON with values that cannot be used.
+    pub fn invalid(error: InputError) -> Self {
+        Self::input(ProblemKind::InvalidRequest, error)
+    }
+
     /// 422 for an element set that does not parse.
     pub fn element_set(pointer: &str, error: &ElementsError) -> Self {
-        let input = InputError::element_set(pointer, error);
-        let mut problem = Self::new(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            "invalid-element-set",
-            "Invalid element set",
-            input.message.clone(),
-        );
-        problem.errors.push(input);
-        problem
+        Self::input(ProblemKind::InvalidElementSet, InputError::element_set(pointer, error))
     }
 
     /// 422 for a propagation that failed (decay, divergence, time span).
     pub fn propagation(error: &PropagationError, pointer: &str) -> Self {
-        let (slug, title) = match error {
-            PropagationError::Decayed { .. } => ("satellite-decayed", "Satellite decayed"),
-            PropagationError::TooFarFromEpoch { .. } => ("time-out-of-range", "Time too far from the epoch"),
-            PropagationError::Elements { .. } | PropagationError::Diverged { .. } => {
-                ("propagation-failed", "Propagation failed")
-            }
+        let kind = match error {
+            PropagationError::Decayed { .. } => ProblemKind::SatelliteDecayed,
+            PropagationError::TooFarFromEpoch { .. } => ProblemKind::TimeOutOfRange,
+            PropagationError::Elements { .. } | PropagationError::Diverged { .. } => ProblemKind::PropagationFailed,
             // Whoever compute() answers (on a timeout) gets its own 503.
             PropagationError::Cancelled => return Self::unavailable(error.to_string(), 1),
         };
-        let mut problem = Self::new(StatusCode::UNPROCESSABLE_ENTITY, slug, title, error.to_string());
-        problem.errors.push(InputError::at(pointer, error.to_string()));
-        problem
+        Self::input(kind, InputError::at(pointer, error.to_string()))
     }
 
     /// 422 for a request whose estimated work or memory is over the budget, at
     /// `pointer`; `detail` says how to fit.
     pub fn too_costly(pointer: &str, detail: impl Into<String>) -> Self {
-        let detail = detail.into();
-        let mut problem =
-            Self::new(StatusCode::UNPROCESSABLE_ENTITY, "too-much-work", "Request too costly", detail.clone());
-        problem.errors.push(InputError::at(pointer, detail));
-        problem
+        Self::input(ProblemKind::TooMuchWork, InputError::at(pointer, detail))
     }
 
     /// 422 for a time grid that cannot be built.
@@ -161,12 +253,20 @@ impl ApiError {
 
     /// 400: the body is not JSON.
     pub fn malformed(detail: impl Into<String>) -> Self {
-        Self::new(StatusCode::BAD_REQUEST, "malformed-json", "Malformed JSON", detail)
+        Self::new(ProblemKind::MalformedJson, detail)
     }
 
     /// 408: the client took too long to send its request.
     pub fn request_timeout(detail: impl Into<String>) -> Self {
-        Self::new(StatusCode::REQUEST_TIMEOUT, "request-timeout", "Request timeout", detail)
+        Self::new(ProblemKind::RequestTimeout, detail)
+    }
+
+    /// 415: the body is not sent as JSON.
+    pub fn unsupported_media_type() -> Self {
+        Self::new(
+            ProblemKind::UnsupportedMediaType,
+            "send the request body as JSON with Content-Type: application/json",
+        )
     }
 
     /// 413: the body is, or is declared to be, larger than this server accepts.
@@ -179,34 +279,28 @@ impl ApiError {
 
     /// 503 with Retry-After: too many requests at once, or a request that ran too long.
     pub fn unavailable(detail: impl Into<String>, retry_after_s: u64) -> Self {
-        let mut problem = Self::new(StatusCode::SERVICE_UNAVAILABLE, "overloaded", "Service overloaded", detail);
+        let mut problem = Self::new(ProblemKind::Overloaded, detail);
         problem.retry_after_s = Some(retry_after_s);
         problem
     }
 
     /// 500: a bug; the detail says no more than that.
     pub fn internal() -> Self {
-        Self::new(
-            StatusCode::INTERNAL_SERVER_ERROR,
-            "internal",
-            "Internal server error",
-            "the request failed because of a server bug; it has been logged",
-        )
+        Self::new(ProblemKind::Internal, "the request failed because of a server bug; it has been logged")
     }
 
     /// Any status, as a plain HTTP problem (`type: about:blank`).
     pub fn status(status: StatusCode, detail: impl Into<String>) -> Self {
-        Self::new(status, "", status.canonical_reason().unwrap_or("Error"), detail)
+        Self { status, kind: None, detail: detail.into(), errors: Vec::new(), retry_after_s: None }
     }
 
     fn problem(&self) -> Problem {
         Problem {
-            kind: if self.slug.is_empty() {
-                "about:blank".to_owned()
-            } else {
-                format!("urn:satrack:problem:{}", self.slug)
-            },
-            title: self.title.to_owned(),
+            kind: self.kind.map_or_else(|| "about:blank".to_owned(), ProblemKind::uri),
+            title: self
+                .kind
+                .map_or_else(|| self.status.canonical_reason().unwrap_or("Error"), ProblemKind::title)
+                .to_owned(),
             status: self.status.as_u16(),
             detail: self.detail.clone(),
             errors: self.errors.clone(),
@@ -254,12 +348,7 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
             })
             .unwrap_or(false);
         if !json_content {
-            return Err(ApiError::new(
-                StatusCode::UNSUPPORTED_MEDIA_TYPE,
-                "unsupported-media-type",
-                "Unsupported media type",
-                "send the request body as JSON with Content-Type: application/json",
-            ));
+            return Err(ApiError::unsupported_media_type());
         }
         let bounds = request.extensions().get::<BodyBounds>().cloned();
         let read_timeout = bounds.as_ref().map(|bounds| bounds.read_timeout);

@@ -4,7 +4,7 @@
 use serde_json::{Value, json};
 use utoipa::OpenApi;
 
-use super::error::{InputError, PROBLEM_JSON, Problem};
+use super::error::{InputError, PROBLEM_JSON, Problem, ProblemKind};
 use crate::config::Limits;
 
 #[derive(OpenApi)]
@@ -77,6 +77,7 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
             describe_request(name, schema);
         }
     }
+    document_problems(&mut document);
     document["x-satrack-limits"] = serde_json::to_value(limits).unwrap_or_default();
     set_limit(&mut document, "EphemerisRequest", "times", "maxItems", limits.max_samples);
     set_limit(&mut document, "OrbitRequest", "points", "maximum", limits.max_samples);
@@ -105,6 +106,24 @@ fn describe_request(name: &str, schema: &mut Value) {
     if name == "PositionsRequest" {
         schema["required"] = json!(["tle", "time"]);
     }
+}
+
+/// Lists every [`ProblemKind`] in `x-satrack-problems` and in the description
+/// of the `Problem` schema's `type`, so that clients can match on them.
+fn document_problems(document: &mut Value) {
+    let kinds: Vec<Value> = ProblemKind::ALL
+        .iter()
+        .map(|kind| json!({"type": kind.uri(), "title": kind.title(), "status": kind.status().as_u16()}))
+        .collect();
+    if let Some(field) = document.pointer_mut("/components/schemas/Problem/properties/type") {
+        let mut description = field["description"].as_str().unwrap_or_default().to_owned();
+        description.push_str(" The types this service names:");
+        for kind in ProblemKind::ALL {
+            description.push_str(&format!("\n- `{}` ({}): {}", kind.uri(), kind.status().as_u16(), kind.title()));
+        }
+        field["description"] = json!(description);
+    }
+    document["x-satrack-problems"] = Value::Array(kinds);
 }
 
 fn set_limit(document: &mut Value, schema: &str, property: &str, keyword: &str, value: u64) {

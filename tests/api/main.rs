@@ -11,6 +11,7 @@ mod geometry;
 mod malformed;
 mod openapi;
 mod passes;
+mod problems;
 mod process;
 mod propagation;
 mod properties;
