@@ -10,10 +10,10 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
-use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request};
+use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request, state_at};
 use crate::attitude::{Target, attitude};
 use crate::time::Instant;
-use crate::work::sampling;
+use crate::work::Work;
 
 orbit_request! {
     /// An attitude request: point body X at a ground target.
@@ -169,9 +169,7 @@ pub async fn compute_attitude(
         let (target, time) = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
         let time = time.unwrap_or(set.epoch);
-        job.admit(sampling(&propagator, 1, time, time), 0, "/time", "ask for a time nearer the epoch")?;
-        let teme = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
-        super::metrics::propagations(1);
+        let teme = state_at(job, &propagator, time, Work::default())?;
         let solution = attitude(&teme, time.gmst_rad(), target, request.earth.into(), request.min_elevation_deg);
         let reason = (!solution.visible).then(|| {
             format!(

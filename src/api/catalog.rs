@@ -14,7 +14,10 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
 use super::passes::PassDto;
-use super::source::{EarthName, HasCatalogSource, Observer, Window, catalog_request, elevation_mask, parse_time};
+use super::source::{
+    EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, elevation_mask,
+    parse_time,
+};
 use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
 use crate::frames::Site;
@@ -29,7 +32,7 @@ catalog_request! {
     /// A whole catalog at one time.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
-        "tle": "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\nMERIDIAN 7\n1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585",
+        "tle": format!("{ISS_2023}\n{MERIDIAN_7_2023}"),
         "time": "2023-07-05T00:00:00Z"
     }))]
     pub struct PositionsRequest {
@@ -123,7 +126,7 @@ catalog_request! {
     /// A whole catalog's pass search over one station.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
-        "tle": "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\nMERIDIAN 7\n1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585",
+        "tle": format!("{ISS_2023}\n{MERIDIAN_7_2023}"),
         "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10},
         "start": "2023-07-05T00:00:00Z", "duration_s": 86400, "min_elevation_deg": 10
     }))]

@@ -9,7 +9,7 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
-use super::source::{HasOrbitSource, orbit_request};
+use super::source::{HasOrbitSource, ISS_2008, orbit_request};
 use crate::elements::ElementSet;
 use crate::work::Work;
 
@@ -17,7 +17,7 @@ orbit_request! {
     /// An element set to read.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
-        "tle": "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537"
+        "tle": ISS_2008
     }))]
     pub struct ElementsRequest {}
 }

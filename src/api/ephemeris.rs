@@ -9,7 +9,9 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
-use super::source::{EarthName, HasOrbitSource, ModelName, Observer, orbit_request, parse_time};
+use super::source::{
+    EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
+};
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, point_from_state};
 use crate::frames::Site;
@@ -20,7 +22,7 @@ orbit_request! {
     /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
-        "tle": "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537",
+        "tle": ISS_2008,
         "start": "2008-09-20T12:00:00Z", "stop": "2008-09-20T13:00:00Z", "step_s": 600,
         "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}
     }))]
@@ -152,15 +154,7 @@ impl EphemerisRequest {
         let max = usize::try_from(max_samples).unwrap_or(usize::MAX);
         match (&self.times, &self.start, &self.stop, self.step_s) {
             (Some(times), None, None, None) => {
-                if times.len() > max {
-                    return Err(ApiError::invalid(InputError::at(
-                        "/times",
-                        format!("{} times requested; the limit is {max}", times.len()),
-                    )));
-                }
-                if times.is_empty() {
-                    return Err(ApiError::invalid(InputError::at("/times", "give at least one time")));
-                }
+                count_within(times.len(), max_samples, "/times", "times requested", "give at least one time")?;
                 times.iter().enumerate().map(|(i, t)| parse_time(t, &format!("/times/{i}"))).collect()
             }
             (None, Some(start), Some(stop), Some(step_s)) => {

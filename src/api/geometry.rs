@@ -13,7 +13,9 @@ use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, properties};
-use super::source::{EarthName, HasOrbitSource, ModelName, elevation_mask, optional_time, orbit_request, stop_after};
+use super::source::{
+    EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
+};
 use crate::config::Limits;
 use crate::frames::teme_to_ecef;
 use crate::geo::footprint::footprint;
@@ -21,8 +23,6 @@ use crate::geo::track::{ground_track, split_at_antimeridian};
 use crate::orbit::orbit_geometry;
 use crate::time::{Instant, time_grid};
 use crate::work::{Work, sampling};
-
-const ISS_EXAMPLE: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
 
 fn default_track_step() -> f64 {
     120.0
@@ -34,7 +34,7 @@ fn default_points() -> usize {
 orbit_request! {
     /// A ground-track request.
     #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({"tle": ISS_EXAMPLE, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
+    #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
     pub struct GroundTrackRequest {
         /// First sample (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
@@ -137,7 +137,7 @@ const TRACK_SAMPLE_BYTES: u64 = 256;
 orbit_request! {
     /// An access-area request.
     #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({"tle": ISS_EXAMPLE, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
+    #[schema(example = json!({"tle": ISS_2023, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
     pub struct FootprintRequest {
         /// The time (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
@@ -194,11 +194,9 @@ pub async fn compute_footprint(
         let time = time.unwrap_or(set.epoch);
         // The boundary: `points` azimuths, densified; a few solver steps each.
         let boundary = Work::evaluations(8 * request.points as u64);
-        job.admit(sampling(&propagator, 1, time, time) + boundary, 0, "/time", "ask for a time nearer the epoch")?;
-        let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
+        let state = state_at(job, &propagator, time, boundary)?;
         let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
-        super::metrics::propagations(1);
         let geometry = match area.polygons.len() {
             0 => None,
             1 => Some(Geometry::new(GeometryValue::new_polygon([area.polygons[0].clone()]))),
@@ -229,7 +227,7 @@ pub async fn compute_footprint(
 orbit_request! {
     /// An orbit-geometry request.
     #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({"tle": ISS_EXAMPLE, "points": 128}))]
+    #[schema(example = json!({"tle": ISS_2023, "points": 128}))]
     pub struct OrbitRequest {
         /// The time (RFC 3339) of `position_km`, and where the sgp4 path starts; the
         /// element set's epoch when absent.

@@ -9,7 +9,7 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
-use super::source::{EarthName, HasOrbitSource, Observer, Window, elevation_mask, orbit_request};
+use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, elevation_mask, orbit_request};
 use crate::config::Limits;
 use crate::frames::Site;
 use crate::passes::{Pass, passes, search_samples, search_work};
@@ -18,7 +18,7 @@ orbit_request! {
     /// A pass search.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
-        "tle": "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+        "tle": ISS_2023,
         "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10},
         "start": "2023-07-05T00:00:00Z", "duration_s": 86400, "min_elevation_deg": 10
     }))]

@@ -10,8 +10,9 @@ use crate::catalog::CatalogOptions;
 use crate::config::Limits;
 use crate::elements::{CatalogEntry, ElementSet, parse_catalog, parse_omm, parse_tle};
 use crate::frames::Earth;
-use crate::propagate::{Model, Opsmode, Propagator};
+use crate::propagate::{Model, Opsmode, Propagator, StateVector};
 use crate::time::Instant;
+use crate::work::{Work, sampling};
 
 /// The propagation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, ToSchema)]
@@ -75,6 +76,13 @@ impl From<EarthName> for Earth {
         }
     }
 }
+
+/// The ISS in July 2023, for the schemas' examples.
+pub(crate) const ISS_2023: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+/// A Molniya orbit of July 2023, for the catalog examples.
+pub(crate) const MERIDIAN_7_2023: &str = "MERIDIAN 7\n1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585";
+/// The ISS in September 2008, for the schemas' examples.
+pub(crate) const ISS_2008: &str = "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537";
 
 pub(crate) fn default_strict() -> bool {
     true
@@ -267,16 +275,7 @@ impl CatalogRef<'_> {
     /// 422 at `/tle` when there are none or more than `max_catalog_sets`.
     pub fn entries(&self, limits: &Limits) -> Result<Vec<CatalogEntry>, ApiError> {
         let entries = parse_catalog(self.tle, self.strict);
-        let max = usize::try_from(limits.max_catalog_sets).unwrap_or(usize::MAX);
-        if entries.len() > max {
-            return Err(ApiError::invalid(InputError::at(
-                "/tle",
-                format!("{} element sets; the limit is {max}", entries.len()),
-            )));
-        }
-        if entries.is_empty() {
-            return Err(ApiError::invalid(InputError::at("/tle", "no element sets found")));
-        }
+        count_within(entries.len(), limits.max_catalog_sets, "/tle", "element sets", "no element sets found")?;
         Ok(entries)
     }
 
@@ -292,6 +291,22 @@ impl CatalogRef<'_> {
     }
 }
 
+/// Checks that a list at `pointer` has `len` items, at least one and at most
+/// `max`; `counted` names them after their number, `none` says there are none.
+///
+/// # Errors
+/// 422 at `pointer`.
+pub fn count_within(len: usize, max: u64, pointer: &str, counted: &str, none: &str) -> Result<(), ApiError> {
+    let max = usize::try_from(max).unwrap_or(usize::MAX);
+    if len > max {
+        return Err(ApiError::invalid(InputError::at(pointer, format!("{len} {counted}; the limit is {max}"))));
+    }
+    if len == 0 {
+        return Err(ApiError::invalid(InputError::at(pointer, none)));
+    }
+    Ok(())
+}
+
 /// An optional RFC 3339 time field (the element set's epoch stands in for an
 /// absent one once it is known).
 ///
@@ -299,6 +314,17 @@ impl CatalogRef<'_> {
 /// 422 at `pointer`.
 pub fn optional_time(text: Option<&str>, pointer: &str) -> Result<Option<Instant>, ApiError> {
     text.map(|t| parse_time(t, pointer)).transpose()
+}
+
+/// The state at `time` (`/time`), admitted as one propagation plus `extra` work.
+///
+/// # Errors
+/// As [`Job::admit`], and 422 when the propagation fails.
+pub fn state_at(job: &mut Job, propagator: &Propagator, time: Instant, extra: Work) -> Result<StateVector, ApiError> {
+    job.admit(sampling(propagator, 1, time, time) + extra, 0, "/time", "ask for a time nearer the epoch")?;
+    let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
+    super::metrics::propagations(1);
+    Ok(state)
 }
 
 /// `duration_s` after `start`.
