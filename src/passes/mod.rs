@@ -225,169 +225,276 @@ pub fn passes(
     stop: Instant,
     min_elevation_deg: f64,
 ) -> Result<Vec<Pass>, PropagationError> {
-    let span = stop.seconds_since(start).max(0.0);
-    let step = search_step_s(set).min(span.max(1.0));
     let elevation = Elevation { site, site_radius_km: site.position_km.norm(), mask_deg: min_elevation_deg, start };
-    let mut grid: Vec<f64> = (0..search_samples(set, span)).map(|k| (k as f64 * step).min(span)).collect();
-    grid.dedup();
-
-    // Sample outward from the epoch (forward after it, backward before it), so
-    // that the resonance integrator only ever moves away from the epoch; keep each
-    // sample's integrator state from before it was taken, for refinements between
-    // it and its neighbour farther from the epoch.
-    let epoch_offset = propagator.epoch().seconds_since(start);
-    let split = grid.partition_point(|&t| t < epoch_offset);
-    // The window's ends, nearer the epoch first, so that the resonance
-    // integrator walks out to the window once; the grid's walk outward from the
-    // epoch then starts where that one left off.
-    let far_is_stop = stop.seconds_since(propagator.epoch()).abs() >= start.seconds_since(propagator.epoch()).abs();
-    let (near, far) = if far_is_stop { (start, stop) } else { (stop, start) };
-    let mut at_near = propagator.sampler();
-    let near_state = at_near.at(near);
-    let mut at_far = at_near.clone();
-    let ends = near_state.and_then(|n| Ok(if far_is_stop { (n, at_far.at(far)?) } else { (at_far.at(far)?, n) }));
-    // Grid points that the satellite provably cannot be seen from are skipped:
-    // they keep −∞ (below the mask) and no extremum is looked for next to them.
-    let out_of_view = OutOfView::new(ends, site, min_elevation_deg)?;
-    // Only a sampler that carries state needs keeping: any other is a fresh one.
-    let carries_state = propagator.sampler().carries_state();
-    let mut states: Vec<Option<Sampler<'_>>> = vec![None; if carries_state { grid.len() } else { 0 }];
-    let mut looks: Vec<Option<Look>> = vec![None; grid.len()];
-    // `at_near` stands at the window's end nearer the epoch: where the walk
-    // outward starts when the whole window lies on one side of the epoch.
-    let mut forward = if split == 0 && far_is_stop { at_near.clone() } else { propagator.sampler() };
-    let mut resume = f64::NEG_INFINITY;
-    for i in split..grid.len() {
-        if carries_state {
-            states[i] = Some(forward.clone());
-        }
-        if grid[i] >= resume {
-            let look = elevation.look(&mut forward, grid[i])?;
-            resume = grid[i] + out_of_view.quiet_s(look.cos_central);
-            looks[i] = Some(look);
-        }
-    }
-    let mut backward = if split == grid.len() && !far_is_stop { at_near } else { propagator.sampler() };
-    let mut resume = f64::INFINITY;
-    for i in (0..split).rev() {
-        if carries_state {
-            states[i] = Some(backward.clone());
-        }
-        if grid[i] <= resume {
-            let look = elevation.look(&mut backward, grid[i])?;
-            resume = grid[i] - out_of_view.quiet_s(look.cos_central);
-            looks[i] = Some(look);
-        }
-    }
-    let fresh = propagator.sampler();
-    // The state valid throughout [grid[i], grid[j]] (i ≤ j): the one taken at the
-    // end nearer the epoch, or a fresh one when the interval straddles it.
-    let state_between = |i: usize, j: usize| -> &Sampler<'_> {
-        if i >= split {
-            states.get(i).and_then(Option::as_ref).unwrap_or(&fresh)
-        } else if j < split {
-            states.get(j).and_then(Option::as_ref).unwrap_or(&fresh)
-        } else {
-            &fresh
-        }
-    };
-    // The look at `t`: the grid's own where it has one, else a new one from the
-    // state valid around `t`.
-    let look_at = |t: f64| -> Result<Look, PropagationError> {
-        let i = grid.partition_point(|&g| g <= t).saturating_sub(1);
-        match looks[i] {
-            Some(look) if grid[i] == t => Ok(look),
-            _ => elevation.look(&mut state_between(i, (i + 1).min(grid.len() - 1)).clone(), t),
-        }
-    };
-
-    // Crossings of the mask: (time, rising).
-    let mut crossings: Vec<(f64, bool)> = Vec::new();
-    for i in 0..grid.len().saturating_sub(1) {
-        let (t0, t1) = (grid[i], grid[i + 1]);
-        // Skipped samples are below the mask.
-        let (f0, f1) = (looks[i].map_or(-1.0, |l| l.above_deg), looks[i + 1].map_or(-1.0, |l| l.above_deg));
-        if (f0 >= 0.0) != (f1 >= 0.0) {
-            // A skipped end needs its value for the root finder.
-            let (f0, f1) = (look_at(t0)?.above_deg, look_at(t1)?.above_deg);
-            crossings.push((elevation.crossing(state_between(i, i + 1), (t0, f0), (t1, f1))?, f1 >= 0.0));
-        } else if let (true, Some(previous), Some(_), Some(_)) = (i > 0, looks[i.max(1) - 1], looks[i], looks[i + 1]) {
-            // A local extremum at sample i on the same side of the mask as its
-            // neighbours may still cross it between them.
-            let (tp, fp) = (grid[i - 1], previous.above_deg);
-            let is_max = f0 >= fp && f0 >= f1 && f0 < 0.0 && fp < 0.0;
-            let is_min = f0 <= fp && f0 <= f1 && f0 >= 0.0 && fp >= 0.0;
-            if is_max || is_min {
-                let state = state_between(i - 1, i + 1);
-                let (tm, turn) = elevation.extremum(state, tp, t1, is_max)?;
-                let fm = turn.above_deg;
-                if (fm >= 0.0) == is_max {
-                    crossings.push((elevation.crossing(state, (tp, fp), (tm, fm))?, is_max));
-                    crossings.push((elevation.crossing(state, (tm, fm), (t1, f1))?, !is_max));
-                }
-            }
-        }
-    }
-    crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
-
-    // Intervals above the mask.
-    let mut intervals: Vec<(f64, f64, bool, bool)> = Vec::new();
-    let mut open = looks.first().copied().flatten().and_then(|l| (l.above_deg >= 0.0).then_some((0.0, true)));
-    for (t, rising) in crossings {
-        match (open, rising) {
-            (None, true) => open = Some((t, false)),
-            (Some((aos, cut)), false) => {
-                intervals.push((aos, t, cut, false));
-                open = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some((aos, cut)) = open {
-        intervals.push((aos, span, cut, true));
-    }
-
-    intervals
-        .into_iter()
-        .map(|(aos, los, aos_cut, los_cut)| {
-            // TCA is the highest of: the window's edges (for a pass cut by it),
-            // the highest sample inside the pass, and the peak next to it — or,
-            // for a pass shorter than a step, the peak between AOS and LOS.
-            let mut candidates = vec![(aos, look_at(aos)?), (los, look_at(los)?)];
-            let inside = grid.partition_point(|&g| g < aos)..grid.partition_point(|&g| g <= los);
-            let best = inside
-                .filter_map(|i| looks[i].map(|look| (i, look)))
-                .max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg));
-            if let Some((i, here)) = best {
-                let (lo, hi) = (i.saturating_sub(1), (i + 1).min(grid.len() - 1));
-                let (a, b) = (grid[lo].max(aos), grid[hi].min(los));
-                if b > a {
-                    candidates.push(elevation.extremum(state_between(lo, hi), a, b, true)?);
-                }
-                candidates.push((grid[i], here));
-            } else if los > aos {
-                let lo = grid.partition_point(|&g| g <= aos).saturating_sub(1);
-                candidates.push(elevation.extremum(state_between(lo, (lo + 1).min(grid.len() - 1)), aos, los, true)?);
-            }
-            let (tca, peak) = candidates
-                .iter()
-                .copied()
-                .max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg))
-                .unwrap_or(candidates[0]);
-            Ok(Pass {
-                aos: elevation.time(aos),
-                tca: elevation.time(tca),
-                los: elevation.time(los),
-                max_elevation_deg: peak.above_deg + min_elevation_deg,
-                aos_azimuth_deg: candidates[0].1.azimuth_deg(),
-                tca_azimuth_deg: peak.azimuth_deg(),
-                los_azimuth_deg: candidates[1].1.azimuth_deg(),
-                aos_at_window_start: aos_cut,
-                los_at_window_end: los_cut,
-            })
-        })
-        .collect()
+    let (near, out_of_view) = NearEnd::walk_out(propagator, site, start, stop, min_elevation_deg)?;
+    let search = Search::sample(set, propagator, elevation, stop.seconds_since(start).max(0.0), near, &out_of_view)?;
+    let crossings = search.crossings()?;
+    search.intervals(crossings).iter().map(|interval| search.pass(interval)).collect()
 }
+
+/// The window's end nearer the epoch, with the sampler that walked out to it.
+struct NearEnd<'a> {
+    sampler: Sampler<'a>,
+    /// The nearer end is the window start (the window ends no nearer the epoch than it starts).
+    is_start: bool,
+}
+
+impl<'a> NearEnd<'a> {
+    /// Propagates to the window's ends, nearer the epoch first, so that the
+    /// resonance integrator walks out to the window once (the grid's walk
+    /// outward from the epoch then starts where that one left off), and bounds
+    /// from the states there how long the satellite stays out of view.
+    fn walk_out(
+        propagator: &'a Propagator,
+        site: &Site,
+        start: Instant,
+        stop: Instant,
+        mask_deg: f64,
+    ) -> Result<(Self, OutOfView), PropagationError> {
+        let epoch = propagator.epoch();
+        let is_start = stop.seconds_since(epoch).abs() >= start.seconds_since(epoch).abs();
+        let (near, far) = if is_start { (start, stop) } else { (stop, start) };
+        let mut sampler = propagator.sampler();
+        let near_state = sampler.at(near);
+        let mut at_far = sampler.clone();
+        let ends = near_state.and_then(|n| Ok(if is_start { (n, at_far.at(far)?) } else { (at_far.at(far)?, n) }));
+        Ok((Self { sampler, is_start }, OutOfView::new(ends, site, mask_deg)?))
+    }
+}
+
+/// An interval above the mask, seconds from the window start.
+struct Interval {
+    aos: f64,
+    los: f64,
+    /// It was already open at the window start.
+    aos_cut: bool,
+    /// It was still open at the window end.
+    los_cut: bool,
+}
+
+/// The grid of one search, sampled, and what refinements between its samples
+/// need.
+struct Search<'a> {
+    /// The site, the mask and the window start the grid is laid from.
+    elevation: Elevation<'a>,
+    /// Seconds from the window start, increasing, the last at the window end.
+    grid: Vec<f64>,
+    /// The first sample at or after the epoch: the grid was walked forward from
+    /// here and backward from the one before.
+    split: usize,
+    /// What each sample saw; `None` where the satellite was provably out of view.
+    looks: Vec<Option<Look>>,
+    /// Each sample's integrator state from before it was taken, for refinements
+    /// between it and its neighbour farther from the epoch; empty for a
+    /// propagator whose samplers carry no state.
+    states: Vec<Sampler<'a>>,
+    /// A sampler at the epoch: valid anywhere, cheap only near the epoch.
+    fresh: Sampler<'a>,
+    /// The window's length, seconds.
+    span_s: f64,
+}
+
+impl<'a> Search<'a> {
+    /// Samples the grid outward from the epoch (forward after it, backward
+    /// before it), so that the resonance integrator only ever moves away from
+    /// the epoch.
+    fn sample(
+        set: &ElementSet,
+        propagator: &'a Propagator,
+        elevation: Elevation<'a>,
+        span_s: f64,
+        near: NearEnd<'a>,
+        out_of_view: &OutOfView,
+    ) -> Result<Self, PropagationError> {
+        let step = search_step_s(set).min(span_s.max(1.0));
+        let mut grid: Vec<f64> = (0..search_samples(set, span_s)).map(|k| (k as f64 * step).min(span_s)).collect();
+        grid.dedup();
+        let epoch_offset = propagator.epoch().seconds_since(elevation.start);
+        let split = grid.partition_point(|&t| t < epoch_offset);
+        let fresh = propagator.sampler();
+        let mut search =
+            Self { elevation, looks: vec![None; grid.len()], grid, split, states: Vec::new(), fresh, span_s };
+        // `near` stands at the window's end nearer the epoch: where the walk
+        // outward starts when the whole window lies on one side of the epoch.
+        let forward = if split == 0 && near.is_start { near.sampler.clone() } else { propagator.sampler() };
+        let backward = if split == search.grid.len() && !near.is_start { near.sampler } else { propagator.sampler() };
+        let after = search.walk(split..search.grid.len(), 1.0, forward, out_of_view)?;
+        let mut before = search.walk((0..split).rev(), -1.0, backward, out_of_view)?;
+        before.reverse();
+        before.extend(after);
+        search.states = before;
+        Ok(search)
+    }
+
+    /// Samples the grid at `indices` with `sampler`, in the direction `sign`
+    /// (+1 forward in time, −1 backward), and returns the sampler's state
+    /// before each sample (none when it carries no state, since a fresh one
+    /// then serves anywhere).
+    ///
+    /// Samples at which the satellite provably cannot be seen from the site are
+    /// skipped: they keep no look (below the mask), and no extremum is looked
+    /// for next to them.
+    fn walk(
+        &mut self,
+        indices: impl Iterator<Item = usize>,
+        sign: f64,
+        mut sampler: Sampler<'a>,
+        out_of_view: &OutOfView,
+    ) -> Result<Vec<Sampler<'a>>, PropagationError> {
+        let mut states = Vec::new();
+        // In the walk's direction: the time negated when walking backward.
+        let mut resume = f64::NEG_INFINITY;
+        for i in indices {
+            if sampler.carries_state() {
+                states.push(sampler.clone());
+            }
+            let ahead = sign * self.grid[i];
+            if ahead >= resume {
+                let look = self.elevation.look(&mut sampler, self.grid[i])?;
+                resume = ahead + out_of_view.quiet_s(look.cos_central);
+                self.looks[i] = Some(look);
+            }
+        }
+        Ok(states)
+    }
+
+    /// The state valid throughout [grid[i], grid[j]] (i ≤ j): the one taken at
+    /// the end nearer the epoch, or a fresh one when the interval straddles it.
+    fn state_between(&self, i: usize, j: usize) -> &Sampler<'a> {
+        let nearer = if i >= self.split {
+            i
+        } else if j < self.split {
+            j
+        } else {
+            return &self.fresh;
+        };
+        self.states.get(nearer).unwrap_or(&self.fresh)
+    }
+
+    /// The look at `t`: the grid's own where it has one, else a new one from
+    /// the state valid around `t`.
+    fn look_at(&self, t: f64) -> Result<Look, PropagationError> {
+        let i = self.grid.partition_point(|&g| g <= t).saturating_sub(1);
+        match self.looks[i] {
+            Some(look) if self.grid[i] == t => Ok(look),
+            _ => self.elevation.look(&mut self.state_between(i, (i + 1).min(self.grid.len() - 1)).clone(), t),
+        }
+    }
+
+    /// The crossings of the mask, (time, rising), in time order: one wherever
+    /// two neighbouring samples lie on opposite sides of it, and two around a
+    /// local extremum whose turn crosses it unseen between samples.
+    fn crossings(&self) -> Result<Vec<(f64, bool)>, PropagationError> {
+        let mut crossings = Vec::new();
+        // Skipped samples are below the mask.
+        let above = |i: usize| self.looks[i].map_or(-1.0, |l: Look| l.above_deg);
+        for i in 0..self.grid.len().saturating_sub(1) {
+            let (f0, f1) = (above(i), above(i + 1));
+            if (f0 >= 0.0) != (f1 >= 0.0) {
+                let (t0, t1) = (self.grid[i], self.grid[i + 1]);
+                // A skipped end needs its value for the root finder.
+                let (f0, f1) = (self.look_at(t0)?.above_deg, self.look_at(t1)?.above_deg);
+                crossings.push((self.elevation.crossing(self.state_between(i, i + 1), (t0, f0), (t1, f1))?, f1 >= 0.0));
+            } else if i > 0 {
+                crossings.extend(self.hidden_crossings(i)?.into_iter().flatten());
+            }
+        }
+        crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(crossings)
+    }
+
+    /// The two crossings around sample i when it is a local maximum below the
+    /// mask whose peak clears it, or a local minimum above it whose dip falls
+    /// below: both neighbours then lie on the same side as the sample, so no
+    /// sign change shows them. Next to a skipped sample the satellite is far
+    /// out of view, and there is nothing to find.
+    fn hidden_crossings(&self, i: usize) -> Result<Option<[(f64, bool); 2]>, PropagationError> {
+        let (Some(previous), Some(here), Some(next)) = (self.looks[i - 1], self.looks[i], self.looks[i + 1]) else {
+            return Ok(None);
+        };
+        let (tp, fp) = (self.grid[i - 1], previous.above_deg);
+        let (t1, f1) = (self.grid[i + 1], next.above_deg);
+        let f0 = here.above_deg;
+        let is_max = f0 >= fp && f0 >= f1 && f0 < 0.0 && fp < 0.0;
+        let is_min = f0 <= fp && f0 <= f1 && f0 >= 0.0 && fp >= 0.0;
+        if !(is_max || is_min) {
+            return Ok(None);
+        }
+        let state = self.state_between(i - 1, i + 1);
+        let (tm, turn) = self.elevation.extremum(state, tp, t1, is_max)?;
+        let fm = turn.above_deg;
+        if (fm >= 0.0) != is_max {
+            return Ok(None);
+        }
+        Ok(Some([
+            (self.elevation.crossing(state, (tp, fp), (tm, fm))?, is_max),
+            (self.elevation.crossing(state, (tm, fm), (t1, f1))?, !is_max),
+        ]))
+    }
+
+    /// The intervals above the mask between `crossings` (in time order), from
+    /// the window start when the first sample is above it and to the window end
+    /// when the last crossing rises.
+    fn intervals(&self, crossings: Vec<(f64, bool)>) -> Vec<Interval> {
+        let mut intervals = Vec::new();
+        let first = self.looks.first().copied().flatten();
+        let mut open = first.and_then(|l| (l.above_deg >= 0.0).then_some((0.0, true)));
+        for (t, rising) in crossings {
+            match (open, rising) {
+                (None, true) => open = Some((t, false)),
+                (Some((aos, aos_cut)), false) => {
+                    intervals.push(Interval { aos, los: t, aos_cut, los_cut: false });
+                    open = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some((aos, aos_cut)) = open {
+            intervals.push(Interval { aos, los: self.span_s, aos_cut, los_cut: true });
+        }
+        intervals
+    }
+
+    /// The pass over `interval`: its TCA and the azimuths at AOS, TCA and LOS.
+    fn pass(&self, interval: &Interval) -> Result<Pass, PropagationError> {
+        let (aos, los) = (interval.aos, interval.los);
+        // TCA is the highest of: the window's edges (for a pass cut by it), the
+        // highest sample inside the pass, and the peak next to it — or, for a
+        // pass shorter than a step, the peak between AOS and LOS.
+        let (aos_look, los_look) = (self.look_at(aos)?, self.look_at(los)?);
+        let mut candidates = vec![(aos, aos_look), (los, los_look)];
+        let last = self.grid.len() - 1;
+        let inside = self.grid.partition_point(|&g| g < aos)..self.grid.partition_point(|&g| g <= los);
+        let best = inside
+            .filter_map(|i| self.looks[i].map(|look| (i, look)))
+            .max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg));
+        if let Some((i, here)) = best {
+            let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
+            let (a, b) = (self.grid[lo].max(aos), self.grid[hi].min(los));
+            if b > a {
+                candidates.push(self.elevation.extremum(self.state_between(lo, hi), a, b, true)?);
+            }
+            candidates.push((self.grid[i], here));
+        } else if los > aos {
+            let lo = self.grid.partition_point(|&g| g <= aos).saturating_sub(1);
+            candidates.push(self.elevation.extremum(self.state_between(lo, (lo + 1).min(last)), aos, los, true)?);
+        }
+        let (tca, peak) =
+            candidates.into_iter().max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg)).unwrap_or((aos, aos_look));
+        Ok(Pass {
+            aos: self.elevation.time(aos),
+            tca: self.elevation.time(tca),
+            los: self.elevation.time(los),
+            max_elevation_deg: peak.above_deg + self.elevation.mask_deg,
+            aos_azimuth_deg: aos_look.azimuth_deg(),
+            tca_azimuth_deg: peak.azimuth_deg(),
+            los_azimuth_deg: los_look.azimuth_deg(),
+            aos_at_window_start: interval.aos_cut,
+            los_at_window_end: interval.los_cut,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
