@@ -54,9 +54,8 @@ pub fn orbit_geometry(
         }
         Model::Sgp4 => {
             let period_s = set.period_min() * 60.0;
-            let times: Vec<Instant> = (0..n)
-                .map(|k| time.checked_add_seconds(period_s * k as f64 / n as f64).unwrap_or(time))
-                .collect();
+            let times: Vec<Instant> =
+                (0..n).map(|k| time.checked_add_seconds(period_s * k as f64 / n as f64).unwrap_or(time)).collect();
             // Outward from the epoch: a revolution before it would otherwise
             // restart the resonance integrator at every point.
             propagator.states(&times)?.into_iter().map(|state| state.position_km).collect()
