@@ -212,3 +212,44 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
         assert_eq!(catalog.join().unwrap(), 200);
     }
 }
+
+#[test]
+fn answers_that_should_be_refusals_are_refusals_over_a_socket() {
+    let server = Server::start(&[]);
+    let omm = |extra: &str| {
+        format!(
+            r#"{{"omm": {{"OBJECT_NAME": "ISS", "NORAD_CAT_ID": 25544, "EPOCH": "2023-07-05T02:37:56.372736",
+            "MEAN_MOTION": 15.49533251, "ECCENTRICITY": 0.0000584, "INCLINATION": 51.6388, "RA_OF_ASC_NODE": 239.6867,
+            "ARG_OF_PERICENTER": 94.6274, "MEAN_ANOMALY": 310.4783, "BSTAR": -0.002164, "MEAN_MOTION_DOT": -0.00120065,
+            "MEAN_MOTION_DDOT": 0{extra}}}}}"#
+        )
+    };
+    let tle = json!(ISS).to_string();
+    for (path, body, says) in [
+        ("/v1/elements", omm(r#", "MEAN_MOTION": 15.5"#), "MEAN_MOTION"),
+        ("/v1/elements", omm("").replace("15.49533251", "1e-300"), "MEAN_MOTION"),
+        (
+            "/v1/passes",
+            format!(r#"{{"tle": {tle}, "observer": {{"lat_deg": 0, "lon_deg": 0}}, "min_elevaton_deg": 10}}"#),
+            "min_elevation_deg",
+        ),
+        (
+            "/v1/passes",
+            format!(r#"{{"tle": {tle}, "observer": {{"lat_deg": 0, "lon_deg": 0, "altitude_m": 10}}}}"#),
+            "alt_m",
+        ),
+        ("/v1/footprint", format!(r#"{{"tle": {tle}, "time": "2023-07-05T12:59:60Z"}}"#), "leap second"),
+    ] {
+        let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
+        write!(
+            stream,
+            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+            body.len()
+        )
+        .unwrap();
+        let mut response = String::new();
+        stream.read_to_string(&mut response).unwrap();
+        assert!(response.starts_with("HTTP/1.1 422"), "{path} {body}: {response}");
+        assert!(response.contains("application/problem+json") && response.contains(says), "{says}: {response}");
+    }
+}
