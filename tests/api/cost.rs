@@ -46,6 +46,20 @@ fn cpu_over(server: &Server, seconds: f64) -> f64 {
     cpu_s(server) - before
 }
 
+/// POSTs `body` and returns the whole response, head and body, as text.
+fn post_whole(port: u16, path: &str, body: &str) -> String {
+    let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    write!(
+        stream,
+        "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut response = String::new();
+    stream.read_to_string(&mut response).unwrap();
+    response
+}
+
 fn year_from_epoch(years: f64) -> String {
     // MERIDIAN 7's epoch is 2023-07-04T11:17:23Z (day 185.47041009).
     let epoch = satrack::time::Instant::parse_rfc3339("2023-07-04T11:17:23.432776Z").unwrap();
@@ -83,16 +97,7 @@ fn work_far_from_the_epoch_is_refused_before_it_starts() {
         ("/v1/positions", json!({"tle": MERIDIAN_7.repeat(20_000), "time": year_from_epoch(9.9)})),
     ] {
         let before = cpu_s(&server);
-        let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
-        let body = body.to_string();
-        write!(
-            stream,
-            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
-            body.len()
-        )
-        .unwrap();
-        let mut response = String::new();
-        stream.read_to_string(&mut response).unwrap();
+        let response = post_whole(server.port, path, &body.to_string());
         let used = cpu_s(&server) - before;
         assert!(response.starts_with("HTTP/1.1 422"), "{path}: {}", &response[..response.len().min(600)]);
         assert!(response.contains("propagations of work") && response.contains("the limit is 50000000"), "{response}");
@@ -240,15 +245,7 @@ fn answers_that_should_be_refusals_are_refusals_over_a_socket() {
         ),
         ("/v1/footprint", format!(r#"{{"tle": {tle}, "time": "2023-07-05T12:59:60Z"}}"#), "leap second"),
     ] {
-        let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
-        write!(
-            stream,
-            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
-            body.len()
-        )
-        .unwrap();
-        let mut response = String::new();
-        stream.read_to_string(&mut response).unwrap();
+        let response = post_whole(server.port, path, &body);
         assert!(response.starts_with("HTTP/1.1 422"), "{path} {body}: {response}");
         assert!(response.contains("application/problem+json") && response.contains(says), "{says}: {response}");
     }
