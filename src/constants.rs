@@ -36,3 +36,7 @@ pub const DECAY_RADIUS_KM: f64 = WGS72_A_KM;
 /// The Earth's rotation rate, rad/s: the value of Vallado's `teme2ecef`
 /// (AIAA 2006-6753, appendix C), 7.292115146706979e-5.
 pub const EARTH_ROTATION_RAD_S: f64 = 7.292_115_146_706_979e-5;
+
+/// The Sun's radius, km: the IAU 2015 nominal value (Resolution B3), the solar
+/// disc of the shadow model.
+pub const SUN_RADIUS_KM: f64 = 695_700.0;

@@ -24,6 +24,8 @@
 //! * [`passes`]: AOS, TCA and LOS over a station.
 //! * [`catalog`]: whole catalogs, positions at one time or passes over a station,
 //!   on all cores (whichever rayon pool the caller runs them in).
+//! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
+//!   fraction of the solar disc a satellite sees.
 //! * [`work`]: the cost of a computation, estimated before it starts, and the
 //!   token that stops it once started.
 //!
@@ -46,6 +48,7 @@ pub mod geo;
 pub mod orbit;
 pub mod passes;
 pub mod propagate;
+pub mod shadow;
 pub mod time;
 pub mod work;
 
