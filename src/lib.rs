@@ -24,6 +24,7 @@
 //! * [`passes`]: AOS, TCA and LOS over a station.
 //! * [`catalog`]: whole catalogs, positions at one time or passes over a station,
 //!   on all cores (whichever rayon pool the caller runs them in).
+//! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
 //!   fraction of the solar disc a satellite sees.
 //! * [`work`]: the cost of a computation, estimated before it starts, and the
@@ -45,6 +46,7 @@ pub mod elements;
 pub mod ephemeris;
 pub mod frames;
 pub mod geo;
+pub mod magnitude;
 pub mod orbit;
 pub mod passes;
 pub mod propagate;
