@@ -24,6 +24,7 @@
 //! * [`passes`]: AOS, TCA and LOS over a station.
 //! * [`catalog`]: whole catalogs, positions at one time or passes over a station,
 //!   on all cores (whichever rayon pool the caller runs them in).
+//! * [`eclipse`]: entries into and exits from the Earth's penumbra and umbra.
 //! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
 //!   fraction of the solar disc a satellite sees.
@@ -42,6 +43,7 @@
 pub mod attitude;
 pub mod catalog;
 pub mod constants;
+pub mod eclipse;
 pub mod elements;
 pub mod ephemeris;
 pub mod frames;

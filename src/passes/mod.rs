@@ -25,7 +25,7 @@ use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 use crate::work::Work;
 
-mod roots;
+pub(crate) mod roots;
 use roots::{bracketed_root, brent_maximum};
 
 /// AOS and LOS are refined to this many seconds.

@@ -10,7 +10,7 @@
 /// so the last step straddles the root, and a bisection step is taken whenever
 /// two steps have not halved the bracket, so the cost is never more than about
 /// three times that of bisection.
-pub(super) fn bracketed_root<E>(
+pub(crate) fn bracketed_root<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
@@ -55,7 +55,7 @@ pub(super) fn bracketed_root<E>(
 /// golden-section steps when the parabola is not trusted. The tolerance is
 /// absolute: `x` is an offset from an arbitrary origin, so fmin's term relative
 /// to |x| would only blur it.
-pub(super) fn brent_maximum<E>(
+pub(crate) fn brent_maximum<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     mut a: f64,
     mut b: f64,

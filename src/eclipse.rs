@@ -1,0 +1,196 @@
+//! Eclipses: when a satellite enters and leaves the Earth's penumbra and umbra.
+//!
+//! The shadow is that of [`crate::shadow`]: from the satellite, the Sun's disc
+//! (angular radius a) and the Earth's (b) with centres c apart. The satellite
+//! is in the penumbra or deeper while c < a + b, and in the umbra while
+//! c < b − a. Both margins are smooth functions of time; the search samples
+//! them on a grid of the pass search's step (two degrees of true anomaly at
+//! perigee, at most 300 s: 1° of a GEO orbit), refines every sign change to
+//! 0.01 s (Illinois false position), and refines every local minimum that stays
+//! positive on the grid (Brent's search), so that a grazing eclipse shorter
+//! than a step is still found.
+
+use crate::constants::{EARTH_RADIUS_KM, SUN_RADIUS_KM};
+use crate::elements::ElementSet;
+use crate::frames::Vector;
+use crate::passes::roots::{bracketed_root, brent_maximum};
+use crate::passes::search_step_s;
+use crate::propagate::{PropagationError, Propagator};
+use crate::time::Instant;
+
+/// Events are refined to this many seconds.
+const TOLERANCE_S: f64 = 0.01;
+
+/// One eclipse: its events, each `None` where it lies outside the window or
+/// does not happen (a graze through the penumbra has no umbra).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Eclipse {
+    /// The satellite enters the penumbra (the solar disc starts to be covered).
+    pub penumbra_entry: Option<Instant>,
+    /// It enters the umbra (the whole disc is covered).
+    pub umbra_entry: Option<Instant>,
+    /// It leaves the umbra.
+    pub umbra_exit: Option<Instant>,
+    /// It leaves the penumbra (the whole disc is in view again).
+    pub penumbra_exit: Option<Instant>,
+}
+
+/// The penumbra and umbra margins, radians: c − (a + b) and c − (b − a).
+fn margins(satellite_km: &Vector, sun_km: &Vector) -> (f64, f64) {
+    let to_sun = sun_km - satellite_km;
+    let a = (SUN_RADIUS_KM / to_sun.norm()).min(1.0).asin();
+    let b = (EARTH_RADIUS_KM / satellite_km.norm()).min(1.0).asin();
+    let c = (-satellite_km).angle(&to_sun);
+    (c - (a + b), c - (b - a))
+}
+
+/// The eclipses of the satellite between `start` and `stop`, in time order,
+/// with the Sun's geocentric TEME position given by `sun_teme_km`.
+///
+/// # Errors
+/// A [`PropagationError`] met while sampling.
+pub fn eclipses(
+    set: &ElementSet,
+    propagator: &Propagator,
+    sun_teme_km: impl Fn(Instant) -> Vector,
+    start: Instant,
+    stop: Instant,
+) -> Result<Vec<Eclipse>, PropagationError> {
+    let span = stop.seconds_since(start).max(0.0);
+    let step = search_step_s(set).min(span.max(1.0));
+    let count = (span / step).ceil() as usize + 1;
+    let offsets: Vec<f64> = (0..count).map(|k| (k as f64 * step).min(span)).collect();
+    let time = |t: f64| start.checked_add_seconds(t).unwrap_or(start);
+    let times: Vec<Instant> = offsets.iter().map(|&t| time(t)).collect();
+    let states = propagator.states(&times)?;
+    let grid: Vec<(f64, f64)> =
+        states.iter().zip(&times).map(|(state, &t)| margins(&state.position_km, &sun_teme_km(t))).collect();
+    let at = |t: f64| -> Result<(f64, f64), PropagationError> {
+        let instant = time(t);
+        Ok(margins(&propagator.at(instant)?.position_km, &sun_teme_km(instant)))
+    };
+
+    // Crossings of each margin: (time, entering).
+    let mut events: Vec<(f64, usize, bool)> = Vec::new();
+    for (which, pick) in [(0usize, (|m: (f64, f64)| m.0) as fn((f64, f64)) -> f64), (1, |m: (f64, f64)| m.1)] {
+        let f = |t: f64| at(t).map(pick);
+        for i in 0..count.saturating_sub(1) {
+            let (t0, t1) = (offsets[i], offsets[i + 1]);
+            let (f0, f1) = (pick(grid[i]), pick(grid[i + 1]));
+            if (f0 >= 0.0) != (f1 >= 0.0) {
+                events.push((bracketed_root(f, (t0, f0), (t1, f1), TOLERANCE_S)?, which, f1 < 0.0));
+            } else if i > 0 && f0 >= 0.0 {
+                // A dip below zero between samples: the grid's local minimum.
+                let fp = pick(grid[i - 1]);
+                if f0 <= fp && f0 <= f1 {
+                    let (tm, neg) = brent_maximum(|t| f(t).map(|v| -v), offsets[i - 1], t1, TOLERANCE_S)?;
+                    if -neg < 0.0 {
+                        events.push((bracketed_root(f, (offsets[i - 1], fp), (tm, -neg), TOLERANCE_S)?, which, true));
+                        events.push((bracketed_root(f, (tm, -neg), (t1, f1), TOLERANCE_S)?, which, false));
+                    }
+                }
+            }
+        }
+    }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+
+    // Assemble: an eclipse runs from the penumbra entry (or the window start,
+    // when it starts in shadow) to the penumbra exit (or the window end).
+    let mut found = Vec::new();
+    let mut current = (grid.first().is_some_and(|m| m.0 < 0.0)).then_some(Eclipse {
+        penumbra_entry: None,
+        umbra_entry: None,
+        umbra_exit: None,
+        penumbra_exit: None,
+    });
+    for (t, which, entering) in events {
+        let instant = Some(time(t));
+        match (which, entering, current.as_mut()) {
+            (0, true, None) => {
+                current =
+                    Some(Eclipse { penumbra_entry: instant, umbra_entry: None, umbra_exit: None, penumbra_exit: None })
+            }
+            (0, false, Some(eclipse)) => {
+                eclipse.penumbra_exit = instant;
+                found.push(*eclipse);
+                current = None;
+            }
+            (1, true, Some(eclipse)) => eclipse.umbra_entry = instant,
+            (1, false, Some(eclipse)) => eclipse.umbra_exit = instant,
+            _ => {}
+        }
+    }
+    found.extend(current);
+    Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::parse_tle;
+    use crate::propagate::Model;
+    use crate::shadow::sunlit_fraction;
+
+    /// Times where `lit(t)` changes over [0, span], by a 1 s scan and bisection
+    /// to 1 ms: the reference the search is held to.
+    fn scanned(lit: impl Fn(f64) -> bool, span: f64) -> Vec<(f64, bool)> {
+        let mut changes = Vec::new();
+        let mut previous = lit(0.0);
+        let mut t = 1.0;
+        while t <= span {
+            let now = lit(t);
+            if now != previous {
+                let (mut a, mut b) = (t - 1.0, t);
+                while b - a > 1e-3 {
+                    let m = 0.5 * (a + b);
+                    if lit(m) == previous { a = m } else { b = m }
+                }
+                changes.push((0.5 * (a + b), now));
+                previous = now;
+            }
+            t += 1.0;
+        }
+        changes
+    }
+
+    #[test]
+    fn events_match_a_fine_scan_of_the_sunlit_fraction() {
+        let set = parse_tle(
+            "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+             2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+            true,
+        )
+        .unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        // A Sun fixed far along a direction 20° from the orbit plane's normal
+        // would give no eclipses; one near the plane gives one a revolution.
+        let sun = Vector::new(0.3, 0.9, 0.3).normalize() * 1.496e8;
+        let span = 6.0 * 3_600.0;
+        let found =
+            eclipses(&set, &propagator, |_| sun, set.epoch, set.epoch.checked_add_seconds(span).unwrap()).unwrap();
+        let fraction = |t: f64| {
+            let time = set.epoch.checked_add_seconds(t).unwrap();
+            sunlit_fraction(&propagator.at(time).unwrap().position_km, &sun)
+        };
+        let offset = |i: Option<Instant>| i.map(|i| i.seconds_since(set.epoch));
+        let penumbra = scanned(|t| fraction(t) >= 1.0, span);
+        let umbra = scanned(|t| fraction(t) > 0.0, span);
+        let mut entries: Vec<f64> = found.iter().filter_map(|e| offset(e.penumbra_entry)).collect();
+        let mut exits: Vec<f64> = found.iter().filter_map(|e| offset(e.penumbra_exit)).collect();
+        entries.extend(found.iter().filter_map(|e| offset(e.umbra_entry)));
+        exits.extend(found.iter().filter_map(|e| offset(e.umbra_exit)));
+        let mut reference_in: Vec<f64> =
+            penumbra.iter().chain(&umbra).filter(|(_, lit)| !lit).map(|&(t, _)| t).collect();
+        let mut reference_out: Vec<f64> =
+            penumbra.iter().chain(&umbra).filter(|(_, lit)| *lit).map(|&(t, _)| t).collect();
+        for list in [&mut entries, &mut exits, &mut reference_in, &mut reference_out] {
+            list.sort_by(f64::total_cmp);
+        }
+        assert!(found.len() >= 3, "{} eclipses", found.len());
+        assert_eq!(entries.len(), reference_in.len());
+        assert_eq!(exits.len(), reference_out.len());
+        for (ours, theirs) in entries.iter().zip(&reference_in).chain(exits.iter().zip(&reference_out)) {
+            assert!((ours - theirs).abs() < 0.1, "{ours} against {theirs}");
+        }
+    }
+}
