@@ -193,4 +193,28 @@ mod tests {
             assert!((ours - theirs).abs() < 0.1, "{ours} against {theirs}");
         }
     }
+
+    #[test]
+    fn a_window_that_starts_or_ends_in_shadow_says_so() {
+        let set = parse_tle(
+            "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+             2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+            true,
+        )
+        .unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        let sun = Vector::new(0.3, 0.9, 0.3).normalize() * 1.496e8;
+        let day = set.epoch.checked_add_seconds(6.0 * 3_600.0).unwrap();
+        let all = eclipses(&set, &propagator, |_| sun, set.epoch, day).unwrap();
+        let first = all.iter().find(|e| e.penumbra_entry.is_some() && e.umbra_entry.is_some()).unwrap();
+        // From the middle of its umbra to before its exit from the penumbra.
+        let (umbra_in, umbra_out) = (first.umbra_entry.unwrap(), first.umbra_exit.unwrap());
+        let middle = umbra_in.checked_add_seconds(0.5 * umbra_out.seconds_since(umbra_in)).unwrap();
+        let before_exit = first.penumbra_exit.unwrap().checked_add_seconds(-2.0).unwrap();
+        let cut = eclipses(&set, &propagator, |_| sun, middle, before_exit).unwrap();
+        assert_eq!(cut.len(), 1);
+        assert_eq!((cut[0].penumbra_entry, cut[0].umbra_entry, cut[0].penumbra_exit), (None, None, None));
+        let exit = cut[0].umbra_exit.unwrap();
+        assert!((exit.seconds_since(umbra_out)).abs() < 0.02, "{exit} against {umbra_out}");
+    }
 }
