@@ -13,6 +13,10 @@
 //! second come out one second short, and the leap second itself shares its
 //! instants with the second after it.
 //!
+//! TAI and TT follow from UTC through the whole leap-second table
+//! ([`TAI_MINUS_UTC`], [`tt_minus_utc_s`]); [`Instant::tt_julian_centuries`] is the
+//! time argument of the Sun and Moon series, which take TDB as TT.
+//!
 //! Sidereal time follows the IAU-82 expression that SGP4 itself uses (Vallado,
 //! *Fundamentals of Astrodynamics and Applications*, 4th ed., Eq. 3-47,
 //! `gstime`), evaluated with UT1 = UTC. |UT1 − UTC| is kept below 0.9 s by leap
@@ -89,6 +93,27 @@ pub fn tai_minus_utc_s(time: Instant) -> i32 {
     let date = time.to_datetime();
     let month = (date.year(), date.month());
     TAI_MINUS_UTC.iter().rev().find(|&&(y, m, _)| month >= (y, m)).map_or(TAI_MINUS_UTC[0].2, |&(_, _, s)| s)
+}
+
+/// TT − TAI, seconds: the fixed offset by which Terrestrial Time continues
+/// Ephemeris Time (IAU 1991 Resolution A4).
+pub const TT_MINUS_TAI_S: f64 = 32.184;
+
+/// TT − UTC at `time`, seconds: [`tai_minus_utc_s`] + [`TT_MINUS_TAI_S`], so
+/// 69.184 from 2017 on (and 42.184 before 1972, see [`tai_minus_utc_s`]).
+///
+/// TDB differs from TT by at most 1.7 ms, periodically; the Sun and Moon series
+/// take TT for TDB, which moves the Moon by under 0.001″.
+///
+/// # Example
+/// ```
+/// use satrack::time::{Instant, tt_minus_utc_s};
+/// let t = Instant::parse_rfc3339("2024-03-20T03:06:00Z")?;
+/// assert_eq!(tt_minus_utc_s(t), 69.184);
+/// # Ok::<(), satrack::time::TimeError>(())
+/// ```
+pub fn tt_minus_utc_s(time: Instant) -> f64 {
+    f64::from(tai_minus_utc_s(time)) + TT_MINUS_TAI_S
 }
 
 /// Whether a UTC day ended with a leap second (a 23:59:60 happened on it).
@@ -258,6 +283,41 @@ impl Instant {
         let theta_s = theta_s - 86_400.0 * libm::floor(theta_s / 86_400.0);
         let theta = theta_s * (std::f64::consts::TAU / 86_400.0);
         if theta >= std::f64::consts::TAU { 0.0 } else { theta }
+    }
+
+    /// TT seconds since J2000.0 (2000-01-01T12:00:00 TT), from this UTC instant
+    /// through [`tt_minus_utc_s`].
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::time::Instant;
+    /// // J2000.0 itself is 64.184 s before noon UTC (TAI − UTC was 32 s then).
+    /// let t = Instant::parse_rfc3339("2000-01-01T11:58:55.816Z")?;
+    /// assert!(t.tt_seconds_since_j2000().abs() < 1e-9);
+    /// # Ok::<(), satrack::time::TimeError>(())
+    /// ```
+    pub fn tt_seconds_since_j2000(self) -> f64 {
+        // 2000-01-01T12:00:00 as a POSIX count. The integer difference is exact; the
+        // offset is added after it so that the seconds keep f64's full precision.
+        const J2000_UNIX_S: i64 = 946_728_000;
+        let since = self.seconds_since(Instant::from_unix_nanos(J2000_UNIX_S * NANOS_PER_SECOND));
+        since + tt_minus_utc_s(self)
+    }
+
+    /// TT Julian centuries (36525 days) since J2000.0, the `T` of Meeus'
+    /// *Astronomical Algorithms* (Eq. 22.1) and of the IAU series.
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::time::Instant;
+    /// // Meeus' Example 22.a: 1987-04-10 0h TD is T = −0.127296372348; TD − UT
+    /// // was 55.184 s then (23 leap seconds + 32.184 s).
+    /// let t = Instant::parse_rfc3339("1987-04-09T23:59:04.816Z")?;
+    /// assert!((t.tt_julian_centuries() - -0.127_296_372_348).abs() < 1e-12);
+    /// # Ok::<(), satrack::time::TimeError>(())
+    /// ```
+    pub fn tt_julian_centuries(self) -> f64 {
+        self.tt_seconds_since_j2000() / (36_525.0 * 86_400.0)
     }
 
     /// The calendar year (four digits) and day of year with fraction (1.0 = January 1, 0h).
