@@ -12,6 +12,8 @@
 //! * [`elements`]: TLE, 3LE and OMM parsing with precise errors (the thesis'
 //!   Extract_Orbit).
 //! * [`time`]: UTC instants, Julian dates, GMST (IAU-82).
+//! * [`sky`]: the apparent Sun and Moon in TEME (Meeus' series), with distance,
+//!   right ascension and declination of date.
 //! * [`propagate`]: SGP4/SDP4 (WGS72, AFSPC mode) and the thesis' two-body model
 //!   behind one interface, with the decay check.
 //! * [`frames`]: TEME → ECEF → WGS84 geodetic or the thesis' spherical Earth, and
@@ -46,6 +48,7 @@ pub mod geo;
 pub mod orbit;
 pub mod passes;
 pub mod propagate;
+pub mod sky;
 pub mod time;
 pub mod work;
 

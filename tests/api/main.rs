@@ -16,3 +16,4 @@ mod process;
 mod propagation;
 mod properties;
 mod service;
+mod sky;
