@@ -9,13 +9,11 @@
 //! # Series
 //! Meeus, *Astronomical Algorithms*, 2nd ed. (Willmann-Bell, 1998), all in TT
 //! ([`Instant::tt_julian_centuries`]; TDB is taken as TT):
-//! * the Sun, ch. 25: the geometric longitude and radius vector of the Sun's
-//!   elliptic motion (Eqs. 25.2–25.5), with the nutation in longitude and the
-//!   annual aberration −20.4898″ / R added for the apparent longitude, and
-//!   Newcomb's lunar term 6.454″ sin D, which moves the Earth–Moon barycentre of
-//!   that theory to the Earth's centre; latitude zero (under 1.2″). The Sun's
-//!   error is dominated by the planetary perturbations this leaves out (Meeus'
-//!   "higher accuracy" route of ch. 25 uses VSOP87 instead);
+//! * the Sun, ch. 25 "higher accuracy": the Earth's heliocentric longitude,
+//!   latitude and radius vector by VSOP87 as Meeus truncates it (Appendix III,
+//!   in the submodule `earth`), turned into the geocentric Sun, reduced to the
+//!   FK5 system (Eq. 32.3), then the nutation in longitude and the annual
+//!   aberration −20.4898″ / R for the apparent longitude;
 //! * the Moon, ch. 47: ELP-2000/82 truncated as Meeus gives it, the whole of
 //!   Tables 47.A (longitude and distance, 60 terms each) and 47.B (latitude,
 //!   60 terms) with the additive terms of Venus, Jupiter and the flattening
@@ -25,9 +23,11 @@
 //!   0.0123″), which leaves under 0.1″ in Δψ and Δε, and the mean obliquity
 //!   of Eq. 22.2.
 //!
-//! A series rather than a crate: no crate on crates.io that is kept up gives
-//! apparent Sun and Moon positions to this accuracy without an ephemeris file,
-//! and these three chapters are short, published tables (typed in as data).
+//! A series rather than a crate: `astro` (Meeus in Rust) was last released in
+//! 2016; `vsop87` has the planets but no Moon, nutation or aberration;
+//! `siderust` is AGPL, which this MIT crate cannot take in; `stem-branch` is
+//! young and built around a calendar. These three chapters are short published
+//! tables, typed in as data, and need no ephemeris file.
 //!
 //! # Frames
 //! Meeus' apparent right ascension and declination are referred to the true
@@ -43,10 +43,12 @@
 //! # Accuracy
 //! Against JPL DE421 through Skyfield (`tests/fixtures/sky_reference.json`,
 //! 300 instants 1950–2050, `tests/api/sky.rs`), the worst errors measured are:
-//! Sun direction 0.0078° (28″; right ascension 0.0082°, declination 0.0026°), Sun
-//! distance 0.0066 %; Moon direction 0.0033° (12″; right ascension 0.0036°,
-//! declination 0.0009°), Moon distance 0.012 %. Required: Sun ≤ 0.01°, Moon ≤
-//! 0.05°, distances ≤ 0.1 %.
+//! Sun direction 0.00020° (0.71″; right ascension 0.00022°, declination
+//! 0.00008°), Sun distance 0.00024 %; Moon direction 0.0033° (12″; right
+//! ascension 0.0036°, declination 0.0009°), Moon distance 0.012 %. Required:
+//! Sun ≤ 0.01°, Moon ≤ 0.05°, distances ≤ 0.1 %.
+
+mod earth;
 
 use crate::frames::Vector;
 use crate::time::Instant;
@@ -67,42 +69,35 @@ pub struct Body {
     pub declination_deg: f64,
 }
 
-/// The apparent geocentric Sun at `time` (Meeus ch. 25 with ch. 22's nutation).
+/// The apparent geocentric Sun at `time` (Meeus ch. 25 by VSOP87, with ch. 22's nutation).
 ///
 /// # Example
 /// ```
 /// use satrack::{sky, time::Instant};
-/// // Meeus' Examples 25.a and 25.b: 1992-10-13 0h TD (TD − UT was 59.184 s then),
-/// // apparent α = 198.378178°, δ = −7.783871°, R = 0.99760775 AU by VSOP87.
+/// // Meeus' Example 25.b: 1992-10-13 0h TD (TD − UT was 59.184 s then),
+/// // apparent α = 198.378178°, δ = −7.783871°, R = 0.99760775 AU.
 /// let sun = sky::sun(Instant::parse_rfc3339("1992-10-12T23:59:00.816Z")?);
-/// assert!((sun.right_ascension_deg - 198.378178).abs() < 0.005);
-/// assert!((sun.declination_deg - -7.783871).abs() < 0.005);
-/// assert!((sun.distance_km / sky::ASTRONOMICAL_UNIT_KM - 0.99760775).abs() < 1e-4);
+/// assert!((sun.right_ascension_deg - 198.378178).abs() < 5e-5);
+/// assert!((sun.declination_deg - -7.783871).abs() < 5e-5);
+/// assert!((sun.distance_km / sky::ASTRONOMICAL_UNIT_KM - 0.99760775).abs() < 1e-7);
 /// # Ok::<(), satrack::time::TimeError>(())
 /// ```
 pub fn sun(time: Instant) -> Body {
     let t = time.tt_julian_centuries();
     let nutation = Nutation::at(t);
-    // Eqs. 25.2–25.5: geometric mean longitude, mean anomaly, eccentricity, centre.
-    let l0 = 280.466_46 + t * (36_000.769_83 + t * 0.000_303_2);
-    let m = (357.529_11 + t * (35_999.050_29 - t * 0.000_153_7)).to_radians();
-    let e = 0.016_708_634 - t * (0.000_042_037 + t * 0.000_000_126_7);
-    let c = (1.914_602 - t * (0.004_817 + t * 0.000_014)) * m.sin()
-        + (0.019_993 - t * 0.000_101) * (2.0 * m).sin()
-        + 0.000_289 * (3.0 * m).sin();
-    let true_longitude = l0 + c;
-    let v = m + c.to_radians();
-    let r_au = 1.000_001_018 * (1.0 - e * e) / (1.0 + e * v.cos());
-    // These are the motions of the Earth–Moon barycentre; the Earth itself is
-    // displaced from it away from the Moon by 4671 km, which turns the Sun towards
-    // the Moon by up to 6.4″: Newcomb's lunar term 6.454″ sin D (Explanatory
-    // Supplement to the Astronomical Ephemeris, 1961, §3C), D the Moon's mean
-    // elongation (Meeus Eq. 47.2).
-    let d = (297.850_192_1 + 445_267.111_403_4 * t).to_radians();
-    let lunar = 6.454 / 3600.0 * d.sin();
-    // Apparent: nutation in longitude and the annual aberration, 20.4898″ / R.
-    let lambda = (true_longitude + lunar - 20.4898 / 3600.0 / r_au).to_radians() + nutation.dpsi_rad;
-    from_ecliptic(lambda, 0.0, r_au * ASTRONOMICAL_UNIT_KM, &nutation)
+    let arcsec = |x: f64| (x / 3600.0).to_radians();
+    // The Earth by VSOP87, turned around: the geometric Sun (Meeus ch. 25).
+    let (l, b, r_au) = earth::heliocentric(t / 10.0);
+    let theta = l + std::f64::consts::PI;
+    let beta = -b;
+    // Eq. 32.3: from VSOP87's dynamical equinox and ecliptic to FK5's.
+    let lambda_fk5 = theta - (1.397 * t + 0.000_31 * t * t).to_radians();
+    let theta = theta + arcsec(-0.090_33);
+    let beta = beta + arcsec(0.039_16 * (lambda_fk5.cos() - lambda_fk5.sin()));
+    // Apparent: nutation in longitude and the annual aberration, 20.4898″ / R
+    // (which also covers the Sun's light time).
+    let lambda = theta + nutation.dpsi_rad - arcsec(20.4898 / r_au);
+    from_ecliptic(lambda, beta, r_au * ASTRONOMICAL_UNIT_KM, &nutation)
 }
 
 /// The apparent geocentric Moon at `time` (Meeus ch. 47 with ch. 22's nutation).

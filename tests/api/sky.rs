@@ -74,7 +74,7 @@ fn compare(name: &str, body: fn(Instant) -> Body) -> Worst {
     worst
 }
 
-// Measured: direction 0.0078°, RA 0.0082°, Dec 0.0026°, distance 6.6e-5.
+// Measured: direction 0.00020°, RA 0.00022°, Dec 0.00008°, distance 2.4e-6.
 #[test]
 fn sun_matches_de421_1950_to_2050() {
     let worst = compare("sun", sky::sun);
