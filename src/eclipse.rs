@@ -217,4 +217,60 @@ mod tests {
         let exit = cut[0].umbra_exit.unwrap();
         assert!((exit.seconds_since(umbra_out)).abs() < 0.02, "{exit} against {umbra_out}");
     }
+
+    /// The eclipses of `tle` over `days` from `start` with the real Sun, each
+    /// event checked against a 1 s scan of the sunlit fraction.
+    fn checked_against_a_scan(tle: &str, start: &str, days: f64) -> Vec<Eclipse> {
+        let set = parse_tle(tle, true).unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        let start = Instant::parse_rfc3339(start).unwrap();
+        let span = days * 86_400.0;
+        let sun = |t: Instant| crate::sky::sun(t).position_teme_km;
+        let found = eclipses(&set, &propagator, sun, start, start.checked_add_seconds(span).unwrap()).unwrap();
+        let fraction = |t: f64| {
+            let time = start.checked_add_seconds(t).unwrap();
+            sunlit_fraction(&propagator.at(time).unwrap().position_km, &sun(time))
+        };
+        let offset = |i: Option<Instant>| i.map(|i| i.seconds_since(start));
+        let reference: Vec<(f64, bool)> =
+            scanned(|t| fraction(t) >= 1.0, span).into_iter().chain(scanned(|t| fraction(t) > 0.0, span)).collect();
+        let mut ours: Vec<f64> = found
+            .iter()
+            .flat_map(|e| [e.penumbra_entry, e.umbra_entry, e.umbra_exit, e.penumbra_exit])
+            .filter_map(offset)
+            .collect();
+        let mut theirs: Vec<f64> = reference.iter().map(|&(t, _)| t).collect();
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        assert_eq!(ours.len(), theirs.len(), "{ours:?} against {theirs:?}");
+        for (a, b) in ours.iter().zip(&theirs) {
+            assert!((a - b).abs() < 0.1, "{a} against {b}");
+        }
+        found
+    }
+
+    const INTELSAT_901: &str = "1 26824U 01024A   23184.62650263 -.00000195  00000+0  00000+0 0  9991\n\
+                                2 26824   0.0344 277.1105 0001318 192.7429   9.5756  1.00269622 80766";
+
+    #[test]
+    fn a_geostationary_satellite_is_eclipsed_near_the_equinoxes_only() {
+        // Around the September equinox: one eclipse a night, about 70 minutes of umbra.
+        let equinox = checked_against_a_scan(INTELSAT_901, "2023-09-22T00:00:00Z", 3.0);
+        assert_eq!(equinox.len(), 3);
+        for eclipse in &equinox {
+            let umbra = eclipse.umbra_exit.unwrap().seconds_since(eclipse.umbra_entry.unwrap());
+            assert!((60.0 * 60.0..72.0 * 60.0).contains(&umbra), "{umbra} s of umbra");
+        }
+        // At the June solstice the anti-solar direction stands 23° from the GEO
+        // ring, and the Earth seen from GEO is only 8.7° in radius.
+        assert!(checked_against_a_scan(INTELSAT_901, "2023-06-20T00:00:00Z", 3.0).is_empty());
+    }
+
+    #[test]
+    fn a_molniya_orbit_matches_the_scan() {
+        let meridian_7 = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
+                          2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585";
+        let found = checked_against_a_scan(meridian_7, "2023-07-05T00:00:00Z", 4.0);
+        assert!(!found.is_empty());
+    }
 }
