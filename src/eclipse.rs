@@ -65,9 +65,19 @@ pub fn eclipses(
     let states = propagator.states(&times)?;
     let grid: Vec<(f64, f64)> =
         states.iter().zip(&times).map(|(state, &t)| margins(&state.position_km, &sun_teme_km(t))).collect();
+    // Refinements start from the integrator state at the window's end nearer
+    // the epoch, so that a resonant orbit far from its epoch does not walk out
+    // from the epoch again for every evaluation.
+    let epoch = propagator.epoch();
+    let mut base = propagator.sampler();
+    if start >= epoch {
+        base.at(start)?;
+    } else if stop <= epoch {
+        base.at(stop)?;
+    }
     let at = |t: f64| -> Result<(f64, f64), PropagationError> {
         let instant = time(t);
-        Ok(margins(&propagator.at(instant)?.position_km, &sun_teme_km(instant)))
+        Ok(margins(&base.clone().at(instant)?.position_km, &sun_teme_km(instant)))
     };
 
     // Crossings of each margin: (time, entering).
@@ -153,55 +163,20 @@ mod tests {
         changes
     }
 
+    const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                       2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
     #[test]
     fn events_match_a_fine_scan_of_the_sunlit_fraction() {
-        let set = parse_tle(
-            "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
-             2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
-            true,
-        )
-        .unwrap();
-        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
-        // A Sun fixed far along a direction 20° from the orbit plane's normal
-        // would give no eclipses; one near the plane gives one a revolution.
+        // A Sun fixed far off near the orbit's plane: one eclipse a revolution.
         let sun = Vector::new(0.3, 0.9, 0.3).normalize() * 1.496e8;
-        let span = 6.0 * 3_600.0;
-        let found =
-            eclipses(&set, &propagator, |_| sun, set.epoch, set.epoch.checked_add_seconds(span).unwrap()).unwrap();
-        let fraction = |t: f64| {
-            let time = set.epoch.checked_add_seconds(t).unwrap();
-            sunlit_fraction(&propagator.at(time).unwrap().position_km, &sun)
-        };
-        let offset = |i: Option<Instant>| i.map(|i| i.seconds_since(set.epoch));
-        let penumbra = scanned(|t| fraction(t) >= 1.0, span);
-        let umbra = scanned(|t| fraction(t) > 0.0, span);
-        let mut entries: Vec<f64> = found.iter().filter_map(|e| offset(e.penumbra_entry)).collect();
-        let mut exits: Vec<f64> = found.iter().filter_map(|e| offset(e.penumbra_exit)).collect();
-        entries.extend(found.iter().filter_map(|e| offset(e.umbra_entry)));
-        exits.extend(found.iter().filter_map(|e| offset(e.umbra_exit)));
-        let mut reference_in: Vec<f64> =
-            penumbra.iter().chain(&umbra).filter(|(_, lit)| !lit).map(|&(t, _)| t).collect();
-        let mut reference_out: Vec<f64> =
-            penumbra.iter().chain(&umbra).filter(|(_, lit)| *lit).map(|&(t, _)| t).collect();
-        for list in [&mut entries, &mut exits, &mut reference_in, &mut reference_out] {
-            list.sort_by(f64::total_cmp);
-        }
+        let found = checked_against_a_scan(ISS, "2023-07-05T02:37:56Z", 0.25, |_| sun);
         assert!(found.len() >= 3, "{} eclipses", found.len());
-        assert_eq!(entries.len(), reference_in.len());
-        assert_eq!(exits.len(), reference_out.len());
-        for (ours, theirs) in entries.iter().zip(&reference_in).chain(exits.iter().zip(&reference_out)) {
-            assert!((ours - theirs).abs() < 0.1, "{ours} against {theirs}");
-        }
     }
 
     #[test]
     fn a_window_that_starts_or_ends_in_shadow_says_so() {
-        let set = parse_tle(
-            "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
-             2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
-            true,
-        )
-        .unwrap();
+        let set = parse_tle(ISS, true).unwrap();
         let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
         let sun = Vector::new(0.3, 0.9, 0.3).normalize() * 1.496e8;
         let day = set.epoch.checked_add_seconds(6.0 * 3_600.0).unwrap();
@@ -218,15 +193,14 @@ mod tests {
         assert!((exit.seconds_since(umbra_out)).abs() < 0.02, "{exit} against {umbra_out}");
     }
 
-    /// The eclipses of `tle` over `days` from `start` with the real Sun, each
-    /// event checked against a 1 s scan of the sunlit fraction.
-    fn checked_against_a_scan(tle: &str, start: &str, days: f64) -> Vec<Eclipse> {
+    /// The eclipses of `tle` over `days` from `start` with the Sun at `sun`,
+    /// each event checked against a 1 s scan of the sunlit fraction.
+    fn checked_against_a_scan(tle: &str, start: &str, days: f64, sun: impl Fn(Instant) -> Vector) -> Vec<Eclipse> {
         let set = parse_tle(tle, true).unwrap();
         let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
         let start = Instant::parse_rfc3339(start).unwrap();
         let span = days * 86_400.0;
-        let sun = |t: Instant| crate::sky::sun(t).position_teme_km;
-        let found = eclipses(&set, &propagator, sun, start, start.checked_add_seconds(span).unwrap()).unwrap();
+        let found = eclipses(&set, &propagator, &sun, start, start.checked_add_seconds(span).unwrap()).unwrap();
         let fraction = |t: f64| {
             let time = start.checked_add_seconds(t).unwrap();
             sunlit_fraction(&propagator.at(time).unwrap().position_km, &sun(time))
@@ -249,13 +223,17 @@ mod tests {
         found
     }
 
+    fn real_sun(time: Instant) -> Vector {
+        crate::sky::sun(time).position_teme_km
+    }
+
     const INTELSAT_901: &str = "1 26824U 01024A   23184.62650263 -.00000195  00000+0  00000+0 0  9991\n\
                                 2 26824   0.0344 277.1105 0001318 192.7429   9.5756  1.00269622 80766";
 
     #[test]
     fn a_geostationary_satellite_is_eclipsed_near_the_equinoxes_only() {
         // Around the September equinox: one eclipse a night, about 70 minutes of umbra.
-        let equinox = checked_against_a_scan(INTELSAT_901, "2023-09-22T00:00:00Z", 3.0);
+        let equinox = checked_against_a_scan(INTELSAT_901, "2023-09-22T00:00:00Z", 3.0, real_sun);
         assert_eq!(equinox.len(), 3);
         for eclipse in &equinox {
             let umbra = eclipse.umbra_exit.unwrap().seconds_since(eclipse.umbra_entry.unwrap());
@@ -263,14 +241,14 @@ mod tests {
         }
         // At the June solstice the anti-solar direction stands 23° from the GEO
         // ring, and the Earth seen from GEO is only 8.7° in radius.
-        assert!(checked_against_a_scan(INTELSAT_901, "2023-06-20T00:00:00Z", 3.0).is_empty());
+        assert!(checked_against_a_scan(INTELSAT_901, "2023-06-20T00:00:00Z", 3.0, real_sun).is_empty());
     }
 
     #[test]
     fn a_molniya_orbit_matches_the_scan() {
         let meridian_7 = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
                           2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585";
-        let found = checked_against_a_scan(meridian_7, "2023-07-05T00:00:00Z", 4.0);
+        let found = checked_against_a_scan(meridian_7, "2023-07-05T00:00:00Z", 4.0, real_sun);
         assert!(!found.is_empty());
     }
 }
