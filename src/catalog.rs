@@ -48,32 +48,32 @@ pub struct CatalogOptions {
     pub cancel: Cancel,
 }
 
-/// A catalog ready to propagate: each entry's set and propagator, or why it has
+/// A catalog ready to propagate: each entry's set (borrowed) and propagator, or why it has
 /// none. Made once, it is estimated ([`Catalog::positions_work`],
 /// [`Catalog::passes_work`]) and then propagated without building anything again.
 #[derive(Debug, Clone)]
-pub struct Catalog {
-    members: Vec<Result<Member, CatalogFailure>>,
+pub struct Catalog<'a> {
+    members: Vec<Result<Member<'a>, CatalogFailure>>,
     cancel: Cancel,
 }
 
 #[derive(Debug, Clone)]
-struct Member {
+struct Member<'a> {
     index: usize,
     line: usize,
-    set: ElementSet,
+    set: &'a ElementSet,
     propagator: Propagator,
 }
 
-impl Member {
+impl Member<'_> {
     fn failure(&self, error: &PropagationError) -> CatalogFailure {
         CatalogFailure { index: self.index, line: self.line, reason: error.to_string() }
     }
 }
 
-impl Catalog {
+impl<'a> Catalog<'a> {
     /// Builds every entry's propagator, on all cores of the current rayon pool.
-    pub fn new(entries: &[CatalogEntry], options: &CatalogOptions) -> Self {
+    pub fn new(entries: &'a [CatalogEntry], options: &CatalogOptions) -> Self {
         let members = entries
             .par_iter()
             .map(|entry| {
@@ -87,7 +87,7 @@ impl Catalog {
                     .with_opsmode(options.opsmode)
                     .with_max_days_from_epoch(options.max_days_from_epoch)
                     .with_cancel(options.cancel.clone());
-                Ok(Member { index: entry.index, line: entry.first_line, set: set.clone(), propagator })
+                Ok(Member { index: entry.index, line: entry.first_line, set, propagator })
             })
             .collect();
         Self { members, cancel: options.cancel.clone() }
@@ -103,7 +103,7 @@ impl Catalog {
         self.members.is_empty()
     }
 
-    fn ready(&self) -> impl Iterator<Item = &Member> {
+    fn ready(&self) -> impl Iterator<Item = &Member<'a>> {
         self.members.iter().filter_map(|m| m.as_ref().ok())
     }
 
@@ -198,7 +198,7 @@ impl Catalog {
     /// failures, and so is the whole when it was raised.
     fn each<T: Send>(
         &self,
-        work: impl Fn(&Member) -> Result<T, CatalogFailure> + Sync,
+        work: impl Fn(&Member<'a>) -> Result<T, CatalogFailure> + Sync,
     ) -> Result<Vec<Result<T, CatalogFailure>>, PropagationError> {
         let found: Vec<_> = self
             .members
