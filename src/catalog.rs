@@ -114,7 +114,7 @@ impl<'a> Catalog<'a> {
 
     /// The work of [`Catalog::passes`] from `start` to `stop`.
     pub fn passes_work(&self, start: Instant, stop: Instant) -> Work {
-        self.ready().map(|m| crate::passes::search_work(&m.set, &m.propagator, start, stop)).sum()
+        self.ready().map(|m| crate::passes::search_work(m.set, &m.propagator, start, stop)).sum()
     }
 
     /// About how many passes [`Catalog::passes`] from `start` to `stop` can find:
