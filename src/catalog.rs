@@ -182,7 +182,7 @@ impl<'a> Catalog<'a> {
         min_elevation_deg: f64,
     ) -> Result<Vec<Result<CatalogPasses, CatalogFailure>>, PropagationError> {
         self.each(|member| {
-            let found = crate::passes::passes(&member.set, &member.propagator, site, start, stop, min_elevation_deg)
+            let found = crate::passes::passes(member.set, &member.propagator, site, start, stop, min_elevation_deg)
                 .map_err(|e| member.failure(&e))?;
             Ok(CatalogPasses {
                 index: member.index,
