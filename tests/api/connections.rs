@@ -2,40 +2,18 @@
 //! with short timeouts set by flags so that every wait here is a few seconds.
 
 use std::io::{ErrorKind, Read, Write};
-use std::net::{TcpListener, TcpStream};
-use std::process::{Child, Command, Stdio};
+use std::net::TcpStream;
+use std::process::Command;
 use std::time::{Duration, Instant};
+
+use crate::process::Server;
 
 const BINARY: &str = env!("CARGO_BIN_EXE_satrack");
 
 /// How long any read here waits before the test fails instead of hanging.
 const PATIENCE: Duration = Duration::from_secs(10);
 
-struct Server {
-    child: Child,
-    port: u16,
-}
-
 impl Server {
-    fn start(extra: &[&str]) -> Self {
-        let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
-        let child = Command::new(BINARY)
-            .args(["--bind", &format!("127.0.0.1:{port}")])
-            .args(extra)
-            .env_remove("RUST_LOG")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let server = Self { child, port };
-        let deadline = Instant::now() + Duration::from_secs(20);
-        while TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(Instant::now() < deadline, "the server did not start");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        server
-    }
-
     fn connect(&self) -> TcpStream {
         let stream = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
         stream.set_read_timeout(Some(PATIENCE)).unwrap();
@@ -69,13 +47,6 @@ impl Server {
             std::thread::sleep(Duration::from_millis(20));
         }
         panic!("still running 15 s after SIGTERM");
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
     }
 }
 
@@ -176,7 +147,7 @@ fn post(path: &str, body: &str) -> Vec<u8> {
 
 #[test]
 fn a_half_sent_head_gets_408_and_is_closed_after_the_header_timeout() {
-    let server = Server::start(&["--header-read-timeout-s", "1", "--idle-timeout-s", "30"]);
+    let server = Server::start_quiet(&["--header-read-timeout-s", "1", "--idle-timeout-s", "30"]);
     let answer = server.exchange(b"POST /v1/elements HTTP/1.1\r\nHost: x\r\nContent-Ty");
     answer.problem(408);
     assert!(answer.took >= Duration::from_millis(900) && answer.took < Duration::from_secs(4), "{:?}", answer.took);
@@ -188,7 +159,7 @@ fn a_half_sent_head_gets_408_and_is_closed_after_the_header_timeout() {
 
 #[test]
 fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
-    let server = Server::start(&["--header-read-timeout-s", "30", "--idle-timeout-s", "1"]);
+    let server = Server::start_quiet(&["--header-read-timeout-s", "30", "--idle-timeout-s", "1"]);
     let mut stream = server.connect();
     for _ in 0..2 {
         stream.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
@@ -200,7 +171,7 @@ fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
 
 #[test]
 fn a_body_that_trickles_in_gets_408_after_the_body_timeout() {
-    let server = Server::start(&["--body-read-timeout-s", "1"]);
+    let server = Server::start_quiet(&["--body-read-timeout-s", "1"]);
     let mut stream = server.connect();
     let head = format!(
         "POST /v1/elements HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
@@ -229,7 +200,7 @@ fn a_body_that_trickles_in_gets_408_after_the_body_timeout() {
 
 #[test]
 fn a_declared_oversize_body_gets_413_at_once_and_never_100_continue() {
-    let server = Server::start(&["--max-body-bytes", "4096"]);
+    let server = Server::start_quiet(&["--max-body-bytes", "4096"]);
     for expect in ["", "Expect: 100-continue\r\n"] {
         let mut stream = server.connect();
         let head = format!(
@@ -249,7 +220,7 @@ fn a_declared_oversize_body_gets_413_at_once_and_never_100_continue() {
 
 #[test]
 fn past_the_connection_limit_new_connections_get_503_and_healthz_answers_again_when_they_drop() {
-    let server = Server::start(&["--max-connections", "4", "--header-read-timeout-s", "30"]);
+    let server = Server::start_quiet(&["--max-connections", "4", "--header-read-timeout-s", "30"]);
     // Lets the server see every connection opened or closed so far (start's own
     // probe included) before the next step counts on it.
     let settle = || std::thread::sleep(Duration::from_millis(300));
@@ -284,7 +255,7 @@ fn past_the_connection_limit_new_connections_get_503_and_healthz_answers_again_w
 
 #[test]
 fn requests_hyper_rejects_by_itself_get_problem_documents() {
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     for (raw, status) in [
         (b"GE T /healthz HTTP/1.1\r\nHost: x\r\n\r\n".to_vec(), 400),
         (b"GET /healthz HTTP/1.1\r\nHost: x\r\nno colon here\r\n\r\n".to_vec(), 400),
@@ -301,7 +272,7 @@ fn requests_hyper_rejects_by_itself_get_problem_documents() {
 
 #[test]
 fn sigterm_with_an_idle_connection_exits_0_at_once() {
-    let server = Server::start(&["--drain-timeout-s", "5", "--idle-timeout-s", "60"]);
+    let server = Server::start_quiet(&["--drain-timeout-s", "5", "--idle-timeout-s", "60"]);
     let mut idle = server.connect();
     idle.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
     assert_eq!(read_response(&mut idle).status, 200);
@@ -328,7 +299,7 @@ fn stall_with_unread_responses(server: &Server, count: usize) -> TcpStream {
 
 #[test]
 fn sigterm_with_an_unread_large_response_exits_0_by_the_drain_deadline() {
-    let server = Server::start(&["--drain-timeout-s", "2", "--write-timeout-s", "60"]);
+    let server = Server::start_quiet(&["--drain-timeout-s", "2", "--write-timeout-s", "60"]);
     let _stalled = stall_with_unread_responses(&server, 400);
     std::thread::sleep(Duration::from_millis(500));
     let (took, success) = server.terminate();
@@ -338,7 +309,7 @@ fn sigterm_with_an_unread_large_response_exits_0_by_the_drain_deadline() {
 
 #[test]
 fn responses_the_client_does_not_read_are_dropped_after_the_write_timeout() {
-    let server = Server::start(&["--write-timeout-s", "1"]);
+    let server = Server::start_quiet(&["--write-timeout-s", "1"]);
     let mut stream = stall_with_unread_responses(&server, 400);
     // Long enough for the server's writes to stall past their timeout.
     std::thread::sleep(Duration::from_secs(3));
@@ -349,7 +320,7 @@ fn responses_the_client_does_not_read_are_dropped_after_the_write_timeout() {
 
 #[test]
 fn junk_methods_do_not_grow_metrics_and_disconnects_leave_the_gauge_and_are_counted() {
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let mut stream = server.connect();
     for i in 0..2_000 {
         stream.write_all(format!("JUNK{i} /healthz HTTP/1.1\r\nHost: x\r\n\r\n").as_bytes()).unwrap();
@@ -400,4 +371,25 @@ fn help_lists_the_connection_flags_with_their_environment_variables() {
         let env = format!("SATRACK_{}", name.to_uppercase().replace('-', "_"));
         assert!(help.contains(&format!("--{name}")) && help.contains(&env), "--{name} / {env} missing from --help");
     }
+}
+
+#[test]
+fn a_body_that_trickles_in_holds_no_compute_slot() {
+    // One compute slot: were the trickling body holding it, the next request
+    // would be shed with 503.
+    let server = Server::start_quiet(&["--body-read-timeout-s", "5", "--concurrency-limit", "1"]);
+    let mut stream = server.connect();
+    let head = format!(
+        "POST /v1/elements HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{}",
+        ELEMENTS.len(),
+        &ELEMENTS[..10]
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let request = format!(
+        "POST /v1/elements HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{ELEMENTS}",
+        ELEMENTS.len()
+    );
+    assert_eq!(server.exchange(request.as_bytes()).status, 200);
+    drop(stream);
 }

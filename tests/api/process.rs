@@ -17,14 +17,25 @@ pub struct Server {
 }
 
 impl Server {
+    /// The binary with `extra` flags, its output kept for the tests that read it.
     pub fn start(extra: &[&str]) -> Self {
+        Self::launch(extra, Stdio::piped)
+    }
+
+    /// The binary with `extra` flags, its output dropped (for tests that make it
+    /// log more than a pipe holds).
+    pub fn start_quiet(extra: &[&str]) -> Self {
+        Self::launch(extra, Stdio::null)
+    }
+
+    fn launch(extra: &[&str], output: fn() -> Stdio) -> Self {
         let port = free_port();
         let child = Command::new(BINARY)
             .args(["--bind", &format!("127.0.0.1:{port}")])
             .args(extra)
             .env_remove("RUST_LOG")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
+            .stdout(output())
+            .stderr(output())
             .spawn()
             .unwrap();
         let server = Self { child, port };
