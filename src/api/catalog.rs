@@ -15,8 +15,7 @@ use super::error::{ApiError, ApiJson};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
 use super::passes::PassDto;
 use super::source::{
-    EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, elevation_mask,
-    parse_time,
+    EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
@@ -159,10 +158,9 @@ struct CheckedCatalogPasses {
 impl CatalogPassesRequest {
     /// Checks the station, the mask and the window against `limits`.
     fn check(&self, limits: &Limits) -> Result<CheckedCatalogPasses, ApiError> {
-        self.observer.validate("/observer")?;
-        elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
+        let site = self.observer.station(self.earth, self.min_elevation_deg)?;
         let (start, stop) = Window::check_from(&self.start, self.duration_s, limits.max_catalog_pass_days)?;
-        Ok(CheckedCatalogPasses { site: self.observer.site(self.earth.into()), start, stop })
+        Ok(CheckedCatalogPasses { site, start, stop })
     }
 }
 

@@ -9,7 +9,7 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson};
-use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, elevation_mask, orbit_request};
+use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use crate::config::Limits;
 use crate::frames::Site;
 use crate::passes::{Pass, passes, search_samples, search_work};
@@ -51,10 +51,9 @@ struct CheckedPasses {
 impl PassesRequest {
     /// Checks the station, the mask and the window against `limits`.
     fn check(&self, limits: &Limits) -> Result<CheckedPasses, ApiError> {
-        self.observer.validate("/observer")?;
-        elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
+        let site = self.observer.station(self.earth, self.min_elevation_deg)?;
         let window = Window::check(self.start.as_deref(), self.duration_s, limits.max_pass_days)?;
-        Ok(CheckedPasses { site: self.observer.site(self.earth.into()), window })
+        Ok(CheckedPasses { site, window })
     }
 }
 

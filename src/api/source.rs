@@ -426,6 +426,17 @@ pub struct Observer {
 }
 
 impl Observer {
+    /// The observer of a pass search (`/observer`) as a site on `earth`, with its
+    /// elevation mask (`/min_elevation_deg`) checked too.
+    ///
+    /// # Errors
+    /// 422 naming the field.
+    pub fn station(&self, earth: EarthName, min_elevation_deg: f64) -> Result<crate::frames::Site, ApiError> {
+        self.validate("/observer")?;
+        elevation_mask(min_elevation_deg, "/min_elevation_deg")?;
+        Ok(self.site(earth.into()))
+    }
+
     /// The observer as a site on `earth`.
     pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
         crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
