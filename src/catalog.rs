@@ -250,17 +250,18 @@ impl<'a> Catalog<'a> {
         let mut failures = Vec::new();
         for (at, result) in found.iter().enumerate() {
             match result {
-                Ok(Some(sighting)) => order.push((highest_first(sighting.look.elevation_deg), at)),
+                Ok(Some(sighting)) => {
+                    let elevation_deg = sighting.look.elevation_deg;
+                    order.push((elevation_band(elevation_deg), highest_first(elevation_deg), at));
+                }
                 Ok(None) => {}
                 Err(failure) => failures.push(failure.clone()),
             }
         }
-        // `found` is in catalog order, so a sighting's place in it breaks ties
-        // by index. The sort is the one step that is not per set: on all cores too.
-        order.par_sort_unstable();
+        sort_highest_first(&mut order);
         let sightings = order
             .into_iter()
-            .filter_map(|(_, at)| std::mem::replace(&mut found[at], Ok(None)).ok().flatten())
+            .filter_map(|(_, _, at)| std::mem::replace(&mut found[at], Ok(None)).ok().flatten())
             .collect();
         Ok(Overhead { sightings, failures })
     }
@@ -393,6 +394,24 @@ impl<'a> Catalog<'a> {
         if self.cancel.is_cancelled() { Err(PropagationError::Cancelled) } else { Ok(found) }
     }
 }
+/// Sorts sightings' (band, exact key, place) highest first, ties by place. A
+/// comparison sort of the whole catalog cost a third of the overhead; instead
+/// a radix sort by the 16-bit band (two passes), then each band, a handful of
+/// sightings, by the exact key and the place.
+fn sort_highest_first(order: &mut [(u16, u64, usize)]) {
+    radsort::sort_by_key(order, |&(band, _, _)| band);
+    for band in order.chunk_by_mut(|a, b| a.0 == b.0) {
+        band.sort_unstable();
+    }
+}
+
+/// The 1/360° band of an elevation, higher elevations in lower bands: a
+/// coarse sort key that fits 16 bits (the saturating cast puts anything out
+/// of [−90°, 90°] in the end bands).
+fn elevation_band(elevation_deg: f64) -> u16 {
+    ((90.0 - elevation_deg) * 360.0) as u16
+}
+
 /// A sort key that puts higher elevations first: the IEEE 754 total order of
 /// the value's bits (sign flipped for positives, all bits for negatives), reversed.
 fn highest_first(elevation_deg: f64) -> u64 {
@@ -412,4 +431,47 @@ pub struct CatalogPasses {
     pub norad_id: u64,
     /// Its passes, in time order (see [`crate::passes::passes`]).
     pub passes: Vec<Pass>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::parse_catalog;
+    use crate::propagate::{Model, Opsmode};
+
+    /// Equal elevations (the same set three times) keep catalog order, and
+    /// elevations a hair apart inside one 1/360° band, or either side of a
+    /// band's edge, still come highest first.
+    #[test]
+    fn overhead_order_is_exact_within_and_across_bands() {
+        let iss = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                   2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n";
+        let gps = "1 41019U 15062A   23185.34937224 -.00000035  00000+0  00000+0 0  9999\n\
+                   2 41019  56.1073  72.7422 0087088 221.4946 137.8968  2.00562186 56195\n";
+        let entries = parse_catalog(&[gps, iss, gps, iss, iss].concat(), true);
+        let options = CatalogOptions {
+            model: Model::Sgp4,
+            opsmode: Opsmode::Afspc,
+            max_days_from_epoch: 3650.0,
+            cancel: Cancel::new(),
+        };
+        let catalog = Catalog::new(&entries, &options);
+        let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
+        let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let found = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();
+        let order: Vec<usize> = found.sightings.iter().map(|s| s.position.index).collect();
+        let (gps_el, iss_el) = (found.sightings[0].look.elevation_deg, found.sightings[4].look.elevation_deg);
+        let expected = if gps_el > iss_el { [0, 2, 1, 3, 4] } else { [1, 3, 4, 0, 2] };
+        assert_eq!(order, expected, "GPS at {gps_el}°, ISS at {iss_el}°");
+
+        let mut keys: Vec<(u16, u64, usize)> =
+            [10.0, 10.0 + 1e-12, 10.0 - 1e-12, 10.0 + 1.0 / 360.0, -90.0, 90.0, 10.0]
+                .iter()
+                .enumerate()
+                .map(|(at, &el)| (elevation_band(el), highest_first(el), at))
+                .collect();
+        sort_highest_first(&mut keys);
+        let sorted: Vec<usize> = keys.iter().map(|&(_, _, at)| at).collect();
+        assert_eq!(sorted, [5, 3, 1, 0, 6, 2, 4]);
+    }
 }

@@ -226,6 +226,16 @@ pub fn azimuth_deg(east: f64, north: f64) -> f64 {
     if azimuth >= 360.0 { 0.0 } else { azimuth }
 }
 
+/// Elevation in degrees of a line of sight with up component `up` and
+/// horizontal length `horizontal` ≥ 0: atan(up / horizontal), which for a
+/// non-negative denominator is what atan2 gives bit for bit (libm's atan2 is
+/// this atan behind its quadrant logic, half its cost), and ±90° at the zenith
+/// or nadir, where the quotient is infinite.
+#[inline]
+fn elevation_deg(up: f64, horizontal: f64) -> f64 {
+    libm::atan(up / horizontal).to_degrees()
+}
+
 /// A ground site with its ECEF position and local east-north-up axes, computed
 /// once so that look angles cost a few dot products per sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -271,7 +281,7 @@ impl Site {
         let (e, n, u) = (enu.x, enu.y, enu.z);
         LookAngles {
             azimuth_deg: azimuth_deg(e, n),
-            elevation_deg: libm::atan2(u, (e * e + n * n).sqrt()).to_degrees(),
+            elevation_deg: elevation_deg(u, (e * e + n * n).sqrt()),
             range_km: range,
             range_rate_km_s: rho.dot(v_ecef) / range,
         }
@@ -292,7 +302,7 @@ impl Site {
         let horizontal2 = e * e + n * n;
         let look = LookAngles {
             azimuth_deg: azimuth_deg(e, n),
-            elevation_deg: libm::atan2(u, horizontal2.sqrt()).to_degrees(),
+            elevation_deg: elevation_deg(u, horizontal2.sqrt()),
             range_km: range,
             range_rate_km_s: rho.dot(v_ecef) / range,
         };
