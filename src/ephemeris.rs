@@ -192,6 +192,7 @@ mod tests {
     /// functions give: the rotation of the Sun, the phase angle, the magnitude.
     #[test]
     fn the_seen_lighting_matches_the_plain_formulas() {
+        use crate::frames::position_teme_to_ecef;
         use crate::magnitude::{magnitude, phase_angle_deg};
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
         let sun = Vector::new(-2.0e7, 1.45e8, 6.0e7);
@@ -210,7 +211,7 @@ mod tests {
                 subpoint: Earth::Wgs84.subpoint(&position_km),
                 look: Some(site.look_angles(&position_km, &velocity_km_s)),
             };
-            let (sun_ecef, _) = teme_to_ecef(&sun, &Vector::zeros(), gmst);
+            let sun_ecef = position_teme_to_ecef(&sun, gmst);
             assert!((earth_fixed(&sun, &p) - sun_ecef).norm() < 1e-6, "{k}");
             let lit = lighting(&p, &sun, Some(&site), Some(-1.8));
             let seen = lit.seen.unwrap();

@@ -49,6 +49,14 @@ pub fn teme_to_ecef(position_km: &Vector, velocity_km_s: &Vector, gmst_rad: f64)
     EarthRotation::new(gmst_rad).teme_to_ecef(position_km, velocity_km_s)
 }
 
+/// A TEME position alone in ECEF at sidereal angle `gmst_rad`: the rotation
+/// of [`teme_to_ecef`], for what has no velocity asked of it (the Sun, the
+/// Moon), and with −`gmst_rad`, an ECEF position in TEME.
+#[inline]
+pub fn position_teme_to_ecef(position_km: &Vector, gmst_rad: f64) -> Vector {
+    EarthRotation::new(gmst_rad).position(position_km)
+}
+
 /// [`teme_to_ecef`] at one sidereal angle, its sine and cosine computed once
 /// for the many states of a catalog at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,11 +76,21 @@ impl EarthRotation {
     /// A TEME state in ECEF, as [`teme_to_ecef`] gives it.
     #[inline]
     pub fn teme_to_ecef(&self, position_km: &Vector, velocity_km_s: &Vector) -> (Vector, Vector) {
-        let (sin, cos) = (self.sin, self.cos);
-        let rotate = |v: &Vector| Vector::new(cos * v.x + sin * v.y, -sin * v.x + cos * v.y, v.z);
-        let r = rotate(position_km);
-        let v = rotate(velocity_km_s) - Vector::new(-EARTH_ROTATION_RAD_S * r.y, EARTH_ROTATION_RAD_S * r.x, 0.0);
+        let r = self.position(position_km);
+        let v =
+            self.position(velocity_km_s) - Vector::new(-EARTH_ROTATION_RAD_S * r.y, EARTH_ROTATION_RAD_S * r.x, 0.0);
         (r, v)
+    }
+
+    /// A TEME position in ECEF, as [`position_teme_to_ecef`] gives it.
+    #[inline]
+    pub fn position(&self, position_km: &Vector) -> Vector {
+        let (sin, cos) = (self.sin, self.cos);
+        Vector::new(
+            cos * position_km.x + sin * position_km.y,
+            -sin * position_km.x + cos * position_km.y,
+            position_km.z,
+        )
     }
 }
 

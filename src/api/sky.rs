@@ -15,7 +15,7 @@ use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
 use super::source::{Observer, parse_time};
-use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, teme_to_ecef};
+use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::geo::footprint::MAX_VERTICES;
 use crate::geo::terminator::night;
 use crate::sky::{self, Body, CHECKED_YEARS};
@@ -41,11 +41,6 @@ fn sky_time(text: &str, pointer: &str) -> Result<Instant, ApiError> {
         )));
     }
     Ok(time)
-}
-
-/// The Sun's position in ECEF at `time`: TEME turned by GMST, as for satellites.
-fn earth_fixed(body: &Body, time: Instant) -> Vector {
-    teme_to_ecef(&body.position_teme_km, &Vector::zeros(), time.gmst_rad()).0
 }
 
 fn default_points() -> usize {
@@ -119,7 +114,7 @@ pub async fn compute_terminator(
             "/points",
             "ask for fewer points",
         )?;
-        let sun = earth_fixed(&sky::sun(time), time);
+        let sun = position_teme_to_ecef(&sky::sun(time).position_teme_km, time.gmst_rad());
         let subsolar = ecef_to_geodetic(&sun);
         let header = json!({
             "time": time.to_string(),
@@ -189,7 +184,7 @@ pub struct SkyBody {
 
 impl SkyBody {
     fn new(body: &Body, time: Instant, site: Option<&Site>) -> Self {
-        let ecef = earth_fixed(body, time);
+        let ecef = position_teme_to_ecef(&body.position_teme_km, time.gmst_rad());
         let subpoint = ecef_to_geodetic(&ecef);
         let look = site.map(|site| site.look_angles(&ecef, &Vector::zeros()));
         Self {

@@ -24,7 +24,7 @@
 use super::roots::{bracketed_root, brent_maximum};
 use super::{Look, Pass, PassEnds, Search};
 use crate::elements::ElementSet;
-use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, teme_to_ecef};
+use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::magnitude::{magnitude, phase_angle_deg};
 use crate::propagate::{PropagationError, Propagator};
 use crate::shadow::shadow_margin;
@@ -217,14 +217,13 @@ impl Search<'_> {
     /// The observer's Sun elevation at `t` from `observer`, degrees.
     fn sun_elevation_deg(&self, lighting: &Lighting<'_>, observer: &Site, t: f64) -> f64 {
         let time = self.elevation.time(t);
-        let (sun, _) = teme_to_ecef(&lighting.sun.at(time), &Vector::zeros(), time.gmst_rad());
-        observer.elevation_deg(&sun)
+        observer.elevation_deg(&position_teme_to_ecef(&lighting.sun.at(time), time.gmst_rad()))
     }
 
     /// The observer's position in TEME at `t`, km.
     fn site_teme(&self, t: f64) -> Vector {
         let gmst = self.elevation.time(t).gmst_rad();
-        teme_to_ecef(&self.elevation.site.position_km, &Vector::zeros(), -gmst).0
+        position_teme_to_ecef(&self.elevation.site.position_km, -gmst)
     }
 
     /// The Sun margin at `t`: non-negative while the Sun allows a sighting.
