@@ -259,10 +259,14 @@ impl<'a> Catalog<'a> {
             }
         }
         sort_highest_first(&mut order);
-        let sightings = order
-            .into_iter()
-            .filter_map(|(_, _, at)| std::mem::replace(&mut found[at], Ok(None)).ok().flatten())
-            .collect();
+        // Sized once: a filter_map's collect cannot know its length, and grew
+        // the vector by copies.
+        let mut sightings = Vec::with_capacity(order.len());
+        for (_, _, at) in order {
+            if let Ok(Some(sighting)) = std::mem::replace(&mut found[at], Ok(None)) {
+                sightings.push(sighting);
+            }
+        }
         Ok(Overhead { sightings, failures })
     }
 
