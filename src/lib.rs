@@ -31,6 +31,8 @@
 //!   with the fastest azimuth turn.
 //! * [`catalog`]: whole catalogs, positions at one time (and what a station
 //!   sees of them) or passes over stations, on all cores (whichever rayon pool the caller runs them in).
+//! * [`formats`]: KML (Google Earth) and CZML (CesiumJS) answers, written as
+//!   they are made.
 //! * [`eclipse`]: entries into and exits from the Earth's penumbra and umbra.
 //! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
@@ -54,6 +56,7 @@ pub mod doppler;
 pub mod eclipse;
 pub mod elements;
 pub mod ephemeris;
+pub mod formats;
 pub mod frames;
 pub mod geo;
 pub mod magnitude;
