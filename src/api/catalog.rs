@@ -14,8 +14,9 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
+use super::format::offered_formats;
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
-use super::passes::{PassDto, check_lighting};
+use super::passes::{PassDto, PassesFormat, check_lighting};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
@@ -63,7 +64,16 @@ catalog_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.8e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PositionsFormat,
     }
+}
+
+offered_formats! {
+    /// The encodings of a catalog's positions (JSON is GeoJSON here).
+    pub enum PositionsFormat {}
 }
 
 /// A [`PositionsRequest`] whose fields are checked.
@@ -282,6 +292,10 @@ catalog_request! {
         #[serde(default)]
         #[schema(minimum = -30.0, maximum = 30.0, example = -1.8)]
         pub standard_magnitude: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PassesFormat,
     }
 }
 

@@ -29,12 +29,13 @@ use std::task::{Context, Poll};
 use std::time::Duration;
 
 use axum::body::{Body, Bytes, HttpBody};
-use axum::http::{HeaderValue, header};
+use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 
 use super::error::ApiError;
+use super::format::{Format, filename};
 use crate::config::{Config, Limits};
 use crate::work::{Cancel, Work};
 
@@ -176,10 +177,29 @@ impl Job {
 
 type Encoder = Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + Send>;
 
-/// An answer that has yet to be encoded: its media type and what writes it.
+/// An answer that has yet to be encoded: its media type, the file name it is
+/// saved as (if it is a download), and what writes it.
 pub struct Encoded {
-    content_type: &'static str,
+    head: Meta,
     encode: Encoder,
+}
+
+/// The headers that describe an answer's body.
+struct Meta {
+    content_type: &'static str,
+    /// `Content-Disposition: attachment; filename="…"`, for the formats other than JSON.
+    disposition: Option<HeaderValue>,
+}
+
+impl Meta {
+    fn headers(&self) -> HeaderMap {
+        let mut headers = HeaderMap::new();
+        headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(self.content_type));
+        if let Some(disposition) = &self.disposition {
+            headers.insert(header::CONTENT_DISPOSITION, disposition.clone());
+        }
+        headers
+    }
 }
 
 impl Encoded {
@@ -195,9 +215,21 @@ impl Encoded {
 
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
         Self {
-            content_type,
+            head: Meta { content_type, disposition: None },
             encode: Box::new(move |out| serde_json::to_writer(out, &value).map_err(std::io::Error::other)),
         }
+    }
+
+    /// A download in `format`, saved as `stem` with the format's extension
+    /// ([`filename`]), written by `encode` as the answer streams out.
+    pub fn file(
+        format: Format,
+        stem: &str,
+        encode: impl FnOnce(&mut dyn Write) -> std::io::Result<()> + Send + 'static,
+    ) -> Self {
+        // The name has only characters a quoted parameter takes as they are.
+        let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{}\"", filename(stem, format))).ok();
+        Self { head: Meta { content_type: format.media_type(), disposition }, encode: Box::new(encode) }
     }
 }
 
@@ -213,9 +245,9 @@ impl Drop for CancelOnDrop {
 
 enum Head {
     /// The whole answer, which fitted in one chunk.
-    Complete(&'static str, Vec<u8>),
+    Complete(Meta, Vec<u8>),
     /// The first chunk of an answer that follows through the channel.
-    Streaming(&'static str, Bytes),
+    Streaming(Meta, Bytes),
 }
 
 enum Chunk {
@@ -282,7 +314,7 @@ pub async fn compute(
         };
         let mut writer = ChunkWriter {
             buffer: Vec::with_capacity(CHUNK_BYTES + 1024),
-            head: Some((head_tx, encoded.content_type)),
+            head: Some((head_tx, encoded.head)),
             tx,
             handle,
             write_timeout: runner.write_timeout,
@@ -298,12 +330,10 @@ pub async fn compute(
         }
     });
     match tokio::time::timeout(timeout + Duration::from_secs(1), head_rx).await {
-        Ok(Ok(Ok(Head::Complete(content_type, body)))) => {
-            Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(content_type))], body).into_response())
-        }
-        Ok(Ok(Ok(Head::Streaming(content_type, first)))) => {
+        Ok(Ok(Ok(Head::Complete(meta, body)))) => Ok((meta.headers(), body).into_response()),
+        Ok(Ok(Ok(Head::Streaming(meta, first)))) => {
             let body = Streamed { first: Some(first), rx, done: false };
-            Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(content_type))], Body::new(body)).into_response())
+            Ok((meta.headers(), Body::new(body)).into_response())
         }
         Ok(Ok(Err(error))) => Err(error),
         Ok(Err(_)) => Err(ApiError::internal()),
@@ -325,7 +355,7 @@ fn timed_out(timeout: Duration) -> ApiError {
 /// through the channel, each waiting at most `write_timeout` for room.
 struct ChunkWriter {
     buffer: Vec<u8>,
-    head: Option<(oneshot::Sender<Result<Head, ApiError>>, &'static str)>,
+    head: Option<(oneshot::Sender<Result<Head, ApiError>>, Meta)>,
     tx: mpsc::Sender<Chunk>,
     handle: tokio::runtime::Handle,
     write_timeout: Duration,
@@ -347,18 +377,18 @@ impl ChunkWriter {
     fn flush_chunk(&mut self) -> std::io::Result<()> {
         let chunk = Bytes::from(std::mem::replace(&mut self.buffer, Vec::with_capacity(CHUNK_BYTES + 1024)));
         match self.head.take() {
-            Some((head, content_type)) => head
-                .send(Ok(Head::Streaming(content_type, chunk)))
+            Some((head, meta)) => head
+                .send(Ok(Head::Streaming(meta, chunk)))
                 .map_err(|_| std::io::Error::new(std::io::ErrorKind::BrokenPipe, "the client went away")),
             None => self.send(Chunk::Data(chunk)),
         }
     }
 
     fn finish(&mut self) -> std::io::Result<()> {
-        if let Some((head, content_type)) = self.head.take() {
+        if let Some((head, meta)) = self.head.take() {
             let body = std::mem::take(&mut self.buffer);
             self.held.clear();
-            let _ = head.send(Ok(Head::Complete(content_type, body)));
+            let _ = head.send(Ok(Head::Complete(meta, body)));
             return Ok(());
         }
         if !self.buffer.is_empty() {

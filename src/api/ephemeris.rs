@@ -10,6 +10,7 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
+use super::format::offered_formats;
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
@@ -66,7 +67,16 @@ orbit_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: EphemerisFormat,
     }
+}
+
+offered_formats! {
+    /// The encodings of an ephemeris.
+    pub enum EphemerisFormat {}
 }
 
 /// The range of a standard magnitude: brighter than any satellite to fainter

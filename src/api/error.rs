@@ -421,7 +421,10 @@ fn shape_error(pointer: String, error: &serde_json::Error) -> InputError {
         .into_iter()
         .find_map(|prefix| quoted(prefix).map(|field| (prefix, field)));
     let Some((prefix, field)) = field else {
-        return InputError::at(pointer, text);
+        return match quoted("unknown variant `") {
+            Some(value) => InputError::at(pointer.clone(), unknown_value(&pointer, value, message)),
+            None => InputError::at(pointer, text),
+        };
     };
     if prefix != "unknown field `" {
         return InputError::at(format!("{pointer}/{}", escape_pointer(field)), text);
@@ -440,6 +443,20 @@ fn shape_error(pointer: String, error: &serde_json::Error) -> InputError {
         message.push_str(&format!(" (the fields here: {})", expected.join(", ")));
     }
     InputError::at(pointer, message)
+}
+
+/// The message of a string outside an enumeration: serde lists the values it
+/// takes as it lists fields.
+fn unknown_value(pointer: &str, value: &str, message: &str) -> String {
+    let expected: Vec<&str> = message
+        .split_once("expected ")
+        .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
+        .unwrap_or_default();
+    let expected = expected.join(", ");
+    if pointer == "/format" {
+        return format!("unknown value \"{value}\": this endpoint offers the formats {expected}");
+    }
+    format!("unknown value \"{value}\": the values here are {expected}")
 }
 
 /// The expected field `field` most likely stands for: the closest by edit

@@ -13,6 +13,7 @@ use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
+use super::format::offered_formats;
 use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
@@ -61,7 +62,16 @@ orbit_request! {
         /// present ("sunlit", "penumbra", "umbra"), instead of one feature.
         #[serde(default)]
         pub split_by_illumination: bool,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: GeometryFormat,
     }
+}
+
+offered_formats! {
+    /// The encodings of a ground track or a footprint (JSON is GeoJSON here).
+    pub enum GeometryFormat {}
 }
 
 impl GroundTrackRequest {
@@ -214,6 +224,10 @@ orbit_request! {
         /// Earth model: WGS84 (boundary solved on the ellipsoid) or the thesis' sphere.
         #[serde(default)]
         pub earth: EarthName,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: GeometryFormat,
     }
 }
 

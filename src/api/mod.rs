@@ -13,6 +13,7 @@ pub mod eclipses;
 pub mod elements;
 pub mod ephemeris;
 pub mod error;
+pub mod format;
 pub mod geojson;
 pub mod geometry;
 pub mod metrics;

@@ -12,6 +12,7 @@ use super::compute::{Encoded, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::InputError;
 use super::error::{ApiError, ApiJson};
+use super::format::offered_formats;
 use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::config::Limits;
@@ -92,7 +93,16 @@ orbit_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PassesFormat,
     }
+}
+
+offered_formats! {
+    /// The encodings of a pass schedule (`/v1/passes` and `/v1/catalog-passes`).
+    pub enum PassesFormat {}
 }
 
 /// The default Sun limit of a visible pass: civil twilight's end.

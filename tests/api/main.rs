@@ -8,6 +8,7 @@ mod connections;
 mod cost;
 mod doppler;
 mod elements;
+mod formats;
 mod geometry;
 mod land;
 mod lighting;

@@ -1,0 +1,132 @@
+//! The `format` field: which encoding an answer is written in.
+//!
+//! Every endpoint that offers more than JSON has its own enum of the formats it
+//! offers, made by [`offered_formats`], so that its OpenAPI schema lists exactly
+//! those values and a format it does not offer is refused when the body is read
+//! (a 422 at `/format` that lists the values it takes). Each converts into
+//! [`Format`], which knows the media type and the file extension.
+
+/// An encoding of an answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// JSON (or GeoJSON, where the endpoint answers with it).
+    Json,
+    /// RFC 4180 CSV with a header row.
+    Csv,
+    /// CCSDS OEM 2.0 in KVN (CCSDS 502.0-B-3).
+    Oem,
+    /// RFC 5545 iCalendar.
+    Ics,
+    /// OGC KML 2.2, as Google Earth reads it.
+    Kml,
+    /// CesiumJS' CZML, a JSON document of packets.
+    Czml,
+}
+
+impl Format {
+    /// The format's name, as the `format` field spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Json => "json",
+            Self::Csv => "csv",
+            Self::Oem => "oem",
+            Self::Ics => "ics",
+            Self::Kml => "kml",
+            Self::Czml => "czml",
+        }
+    }
+
+    /// The `Content-Type` of an answer in this format.
+    ///
+    /// OEM: IANA registers no media type for CCSDS messages and CCSDS 502.0-B-3
+    /// names none, so an unregistered `application/ccsds-oem` would be a name
+    /// of our own making in the standards tree (RFC 6838 §3.1 reserves it for
+    /// registered types). A KVN message is ASCII text (502.0-B-3 §7.2), which
+    /// is what `text/plain; charset=us-ascii` says, and every tool shows it.
+    pub fn media_type(self) -> &'static str {
+        match self {
+            Self::Json | Self::Czml => "application/json",
+            // RFC 4180 §3 and RFC 7111: `header` says whether a header row comes first.
+            Self::Csv => "text/csv; charset=utf-8; header=present",
+            Self::Oem => "text/plain; charset=us-ascii",
+            Self::Ics => "text/calendar; charset=utf-8",
+            Self::Kml => "application/vnd.google-earth.kml+xml",
+        }
+    }
+
+    /// The extension of a file in this format, without its dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Json => "json",
+            Self::Csv => "csv",
+            Self::Oem => "oem",
+            Self::Ics => "ics",
+            Self::Kml => "kml",
+            Self::Czml => "czml",
+        }
+    }
+}
+
+/// Declares an endpoint's format enum: `json` (the default) and the variants
+/// listed, each with its name, converting into [`Format`].
+///
+/// It reads from a string only, so that any other JSON value there is a 422
+/// as well (serde_json reads a unit enum from a number as a syntax error).
+macro_rules! offered_formats {
+    ($(#[$meta:meta])* pub enum $name:ident { $($(#[$vmeta:meta])* $variant:ident = $text:literal),* $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, utoipa::ToSchema)]
+        #[schema(rename_all = "lowercase")]
+        pub enum $name {
+            /// JSON, the default.
+            #[default]
+            Json,
+            $($(#[$vmeta])* $variant),*
+        }
+
+        impl $name {
+            const NAMES: &[&str] = &["json", $($text),*];
+            const ALL: &[Self] = &[Self::Json, $(Self::$variant),*];
+        }
+
+        impl<'de> serde::Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                let name = String::deserialize(deserializer)?;
+                Self::NAMES
+                    .iter()
+                    .position(|&known| known == name)
+                    .map(|i| Self::ALL[i])
+                    .ok_or_else(|| serde::de::Error::unknown_variant(&name, Self::NAMES))
+            }
+        }
+
+        impl From<$name> for $crate::api::format::Format {
+            fn from(format: $name) -> Self {
+                match format {
+                    $name::Json => Self::Json,
+                    $($name::$variant => Self::$variant),*
+                }
+            }
+        }
+    };
+}
+pub(crate) use offered_formats;
+
+/// The file name an answer in `format` is saved as: `stem` (letters, digits,
+/// `.`, `_` and `-`; anything else becomes `_`) and the format's extension.
+pub fn filename(stem: &str, format: Format) -> String {
+    let stem: String =
+        stem.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') { c } else { '_' }).collect();
+    format!("{stem}.{}", format.extension())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_names_are_safe_in_a_quoted_header_parameter() {
+        assert_eq!(filename("ephemeris-25544", Format::Csv), "ephemeris-25544.csv");
+        assert_eq!(filename("passes \"x\"/..\\y", Format::Ics), "passes__x__.._y.ics");
+    }
+}
