@@ -14,7 +14,7 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::offered_formats;
+use super::format::{Format, offered_formats};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
 use super::passes::{PassDto, PassesFormat, check_lighting};
 use super::source::{
@@ -23,6 +23,7 @@ use super::source::{
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::config::Limits;
+use crate::formats::kml::{self, Mark};
 use crate::frames::Site;
 use crate::passes::Lighting;
 use crate::shadow::Illumination;
@@ -73,7 +74,10 @@ catalog_request! {
 
 offered_formats! {
     /// The encodings of a catalog's positions (JSON is GeoJSON here).
-    pub enum PositionsFormat {}
+    pub enum PositionsFormat {
+        /// KML: a placemark per satellite, at its height, for Google Earth.
+        Kml = "kml",
+    }
 }
 
 /// A [`PositionsRequest`] whose fields are checked.
@@ -172,7 +176,7 @@ pub async fn compute_positions(
         let earth = request.earth.into();
         // The features are made as the answer is written, from the positions
         // kept: a feature's JSON map takes several times their memory.
-        let (count, features, errors): (usize, Box<dyn Iterator<Item = Feature> + Send>, _) = match site {
+        let (count, marks, errors): (usize, Box<dyn Iterator<Item = Mark> + Send>, _) = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(results.len());
@@ -183,7 +187,7 @@ pub async fn compute_positions(
                         Err(failure) => errors.push(failure),
                     }
                 }
-                (positions.len(), Box::new(positions.into_iter().map(|p| point(&p, json!({})))), errors)
+                (positions.len(), Box::new(positions.into_iter().map(|p| mark(&p, json!({})))), errors)
             }
             Some(site) => {
                 let overhead = catalog
@@ -201,13 +205,18 @@ pub async fn compute_positions(
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
-        Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
+        if request.format == PositionsFormat::Kml {
+            return Ok(Encoded::file(Format::Kml, "positions", move |out| {
+                kml::positions(out, &format!("positions at {time}"), time, &foreign, marks)
+            }));
+        }
+        Ok(Encoded::geojson(LazyFeatureCollection::new(marks.map(feature), foreign)))
     })
     .await
 }
 
-/// The Point of a satellite, with `more` properties besides its own.
-fn point(position: &CatalogPosition, more: serde_json::Value) -> Feature {
+/// A satellite where it is, with `more` properties besides its own.
+fn mark(position: &CatalogPosition, more: serde_json::Value) -> Mark {
     let mut own = json!({
         "index": position.index,
         "name": position.name,
@@ -217,16 +226,27 @@ fn point(position: &CatalogPosition, more: serde_json::Value) -> Feature {
     if let (Some(own), serde_json::Value::Object(more)) = (own.as_object_mut(), more) {
         own.extend(more);
     }
+    Mark {
+        name: position.name.clone(),
+        norad_id: position.norad_id,
+        position: position.subpoint,
+        data: properties(own).unwrap_or_default(),
+    }
+}
+
+/// The Point feature of a satellite, with its properties.
+fn feature(mark: Mark) -> Feature {
+    let Mark { position, data, .. } = mark;
     Feature {
-        geometry: Some(Geometry::new(GeometryValue::new_point([position.subpoint.lon_deg, position.subpoint.lat_deg]))),
-        properties: properties(own),
+        geometry: Some(Geometry::new(GeometryValue::new_point([position.lon_deg, position.lat_deg]))),
+        properties: Some(data),
         ..Feature::default()
     }
 }
 
 /// The Point of a satellite seen from the station, with the Doppler of a link
 /// at `frequency_hz`.
-fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Feature {
+fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Mark {
     let mut more = json!({
         "azimuth_deg": seen.look.azimuth_deg,
         "elevation_deg": seen.look.elevation_deg,
@@ -240,7 +260,7 @@ fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Feature {
     {
         more.extend(doppler);
     }
-    point(&seen.position, more)
+    mark(&seen.position, more)
 }
 
 catalog_request! {

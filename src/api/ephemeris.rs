@@ -10,13 +10,15 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::offered_formats;
+use super::format::{Format, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
+use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
+use crate::propagate::StateVector;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
 use crate::time::{Instant, time_grid};
@@ -76,7 +78,12 @@ orbit_request! {
 
 offered_formats! {
     /// The encodings of an ephemeris.
-    pub enum EphemerisFormat {}
+    pub enum EphemerisFormat {
+        /// KML: a `gx:Track` Google Earth plays on its time slider.
+        Kml = "kml",
+        /// CZML: a sampled, interpolated position CesiumJS animates.
+        Czml = "czml",
+    }
 }
 
 /// The range of a standard magnitude: brighter than any satellite to fainter
@@ -306,7 +313,12 @@ pub async fn compute_ephemeris(
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { times, site } = request.check(job.limits())?;
+        let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
+        let track = matches!(request.format, EphemerisFormat::Kml | EphemerisFormat::Czml);
+        if track {
+            // A track is drawn, and interpolated, in the order of time.
+            times.sort_unstable();
+        }
         let (set, propagator) = request.source().propagator(job)?;
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
         let n = times.len() as u64;
@@ -322,6 +334,9 @@ pub async fn compute_ephemeris(
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
         let earth = request.earth.into();
+        if track {
+            return Ok(track_file(&request, set.name(), set.norad_id(), times, states));
+        }
         let sun = SunTrack::new(first, last);
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
         // The rest of the chain runs as the points are written.
@@ -340,6 +355,34 @@ pub async fn compute_ephemeris(
         }))
     })
     .await
+}
+
+/// The ephemeris as a track, in KML or else CZML: positions at the sorted `times`
+/// (Earth-fixed, and geodetic for KML, on the request's Earth model), the
+/// rest of the JSON point left out.
+fn track_file(
+    request: &EphemerisRequest,
+    name: Option<&str>,
+    norad_id: u64,
+    times: Vec<Instant>,
+    states: Vec<StateVector>,
+) -> Encoded {
+    let format = Format::from(request.format);
+    let earth = request.earth.into();
+    let name = name.map(str::to_owned);
+    let mut data = Data::new();
+    data.insert("norad_id".into(), norad_id.into());
+    data.insert("model".into(), serde_json::json!(request.model));
+    data.insert("earth".into(), serde_json::json!(request.earth));
+    Encoded::file(format, &format!("ephemeris-{norad_id}"), move |out| {
+        let satellite = Satellite { name: name.as_deref(), norad_id };
+        let points = times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, None));
+        if format == Format::Kml {
+            kml::ephemeris(out, satellite, &data, &times, points.map(|p| p.subpoint))
+        } else {
+            czml::ephemeris(out, satellite, &data, &times, points.map(|p| p.ecef.position_km))
+        }
+    })
 }
 
 /// The routes of this resource.

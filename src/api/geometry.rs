@@ -13,13 +13,15 @@ use super::AppState;
 use super::compute::{Encoded, Pool, compute};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::offered_formats;
+use super::format::{Format, offered_formats};
 use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
 };
 use crate::config::Limits;
+use crate::formats::{Satellite, TrackLine, czml, kml};
 use crate::frames::teme_to_ecef;
+use crate::geo::LonLat;
 use crate::geo::footprint::footprint;
 use crate::geo::track::{TrackSample, ground_track, lit_ground_track, runs_by_state, split_at_antimeridian};
 use crate::orbit::orbit_geometry;
@@ -71,7 +73,12 @@ orbit_request! {
 
 offered_formats! {
     /// The encodings of a ground track or a footprint (JSON is GeoJSON here).
-    pub enum GeometryFormat {}
+    pub enum GeometryFormat {
+        /// KML: placemarks Google Earth draws on the ground.
+        Kml = "kml",
+        /// CZML: polyline or polygon packets CesiumJS draws on the globe.
+        Czml = "czml",
+    }
 }
 
 impl GroundTrackRequest {
@@ -160,12 +167,7 @@ pub async fn compute_ground_track(
             "model": request.model,
             "earth": request.earth,
         });
-        let line = |parts: Vec<Vec<[f64; 2]>>, properties: serde_json::Value| Feature {
-            geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(parts))),
-            properties: super::geojson::properties(properties),
-            ..Feature::default()
-        };
-        let tracks: Vec<Feature> = if request.split_by_illumination {
+        let lines: Vec<Line> = if request.split_by_illumination {
             let states: Vec<Illumination> = samples.iter().map(|(_, f)| Illumination::of(f.unwrap_or(1.0))).collect();
             let runs = runs_by_state(&path, &states);
             [Illumination::Sunlit, Illumination::Penumbra, Illumination::Umbra]
@@ -174,17 +176,45 @@ pub async fn compute_ground_track(
                 .map(|state| {
                     let parts =
                         runs.iter().filter(|(s, _)| *s == state).flat_map(|(_, run)| split_at_antimeridian(run));
-                    let mut own = header.clone();
-                    own["illumination"] = json!(IlluminationName::from(state));
-                    own["samples"] = json!(states.iter().filter(|&&s| s == state).count());
-                    line(parts.collect(), own)
+                    (Some(state), parts.collect(), states.iter().filter(|&&s| s == state).count())
                 })
                 .collect()
         } else {
-            vec![line(split_at_antimeridian(&path), header)]
+            vec![(None, split_at_antimeridian(&path), samples.len())]
         };
+        let shown = request.points;
+        if let Some(format) = drawn(request.format) {
+            let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
+            let data = properties(header).unwrap_or_default();
+            let span = (start, samples.last().map_or(start, |(s, _)| s.time));
+            return Ok(Encoded::file(format, &format!("ground-track-{norad_id}"), move |out| {
+                let satellite = Satellite { name: name.as_deref(), norad_id };
+                let lines: Vec<TrackLine> = lines
+                    .iter()
+                    .map(|(illumination, parts, _)| TrackLine { illumination: *illumination, parts })
+                    .collect();
+                let points = samples.into_iter().filter(|_| shown);
+                if format == Format::Kml {
+                    kml::ground_track(out, satellite, &data, span, &lines, points)
+                } else {
+                    czml::ground_track(out, satellite, &data, span, &lines, points)
+                }
+            }));
+        }
+        let tracks = lines.into_iter().map(|(state, parts, count)| {
+            let mut own = header.clone();
+            if let Some(state) = state {
+                own["illumination"] = json!(IlluminationName::from(state));
+                own["samples"] = json!(count);
+            }
+            Feature {
+                geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(parts))),
+                properties: super::geojson::properties(own),
+                ..Feature::default()
+            }
+        });
         // The points are made as they are written.
-        let points = samples.into_iter().filter(move |_| request.points).map(|(s, fraction)| {
+        let points = samples.into_iter().filter(move |_| shown).map(|(s, fraction)| {
             let mut own = json!({"time": s.time.to_string(), "alt_km": s.alt_km});
             if let Some(fraction) = fraction {
                 own["illumination"] = json!(IlluminationName::from(Illumination::of(fraction)));
@@ -196,10 +226,15 @@ pub async fn compute_ground_track(
                 ..Feature::default()
             }
         });
-        Ok(Encoded::geojson(LazyFeatureCollection::new(tracks.into_iter().chain(points), JsonObject::new())))
+        let features: Vec<Feature> = tracks.collect();
+        Ok(Encoded::geojson(LazyFeatureCollection::new(features.into_iter().chain(points), JsonObject::new())))
     })
     .await
 }
+
+/// A line of a ground track: its illumination state (when split by it), its
+/// parts cut at ±180° and its number of samples.
+type Line = (Option<Illumination>, Vec<Vec<LonLat>>, usize);
 
 /// Working memory per track sample, bytes: its time, state, sample and
 /// position in the cut line.
@@ -272,10 +307,7 @@ pub async fn compute_footprint(
         let state = state_at(job, &propagator, time, boundary)?;
         let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
-        let geometry = area_geometry(&area.polygons);
-        Ok(Encoded::geojson(Feature {
-            geometry,
-            properties: properties(json!({
+        let own = json!({
                 "name": set.name(),
                 "norad_id": set.norad_id(),
                 "time": time.to_string(),
@@ -288,11 +320,31 @@ pub async fn compute_footprint(
                 "pole": area.pole.map(|p| if p > 0 { "north" } else { "south" }),
                 "vertices": area.boundary.len(),
                 "empty": area.polygons.is_empty(),
-            })),
+        });
+        if let Some(format) = drawn(request.format) {
+            let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
+            let data = properties(own).unwrap_or_default();
+            return Ok(Encoded::file(format, &format!("footprint-{norad_id}"), move |out| {
+                let satellite = Satellite { name: name.as_deref(), norad_id };
+                if format == Format::Kml {
+                    kml::footprint(out, satellite, &data, time, &area.polygons)
+                } else {
+                    czml::footprint(out, satellite, &data, time, &area.polygons)
+                }
+            }));
+        }
+        Ok(Encoded::geojson(Feature {
+            geometry: area_geometry(&area.polygons),
+            properties: properties(own),
             ..Feature::default()
         }))
     })
     .await
+}
+
+/// The format of a drawing (KML or CZML), if `format` is one.
+fn drawn(format: GeometryFormat) -> Option<Format> {
+    matches!(format, GeometryFormat::Kml | GeometryFormat::Czml).then(|| format.into())
 }
 
 orbit_request! {

@@ -228,12 +228,20 @@ pub struct Mark {
 /// Writes a catalog's positions at `time`: one Placemark per mark, named for
 /// its satellite, with its catalog number in the description, a TimeStamp,
 /// its data in ExtendedData, and a Point at its height (altitudeMode
-/// absolute, extruded to the ground). `name` names the document.
+/// absolute, extruded to the ground). `name` names the document, and `data`
+/// goes in its ExtendedData.
 ///
 /// # Errors
 /// Those of `out`.
-pub fn positions(out: impl Write, name: &str, time: Instant, marks: impl Iterator<Item = Mark>) -> io::Result<()> {
+pub fn positions(
+    out: impl Write,
+    name: &str,
+    time: Instant,
+    data: &Data,
+    marks: impl Iterator<Item = Mark>,
+) -> io::Result<()> {
     let mut kml = Kml::start(out, name)?;
+    kml.data(data)?;
     for mark in marks {
         let satellite = Satellite { name: mark.name.as_deref(), norad_id: mark.norad_id };
         kml.placemark_head(&satellite.label(), &satellite, Some(When::At(time)), "satellite", &mark.data)?;
@@ -324,6 +332,11 @@ impl<W: Write> Kml<W> {
         if STYLES.iter().any(|(id, ..)| *id == style) {
             self.text("styleUrl", &format!("#{style}"))?;
         }
+        self.data(data)
+    }
+
+    /// `ExtendedData` holding `data`, but its null values; nothing if none is left.
+    fn data(&mut self, data: &Data) -> io::Result<()> {
         let shown: Vec<_> = data.iter().filter(|(_, value)| !value.is_null()).collect();
         if !shown.is_empty() {
             self.open_with("ExtendedData", None)?;
@@ -498,7 +511,8 @@ mod tests {
             position: Geodetic { lat_deg: 51.6, lon_deg: -0.1, alt_km: 410.5 },
             data,
         };
-        let text = text_of(|out| positions(out, "positions", t("2020-01-01T00:00:00Z"), [mark].into_iter()));
+        let text =
+            text_of(|out| positions(out, "positions", t("2020-01-01T00:00:00Z"), &Data::new(), [mark].into_iter()));
         assert!(text.contains("<coordinates>-0.1000000,51.6000000,410500.000</coordinates>"), "{text}");
         assert!(text.contains("<Data name=\"norad_id\"><value>25544</value></Data>"));
         assert!(!text.contains("nothing"), "null values are left out");

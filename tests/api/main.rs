@@ -9,6 +9,7 @@ mod cost;
 mod doppler;
 mod elements;
 mod formats;
+mod formats_kml;
 mod geometry;
 mod land;
 mod lighting;
