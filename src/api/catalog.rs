@@ -156,7 +156,10 @@ impl From<CatalogFailure> for CatalogErrorDto {
 /// uplink_frequency_hz (f / (1 − ṙ/c): what to transmit so the satellite hears f).
 #[utoipa::path(post, path = "/v1/positions", tag = "propagation", operation_id = "compute_positions",
     request_body = PositionsRequest,
-    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The positions; with `format` \"kml\", a KML download", content(
+        (GeoJsonFeatureCollection = "application/geo+json"),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::positions_kml())),
+    ))))]
 pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,

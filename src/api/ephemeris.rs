@@ -306,7 +306,11 @@ impl EphemerisRequest {
     tag = "propagation",
     operation_id = "compute_ephemeris",
     request_body = EphemerisRequest,
-    responses((status = 200, description = "The ephemeris", body = EphemerisResponse)),
+    responses((status = 200, description = "The ephemeris; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
+        (super::drawings::EphemerisOrCzml = "application/json",
+            examples(("czml" = (summary = "format: czml", value = json!(super::drawings::ephemeris_czml()))))),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),
+    ))),
 )]
 pub async fn compute_ephemeris(
     State(state): State<AppState>,

@@ -117,7 +117,11 @@ impl GroundTrackRequest {
 /// sample itself is there as a Point with `points: true`.
 #[utoipa::path(post, path = "/v1/ground-track", tag = "geometry", operation_id = "compute_ground_track",
     request_body = GroundTrackRequest,
-    responses((status = 200, description = "The track", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The track; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
+        (GeoJsonFeatureCollection = "application/geo+json"),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ground_track_kml())),
+        (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::ground_track_czml())),
+    ))))]
 pub async fn compute_ground_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<GroundTrackRequest>,
@@ -293,7 +297,11 @@ impl FootprintRequest {
 /// satellite (a 90° mask) the geometry is null and `empty` is true.
 #[utoipa::path(post, path = "/v1/footprint", tag = "geometry", operation_id = "compute_footprint",
     request_body = FootprintRequest,
-    responses((status = 200, description = "The access area", content_type = "application/geo+json", body = GeoJsonFeature)))]
+    responses((status = 200, description = "The access area; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
+        (GeoJsonFeature = "application/geo+json"),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::footprint_kml())),
+        (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::footprint_czml())),
+    ))))]
 pub async fn compute_footprint(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<FootprintRequest>,

@@ -9,6 +9,7 @@ pub mod attitude;
 pub mod catalog;
 pub mod compute;
 pub mod doppler;
+pub mod drawings;
 pub mod eclipses;
 pub mod elements;
 pub mod ephemeris;
