@@ -161,7 +161,7 @@ pub fn ground_track(
             "parent": parent,
             "name": sample.time.to_string(),
             "position": {"cartographicDegrees": [degrees(sample.lon_deg), degrees(sample.lat_deg), 0.0]},
-            "point": {"pixelSize": 4, "heightReference": "CLAMP_TO_GROUND", "color": {"rgba": [255, 255, 255, 255]}},
+            "point": {"pixelSize": 4, "heightReference": {"heightReference": "CLAMP_TO_GROUND"}, "color": {"rgba": [255, 255, 255, 255]}},
             "properties": properties,
         }))?;
     }
