@@ -320,8 +320,10 @@ pub async fn compute_ephemeris(
         let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
         let track = matches!(request.format, EphemerisFormat::Kml | EphemerisFormat::Czml);
         if track {
-            // A track is drawn, and interpolated, in the order of time.
+            // A track is drawn, and interpolated, in the order of time, and
+            // interpolation divides by the steps between samples.
             times.sort_unstable();
+            times.dedup();
         }
         let (set, propagator) = request.source().propagator(job)?;
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));

@@ -152,11 +152,13 @@ async fn an_ephemeris_in_kml_is_a_gx_track_of_the_json_points() {
 
 #[tokio::test]
 async fn an_ephemeris_in_czml_samples_the_json_ecef_positions_in_metres() {
-    // Times out of order come back sorted, as a track is drawn.
+    // Times out of order come back sorted, as a track is drawn, and each once.
     let times = ["2023-07-05T00:10:00Z", "2023-07-05T00:00:00Z", "2023-07-05T00:01:00Z", "2023-07-05T00:05:30.25Z"];
+    let mut repeated = times.to_vec();
+    repeated.push("2023-07-05T00:01:00.000Z");
     let request = json!({"tle": ISS, "times": times});
     let json = post("/v1/ephemeris", &request).await.json();
-    let reply = post("/v1/ephemeris", &with_format(request, "czml")).await;
+    let reply = post("/v1/ephemeris", &json!({"tle": ISS, "times": repeated, "format": "czml"})).await;
     assert_download(&reply, "application/json", "ephemeris-25544.czml");
     let packets = reply.json();
     let packets = packets.as_array().expect("CZML is an array of packets");
