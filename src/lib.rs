@@ -54,6 +54,7 @@ pub mod doppler;
 pub mod eclipse;
 pub mod elements;
 pub mod ephemeris;
+pub mod formats;
 pub mod frames;
 pub mod geo;
 pub mod magnitude;

@@ -14,15 +14,16 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::offered_formats;
+use super::format::{Format, file_stamp, offered_formats};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
-use super::passes::{PassDto, PassesFormat, check_lighting};
+use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::config::Limits;
+use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
 use crate::frames::Site;
 use crate::passes::Lighting;
 use crate::shadow::Illumination;
@@ -73,7 +74,10 @@ catalog_request! {
 
 offered_formats! {
     /// The encodings of a catalog's positions (JSON is GeoJSON here).
-    pub enum PositionsFormat {}
+    pub enum PositionsFormat {
+        /// CSV (RFC 4180), one record per satellite, the units in the header's names.
+        Csv = "csv",
+    }
 }
 
 /// A [`PositionsRequest`] whose fields are checked.
@@ -170,33 +174,42 @@ pub async fn compute_positions(
             "split the catalog, or ask for a time nearer its epochs",
         )?;
         let earth = request.earth.into();
-        // The features are made as the answer is written, from the positions
-        // kept: a feature's JSON map takes several times their memory.
-        let (count, features, errors): (usize, Box<dyn Iterator<Item = Feature> + Send>, _) = match site {
+        let (records, errors) = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(results.len());
                 let (mut positions, mut errors) = (Vec::with_capacity(results.len()), Vec::new());
                 for result in results {
                     match result {
-                        Ok(position) => positions.push(position),
+                        Ok(position) => positions.push(PositionRecord::Position(position)),
                         Err(failure) => errors.push(failure),
                     }
                 }
-                (positions.len(), Box::new(positions.into_iter().map(|p| point(&p, json!({})))), errors)
+                (positions, errors)
             }
             Some(site) => {
                 let overhead = catalog
                     .overhead(time, earth, &site, request.min_elevation_deg)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(catalog.len());
-                (
-                    overhead.sightings.len(),
-                    Box::new(overhead.sightings.into_iter().map(move |s| sighting(&s, request.frequency_hz))),
-                    overhead.failures,
-                )
+                (overhead.sightings.into_iter().map(PositionRecord::Sighting).collect(), overhead.failures)
             }
         };
+        if request.format == PositionsFormat::Csv {
+            let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz };
+            let stem = format!("positions-{}", file_stamp(time));
+            return Ok(Encoded::file(Format::Csv, &stem, move |out| {
+                csv::positions(out, columns, records.into_iter(), &errors)
+            }));
+        }
+        // The features are made as the answer is written, from the positions
+        // kept: a feature's JSON map takes several times their memory.
+        let count = records.len();
+        let frequency_hz = request.frequency_hz;
+        let features = records.into_iter().map(move |record| match record {
+            PositionRecord::Position(p) => point(&p, json!({})),
+            PositionRecord::Sighting(s) => sighting(&s, frequency_hz),
+        });
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
@@ -417,28 +430,46 @@ pub async fn compute_catalog_passes(
         let results = catalog
             .visible_passes_over(&sites, start, stop, &lighting)
             .map_err(|e| ApiError::propagation(&e, "/start"))?;
-        for (k, (station, results)) in stations.iter().zip(results).enumerate() {
+        for (station, results) in stations.iter().zip(results) {
             for result in results {
                 match result {
-                    Ok(satellite) => found.extend(satellite.passes.iter().map(|pass| {
-                        let dto = PassDto { station_id: station.id.clone(), ..PassDto::from(pass) };
-                        (pass.aos, satellite.index, k, satellite.name.clone(), satellite.norad_id, dto)
+                    Ok(satellite) => found.extend(satellite.passes.into_iter().map(|pass| PassRecord {
+                        index: Some(satellite.index),
+                        name: satellite.name.clone(),
+                        norad_id: satellite.norad_id,
+                        station_id: station.id.clone(),
+                        pass,
                     })),
                     Err(failure) => {
-                        errors.entry(failure.index).or_insert_with(|| CatalogErrorDto::from(failure));
+                        errors.entry(failure.index).or_insert(failure);
                     }
                 }
             }
         }
-        found.sort_by_key(|&(aos, index, k, ..)| (aos, index, k));
-        let passes =
-            found.into_iter().map(|(_, index, _, name, norad_id, pass)| CatalogPassDto { index, name, norad_id, pass });
+        // Stable: a tie of AOS and index keeps the stations' order.
+        found.sort_by_key(|record| (record.pass.aos, record.index));
+        let errors: Vec<CatalogFailure> = errors.into_values().collect();
+        if request.format != PassesFormat::Json {
+            let columns = PassColumns {
+                catalog: true,
+                station: request.observers.is_some(),
+                magnitude: request.standard_magnitude.is_some(),
+            };
+            let stem = format!("catalog-passes-{}", file_stamp(start));
+            return Ok(pass_schedule(request.format, &stem, columns, found.into_iter(), errors));
+        }
+        let passes = found.into_iter().map(|record| CatalogPassDto {
+            index: record.index.unwrap_or_default(),
+            name: record.name,
+            norad_id: record.norad_id,
+            pass: PassDto { station_id: record.station_id, ..PassDto::from(&record.pass) },
+        });
         Ok(Encoded::json(CatalogPassesBody {
             start: start.to_string(),
             stop: stop.to_string(),
             min_elevation_deg: request.min_elevation_deg,
             passes: LazySeq::new(passes),
-            errors: errors.into_values().collect(),
+            errors: errors.into_iter().map(CatalogErrorDto::from).collect(),
         }))
     })
     .await

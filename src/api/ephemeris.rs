@@ -10,12 +10,13 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::offered_formats;
+use super::format::{Format, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
+use crate::formats::csv::{self, EphemerisColumns};
 use crate::frames::Site;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
@@ -76,7 +77,10 @@ orbit_request! {
 
 offered_formats! {
     /// The encodings of an ephemeris.
-    pub enum EphemerisFormat {}
+    pub enum EphemerisFormat {
+        /// CSV (RFC 4180), one record per point, the units in the header's names.
+        Csv = "csv",
+    }
 }
 
 /// The range of a standard magnitude: brighter than any satellite to fainter
@@ -324,20 +328,30 @@ pub async fn compute_ephemeris(
         let earth = request.earth.into();
         let sun = SunTrack::new(first, last);
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
+        let observer = site.is_some();
         // The rest of the chain runs as the points are written.
         let points = times.into_iter().zip(states).map(move |(time, teme)| {
             let point = point_from_state(time, teme, earth, site.as_ref());
             let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
-            EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
+            (point, lit)
         });
-        Ok(Encoded::json(EphemerisBody {
-            name: set.name().map(str::to_owned),
-            norad_id: set.norad_id(),
-            model: request.model,
-            earth: request.earth,
-            frame: "TEME",
-            points: LazySeq::new(points),
-        }))
+        let stem = format!("ephemeris-{}", set.norad_id());
+        Ok(match request.format {
+            EphemerisFormat::Json => Encoded::json(EphemerisBody {
+                name: set.name().map(str::to_owned),
+                norad_id: set.norad_id(),
+                model: request.model,
+                earth: request.earth,
+                frame: "TEME",
+                points: LazySeq::new(points.map(move |(point, lit)| {
+                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
+                })),
+            }),
+            EphemerisFormat::Csv => {
+                let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
+                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points))
+            }
+        })
     })
     .await
 }

@@ -120,6 +120,12 @@ pub fn filename(stem: &str, format: Format) -> String {
     format!("{stem}.{}", format.extension())
 }
 
+/// `time` to the second in RFC 3339's basic form (`20230705T000000Z`), for a
+/// file name.
+pub fn file_stamp(time: crate::time::Instant) -> String {
+    time.to_datetime().format("%Y%m%dT%H%M%SZ").to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

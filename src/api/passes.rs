@@ -12,10 +12,12 @@ use super::compute::{Encoded, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::InputError;
 use super::error::{ApiError, ApiJson};
-use super::format::offered_formats;
+use super::format::{Format, offered_formats};
 use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use super::stations::{CheckedStation, Station, check_stations};
+use crate::catalog::CatalogFailure;
 use crate::config::Limits;
+use crate::formats::csv::{self, PassColumns, PassRecord};
 use crate::passes::{
     Lighting, MIN_TRACK_STEP_S, Pass, Track, Visibility, VisibilityType, VisibleWindow, search_samples, track,
     track_sample_count, track_work, visible_passes, visible_search_work,
@@ -102,7 +104,10 @@ orbit_request! {
 
 offered_formats! {
     /// The encodings of a pass schedule (`/v1/passes` and `/v1/catalog-passes`).
-    pub enum PassesFormat {}
+    pub enum PassesFormat {
+        /// CSV (RFC 4180), one record per pass, the units in the header's names.
+        Csv = "csv",
+    }
 }
 
 /// The default Sun limit of a visible pass: civil twilight's end.
@@ -162,6 +167,12 @@ impl PassesRequest {
             )));
         }
         check_frequency(self.frequency_hz, true)?;
+        if self.track_step_s.is_some() && self.format != PassesFormat::Json {
+            return Err(ApiError::invalid(InputError::at(
+                "/format",
+                "the tracking tables (track_step_s) come in the JSON answer only: drop track_step_s, or ask for json",
+            )));
+        }
         if self.frequency_hz.is_some() && self.track_step_s.is_none() {
             return Err(ApiError::invalid(InputError::at(
                 "/frequency_hz",
@@ -487,6 +498,20 @@ pub async fn compute_passes(
             Some(step_s) => Some(tracks(job, &propagator, stations, &found, step_s, search, search_bytes)?),
             None => None,
         };
+        if request.format != PassesFormat::Json {
+            let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
+            let ids: Vec<Option<String>> = stations.iter().map(|s| s.id.clone()).collect();
+            let records = found.into_iter().map(move |(k, pass)| PassRecord {
+                index: None,
+                name: name.clone(),
+                norad_id,
+                station_id: ids[k].clone(),
+                pass,
+            });
+            let columns =
+                PassColumns { catalog: false, station: several, magnitude: request.standard_magnitude.is_some() };
+            return Ok(pass_schedule(request.format, &format!("passes-{norad_id}"), columns, records, Vec::new()));
+        }
         let passes = found
             .iter()
             .enumerate()
@@ -508,6 +533,23 @@ pub async fn compute_passes(
         }))
     })
     .await
+}
+
+/// A pass schedule in a format other than JSON, saved as `stem`: the passes
+/// `records`, then (a catalog's) the sets that failed. (The handlers answer
+/// `json` themselves, with their own shapes; it never comes here.)
+pub(crate) fn pass_schedule(
+    format: PassesFormat,
+    stem: &str,
+    columns: PassColumns,
+    records: impl Iterator<Item = PassRecord> + Send + 'static,
+    failures: Vec<CatalogFailure>,
+) -> Encoded {
+    match format {
+        PassesFormat::Json | PassesFormat::Csv => {
+            Encoded::file(Format::Csv, stem, move |out| csv::passes(out, columns, records, &failures))
+        }
+    }
 }
 
 /// The tracking tables of the passes `found` (each with its station's index),
