@@ -31,8 +31,8 @@
 //!   with the fastest azimuth turn.
 //! * [`catalog`]: whole catalogs, positions at one time (and what a station
 //!   sees of them) or passes over stations, on all cores (whichever rayon pool the caller runs them in).
-//! * [`formats`]: KML (Google Earth) and CZML (CesiumJS) answers, written as
-//!   they are made.
+//! * [`formats`]: answers in the formats other tools read (CSV and the other
+//!   text encodings; KML and CZML drawings), written as they are made.
 //! * [`eclipse`]: entries into and exits from the Earth's penumbra and umbra.
 //! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit

@@ -16,6 +16,7 @@ use super::source::{
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
+use crate::formats::csv::{self, EphemerisColumns};
 use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
 use crate::propagate::StateVector;
@@ -79,6 +80,8 @@ orbit_request! {
 offered_formats! {
     /// The encodings of an ephemeris.
     pub enum EphemerisFormat {
+        /// CSV (RFC 4180), one record per point, the units in the header's names.
+        Csv = "csv",
         /// KML: a `gx:Track` Google Earth plays on its time slider.
         Kml = "kml",
         /// CZML: a sampled, interpolated position CesiumJS animates.
@@ -340,25 +343,38 @@ pub async fn compute_ephemeris(
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
         let earth = request.earth.into();
-        if track {
-            return Ok(track_file(&request, set.name(), set.norad_id(), times, states));
-        }
-        let sun = SunTrack::new(first, last);
+        let stem = format!("ephemeris-{}", set.norad_id());
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
+        let observer = site.is_some();
         // The rest of the chain runs as the points are written.
-        let points = times.into_iter().zip(states).map(move |(time, teme)| {
-            let point = point_from_state(time, teme, earth, site.as_ref());
-            let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
-            EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
-        });
-        Ok(Encoded::json(EphemerisBody {
-            name: set.name().map(str::to_owned),
-            norad_id: set.norad_id(),
-            model: request.model,
-            earth: request.earth,
-            frame: "TEME",
-            points: LazySeq::new(points),
-        }))
+        let lit_points = move |times: Vec<Instant>, states: Vec<StateVector>| {
+            let sun = SunTrack::new(first, last);
+            times.into_iter().zip(states).map(move |(time, teme)| {
+                let point = point_from_state(time, teme, earth, site.as_ref());
+                let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
+                (point, lit)
+            })
+        };
+        Ok(match request.format {
+            EphemerisFormat::Json => Encoded::json(EphemerisBody {
+                name: set.name().map(str::to_owned),
+                norad_id: set.norad_id(),
+                model: request.model,
+                earth: request.earth,
+                frame: "TEME",
+                points: LazySeq::new(lit_points(times, states).map(move |(point, lit)| {
+                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
+                })),
+            }),
+            EphemerisFormat::Csv => {
+                let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
+                let points = lit_points(times, states);
+                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points))
+            }
+            EphemerisFormat::Kml | EphemerisFormat::Czml => {
+                track_file(&request, &stem, set.name(), set.norad_id(), times, states)
+            }
+        })
     })
     .await
 }
@@ -368,6 +384,7 @@ pub async fn compute_ephemeris(
 /// rest of the JSON point left out.
 fn track_file(
     request: &EphemerisRequest,
+    stem: &str,
     name: Option<&str>,
     norad_id: u64,
     times: Vec<Instant>,
@@ -380,7 +397,7 @@ fn track_file(
     data.insert("norad_id".into(), norad_id.into());
     data.insert("model".into(), serde_json::json!(request.model));
     data.insert("earth".into(), serde_json::json!(request.earth));
-    Encoded::file(format, &format!("ephemeris-{norad_id}"), move |out| {
+    Encoded::file(format, stem, move |out| {
         let satellite = Satellite { name: name.as_deref(), norad_id };
         let points = times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, None));
         if format == Format::Kml {

@@ -358,7 +358,7 @@ async fn positions_in_kml_are_a_placemark_per_set_at_its_height() {
     let geojson = post("/v1/positions", &request).await.json();
     let features = geojson["features"].as_array().unwrap();
     let reply = post("/v1/positions", &with_format(request, "kml")).await;
-    assert_download(&reply, KML, "positions.kml");
+    assert_download(&reply, KML, "positions-20230705T000000Z.kml");
     let kml = Element::parse(&reply.body);
     let document = kml.child("Document");
     assert_eq!(document.data("count").as_deref(), Some("1"));
