@@ -456,7 +456,14 @@ pub async fn compute_catalog_passes(
                 magnitude: request.standard_magnitude.is_some(),
             };
             let stem = format!("catalog-passes-{}", file_stamp(start));
-            return Ok(pass_schedule(request.format, &stem, columns, found.into_iter(), errors));
+            return Ok(pass_schedule(
+                request.format,
+                &stem,
+                columns,
+                request.observer.as_ref(),
+                found.into_iter(),
+                errors,
+            ));
         }
         let passes = found.into_iter().map(|record| CatalogPassDto {
             index: record.index.unwrap_or_default(),

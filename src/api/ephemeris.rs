@@ -10,14 +10,16 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::{Format, offered_formats};
+use super::format::{Format, now, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
 use crate::formats::csv::{self, EphemerisColumns};
+use crate::formats::oem::{self, OemObject};
 use crate::frames::Site;
+use crate::propagate::StateVector;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
 use crate::time::{Instant, time_grid};
@@ -80,6 +82,8 @@ offered_formats! {
     pub enum EphemerisFormat {
         /// CSV (RFC 4180), one record per point, the units in the header's names.
         Csv = "csv",
+        /// CCSDS OEM 2.0 in KVN: the TEME states, time-ordered, each time once.
+        Oem = "oem",
     }
 }
 
@@ -310,7 +314,12 @@ pub async fn compute_ephemeris(
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { times, site } = request.check(job.limits())?;
+        let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
+        if request.format == EphemerisFormat::Oem {
+            // An OEM's states come in increasing time order, each epoch once.
+            times.sort_unstable();
+            times.dedup();
+        }
         let (set, propagator) = request.source().propagator(job)?;
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
         let n = times.len() as u64;
@@ -325,17 +334,19 @@ pub async fn compute_ephemeris(
             .states(&times)
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
+        let stem = format!("ephemeris-{}", set.norad_id());
         let earth = request.earth.into();
-        let sun = SunTrack::new(first, last);
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
         let observer = site.is_some();
         // The rest of the chain runs as the points are written.
-        let points = times.into_iter().zip(states).map(move |(time, teme)| {
-            let point = point_from_state(time, teme, earth, site.as_ref());
-            let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
-            (point, lit)
-        });
-        let stem = format!("ephemeris-{}", set.norad_id());
+        let points = move |times: Vec<Instant>, states: Vec<StateVector>| {
+            let sun = SunTrack::new(first, last);
+            times.into_iter().zip(states).map(move |(time, teme)| {
+                let point = point_from_state(time, teme, earth, site.as_ref());
+                let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
+                (point, lit)
+            })
+        };
         Ok(match request.format {
             EphemerisFormat::Json => Encoded::json(EphemerisBody {
                 name: set.name().map(str::to_owned),
@@ -343,13 +354,22 @@ pub async fn compute_ephemeris(
                 model: request.model,
                 earth: request.earth,
                 frame: "TEME",
-                points: LazySeq::new(points.map(move |(point, lit)| {
+                points: LazySeq::new(points(times, states).map(move |(point, lit)| {
                     EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
                 })),
             }),
             EphemerisFormat::Csv => {
                 let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
-                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points))
+                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points(times, states)))
+            }
+            EphemerisFormat::Oem => {
+                let norad_id = set.norad_id().to_string();
+                let name = set.name().unwrap_or(&norad_id).to_owned();
+                let id = set.elements.international_designator.clone().unwrap_or(norad_id);
+                let created = now();
+                Encoded::file(Format::Oem, &stem, move |out| {
+                    oem::ephemeris(out, &OemObject { name: &name, id: &id }, created, &times, &states)
+                })
             }
         })
     })

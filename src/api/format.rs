@@ -126,6 +126,13 @@ pub fn file_stamp(time: crate::time::Instant) -> String {
     time.to_datetime().format("%Y%m%dT%H%M%SZ").to_string()
 }
 
+/// The time now, to the millisecond: when a document is made (an OEM's
+/// CREATION_DATE, a calendar's DTSTAMP).
+pub fn now() -> crate::time::Instant {
+    let since_1970 = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    crate::time::Instant::from_unix_nanos(i64::try_from(since_1970.as_millis()).unwrap_or(0).saturating_mul(1_000_000))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,12 +12,13 @@ use super::compute::{Encoded, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::InputError;
 use super::error::{ApiError, ApiJson};
-use super::format::{Format, offered_formats};
+use super::format::{Format, now, offered_formats};
 use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::CatalogFailure;
 use crate::config::Limits;
 use crate::formats::csv::{self, PassColumns, PassRecord};
+use crate::formats::ics;
 use crate::passes::{
     Lighting, MIN_TRACK_STEP_S, Pass, Track, Visibility, VisibilityType, VisibleWindow, search_samples, track,
     track_sample_count, track_work, visible_passes, visible_search_work,
@@ -107,6 +108,8 @@ offered_formats! {
     pub enum PassesFormat {
         /// CSV (RFC 4180), one record per pass, the units in the header's names.
         Csv = "csv",
+        /// iCalendar (RFC 5545), one event per pass from AOS to LOS.
+        Ics = "ics",
     }
 }
 
@@ -510,7 +513,8 @@ pub async fn compute_passes(
             });
             let columns =
                 PassColumns { catalog: false, station: several, magnitude: request.standard_magnitude.is_some() };
-            return Ok(pass_schedule(request.format, &format!("passes-{norad_id}"), columns, records, Vec::new()));
+            let stem = format!("passes-{norad_id}");
+            return Ok(pass_schedule(request.format, &stem, columns, request.observer.as_ref(), records, Vec::new()));
         }
         let passes = found
             .iter()
@@ -536,16 +540,23 @@ pub async fn compute_passes(
 }
 
 /// A pass schedule in a format other than JSON, saved as `stem`: the passes
-/// `records`, then (a catalog's) the sets that failed. (The handlers answer
-/// `json` themselves, with their own shapes; it never comes here.)
+/// `records`, then in CSV (a catalog's) the sets that failed; a calendar has
+/// no place for them. (The handlers answer `json` themselves, with their own
+/// shapes; it never comes here.)
 pub(crate) fn pass_schedule(
     format: PassesFormat,
     stem: &str,
     columns: PassColumns,
+    observer: Option<&Observer>,
     records: impl Iterator<Item = PassRecord> + Send + 'static,
     failures: Vec<CatalogFailure>,
 ) -> Encoded {
     match format {
+        PassesFormat::Ics => {
+            // The single observer has no id: its place names it.
+            let station = observer.map(|o| format!("{},{}", o.lat_deg, o.lon_deg)).unwrap_or_default();
+            Encoded::file(Format::Ics, stem, move |out| ics::passes(out, now(), &station, records))
+        }
         PassesFormat::Json | PassesFormat::Csv => {
             Encoded::file(Format::Csv, stem, move |out| csv::passes(out, columns, records, &failures))
         }

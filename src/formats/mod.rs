@@ -8,6 +8,8 @@
 //! back from any format is the JSON answer's to the last digit.
 
 pub mod csv;
+pub mod ics;
+pub mod oem;
 
 use std::io::Write;
 
