@@ -10,13 +10,14 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
-use super::format::{Format, offered_formats};
+use super::format::{Format, now, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
 use crate::formats::csv::{self, EphemerisColumns};
+use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
 use crate::propagate::StateVector;
@@ -82,6 +83,8 @@ offered_formats! {
     pub enum EphemerisFormat {
         /// CSV (RFC 4180), one record per point, the units in the header's names.
         Csv = "csv",
+        /// CCSDS OEM 2.0 in KVN: the TEME states, time-ordered, each time once.
+        Oem = "oem",
         /// KML: a `gx:Track` Google Earth plays on its time slider.
         Kml = "kml",
         /// CZML: a sampled, interpolated position CesiumJS animates.
@@ -321,9 +324,10 @@ pub async fn compute_ephemeris(
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
         let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
-        let track = matches!(request.format, EphemerisFormat::Kml | EphemerisFormat::Czml);
-        if track {
-            // A track is drawn, and interpolated, in the order of time, and
+        let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
+        if ordered {
+            // An OEM's states come in increasing time order, each epoch once;
+            // a track is drawn, and interpolated, in that order too, and
             // interpolation divides by the steps between samples.
             times.sort_unstable();
             times.dedup();
@@ -342,12 +346,12 @@ pub async fn compute_ephemeris(
             .states(&times)
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
-        let earth = request.earth.into();
         let stem = format!("ephemeris-{}", set.norad_id());
+        let earth = request.earth.into();
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
         let observer = site.is_some();
         // The rest of the chain runs as the points are written.
-        let lit_points = move |times: Vec<Instant>, states: Vec<StateVector>| {
+        let points = move |times: Vec<Instant>, states: Vec<StateVector>| {
             let sun = SunTrack::new(first, last);
             times.into_iter().zip(states).map(move |(time, teme)| {
                 let point = point_from_state(time, teme, earth, site.as_ref());
@@ -362,14 +366,22 @@ pub async fn compute_ephemeris(
                 model: request.model,
                 earth: request.earth,
                 frame: "TEME",
-                points: LazySeq::new(lit_points(times, states).map(move |(point, lit)| {
+                points: LazySeq::new(points(times, states).map(move |(point, lit)| {
                     EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
                 })),
             }),
             EphemerisFormat::Csv => {
                 let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
-                let points = lit_points(times, states);
-                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points))
+                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points(times, states)))
+            }
+            EphemerisFormat::Oem => {
+                let norad_id = set.norad_id().to_string();
+                let name = set.name().unwrap_or(&norad_id).to_owned();
+                let id = set.elements.international_designator.clone().unwrap_or(norad_id);
+                let created = now();
+                Encoded::file(Format::Oem, &stem, move |out| {
+                    oem::ephemeris(out, &OemObject { name: &name, id: &id }, created, &times, &states)
+                })
             }
             EphemerisFormat::Kml | EphemerisFormat::Czml => {
                 track_file(&request, &stem, set.name(), set.norad_id(), times, states)

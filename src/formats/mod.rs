@@ -5,7 +5,7 @@
 //! iterator, so a document of any length takes the memory of one record.
 //! Numbers are printed as JSON prints them: the shortest text that reads back
 //! as the same `f64`, by [`zmij`], the formatter serde_json uses. A value read
-//! back from any format is the JSON answer's to the last digit.
+//! back from any of these three is the JSON answer's to the last digit.
 //!
 //! Drawings for map tools: KML for Google Earth ([`kml`]) and CZML for
 //! CesiumJS ([`czml`]). Their coordinates are printed to 1e-7° (about 1 cm)
@@ -14,7 +14,9 @@
 
 pub mod csv;
 pub mod czml;
+pub mod ics;
 pub mod kml;
+pub mod oem;
 
 use std::borrow::Cow;
 use std::io::Write;
