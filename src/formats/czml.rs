@@ -34,7 +34,8 @@ pub const INTERPOLATION_DEGREE: usize = 5;
 /// span), a label, a point, a path and its `position`: samples at `times`
 /// (sorted, the first the `epoch`) of `positions_ecef_km` in metres,
 /// interpolated by Lagrange polynomials of degree up to
-/// [`INTERPOLATION_DEGREE`]. `data` is the packet's `properties`.
+/// [`INTERPOLATION_DEGREE`]. `data` is the packet's `properties` (but its
+/// null values).
 ///
 /// # Errors
 /// Those of `out`.
@@ -76,7 +77,7 @@ pub fn ephemeris(
         name: &label,
         description: format!("NORAD catalog number {}", satellite.norad_id),
         availability: &interval,
-        properties: data,
+        properties: &shown(data),
         label: json!({
             "text": label,
             "font": "12pt sans-serif",
@@ -106,7 +107,8 @@ pub fn ephemeris(
 /// under it one polyline packet per part of each line (the parts cut at
 /// ±180° as the GeoJSON answer's, clamped to the ground, coloured by
 /// illumination when the track is split by it), then one point packet per
-/// sample of `points`. `data` is the track packet's `properties`.
+/// sample of `points`. `data` is the track packet's `properties` (but its null
+/// values).
 ///
 /// # Errors
 /// Those of `out`.
@@ -121,7 +123,7 @@ pub fn ground_track(
     let label = satellite.label();
     let parent = format!("ground-track/{}", satellite.norad_id);
     let mut czml = Czml::start(out, &document(&format!("{label} ground track"), Some(span)))?;
-    czml.packet(&json!({"id": parent, "name": format!("{label} ground track"), "properties": data}))?;
+    czml.packet(&json!({"id": parent, "name": format!("{label} ground track"), "properties": shown(data)}))?;
     for line in lines {
         let state = line.illumination.map(illumination_name);
         let colour = match line.illumination {
@@ -169,7 +171,8 @@ pub fn ground_track(
 }
 
 /// Writes an access area at `time`: the document packet, a packet for the
-/// area with `data` as its `properties`, and under it one polygon packet per
+/// area with `data` as its `properties` (but its null values), and under it
+/// one polygon packet per
 /// ring (the GeoJSON answer's exterior rings, cut at ±180°; rhumb-line edges,
 /// which are the straight longitude/latitude edges GeoJSON means; on the
 /// ground, translucent); no polygon when the area is empty.
@@ -186,7 +189,7 @@ pub fn footprint(
     let name = format!("{} access area", satellite.label());
     let parent = format!("footprint/{}", satellite.norad_id);
     let mut czml = Czml::start(out, &document(&name, Some((time, time))))?;
-    czml.packet(&json!({"id": parent, "name": name, "properties": data}))?;
+    czml.packet(&json!({"id": parent, "name": name, "properties": shown(data)}))?;
     for (k, ring) in rings.iter().enumerate() {
         czml.packet(&PolygonPacket {
             id: format!("{parent}/{k}"),
@@ -200,6 +203,12 @@ pub fn footprint(
         })?;
     }
     czml.finish()
+}
+
+/// `data` but its null values: CesiumJS cannot read a null custom property
+/// (it stops loading the document), and an absent one says the same.
+fn shown(data: &Data) -> Data {
+    data.iter().filter(|(_, value)| !value.is_null()).map(|(key, value)| (key.clone(), value.clone())).collect()
 }
 
 /// The document packet, with a clock over `span` when the answer has times.
@@ -431,8 +440,12 @@ mod tests {
     fn an_empty_footprint_has_no_polygon() {
         let time = t("2020-01-01T00:00:00Z");
         let sat = Satellite { name: None, norad_id: 9 };
-        let p = packets(|out| footprint(out, sat, &Data::new(), time, &[]));
+        let mut data = Data::new();
+        data.insert("pole".into(), Value::Null);
+        data.insert("empty".into(), true.into());
+        let p = packets(|out| footprint(out, sat, &data, time, &[]));
         assert_eq!(p.len(), 2);
+        assert_eq!(p[1]["properties"], json!({"empty": true}), "null values are left out");
         assert_eq!(p[1]["name"], "NORAD 9 access area");
         let ring = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
         let p = packets(|out| footprint(out, sat, &Data::new(), time, &[ring]));
