@@ -156,7 +156,12 @@ impl From<CatalogFailure> for CatalogErrorDto {
 /// uplink_frequency_hz (f / (1 − ṙ/c): what to transmit so the satellite hears f).
 #[utoipa::path(post, path = "/v1/positions", tag = "propagation", operation_id = "compute_positions",
     request_body = PositionsRequest,
-    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The positions, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"positions-TIME.csv\"`")),
+        content(
+            (GeoJsonFeatureCollection = "application/geo+json"),
+            (String = "text/csv", example = json!(super::format::POSITIONS_CSV_EXAMPLE)),
+        ))))]
 pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,
@@ -393,7 +398,13 @@ struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
 /// order of `observers`), each with its `station_id`.
 #[utoipa::path(post, path = "/v1/catalog-passes", tag = "propagation", operation_id = "compute_catalog_passes",
     request_body = CatalogPassesRequest,
-    responses((status = 200, description = "The passes", body = CatalogPassesResponse)))]
+    responses((status = 200, description = "The passes, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"catalog-passes-START.csv\"` (or `.ics`)")),
+        content(
+            (CatalogPassesResponse = "application/json"),
+            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+        ))))]
 pub async fn compute_catalog_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<CatalogPassesRequest>,

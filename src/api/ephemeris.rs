@@ -307,7 +307,13 @@ impl EphemerisRequest {
     tag = "propagation",
     operation_id = "compute_ephemeris",
     request_body = EphemerisRequest,
-    responses((status = 200, description = "The ephemeris", body = EphemerisResponse)),
+    responses((status = 200, description = "The ephemeris, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ephemeris-NORAD.csv\"` (or `.oem`)")),
+        content(
+            (EphemerisResponse = "application/json"),
+            (String = "text/csv", example = json!(super::format::EPHEMERIS_CSV_EXAMPLE)),
+            (String = "text/plain", example = json!(super::format::EPHEMERIS_OEM_EXAMPLE)),
+        ))),
 )]
 pub async fn compute_ephemeris(
     State(state): State<AppState>,

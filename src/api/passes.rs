@@ -461,7 +461,14 @@ pub struct PassesResponse {
 /// AOS to LOS at the step) and its fastest azimuth turn; with `frequency_hz`
 /// too, the Doppler on every sample (approaching, ṙ < 0: received higher).
 #[utoipa::path(post, path = "/v1/passes", tag = "propagation", operation_id = "compute_passes",
-    request_body = PassesRequest, responses((status = 200, description = "The passes", body = PassesResponse)))]
+    request_body = PassesRequest,
+    responses((status = 200, description = "The passes, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"passes-NORAD.csv\"` (or `.ics`)")),
+        content(
+            (PassesResponse = "application/json"),
+            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+        ))))]
 pub async fn compute_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PassesRequest>,

@@ -546,3 +546,51 @@ fn the_largest_text_answers_stream_in_bounded_memory() {
     let peak_mib = peak_kib / 1024.0;
     assert!(peak_mib < 160.0, "peak RSS {peak_mib:.0} MiB");
 }
+
+#[tokio::test]
+async fn the_openapi_document_lists_each_endpoints_formats_and_media_types() {
+    let doc = get("/openapi.json").await.json();
+    let cases: [(&str, &[&str], &[&str]); 4] = [
+        ("/v1/ephemeris", &["json", "csv", "oem"], &["application/json", "text/csv", "text/plain"]),
+        ("/v1/passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
+        ("/v1/catalog-passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
+        ("/v1/positions", &["json", "csv"], &["application/geo+json", "text/csv"]),
+    ];
+    for (path, formats, media) in cases {
+        let operation = &doc["paths"][path]["post"];
+        let request = operation["requestBody"]["content"]["application/json"]["schema"]["$ref"].as_str().unwrap();
+        let request = &doc["components"]["schemas"][request.rsplit('/').next().unwrap()];
+        let format = request["properties"]["format"]["$ref"].as_str().unwrap();
+        let format = &doc["components"]["schemas"][format.rsplit('/').next().unwrap()];
+        assert_eq!(format["enum"], json!(formats), "{path}");
+        let content = operation["responses"]["200"]["content"].as_object().unwrap();
+        let mut keys: Vec<&str> = content.keys().map(String::as_str).collect();
+        let mut media = media.to_vec();
+        keys.sort_unstable();
+        media.sort_unstable();
+        assert_eq!(keys, media, "{path}");
+        for (key, value) in content {
+            if !key.contains("json") {
+                assert!(value["example"].as_str().is_some_and(|e| e.len() > 100), "{path} {key} has an example");
+            }
+        }
+    }
+}
+
+#[tokio::test]
+async fn the_documented_examples_have_the_headers_the_answers_have() {
+    use satrack::api::format::{EPHEMERIS_CSV_EXAMPLE, PASSES_CSV_EXAMPLE, POSITIONS_CSV_EXAMPLE};
+    let first_line = |text: &str| text.split("\r\n").next().unwrap().to_owned();
+    let ephemeris = json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-05T00:01:00Z", "step_s": 60,
+                           "observer": station(), "format": "csv"});
+    let passes = json!({"tle": ISS, "observer": station(), "start": "2023-07-05T00:00:00Z", "format": "csv"});
+    let positions = json!({"tle": ISS, "time": "2023-07-05T00:00:00Z", "format": "csv"});
+    for (path, body, example) in [
+        ("/v1/ephemeris", ephemeris, EPHEMERIS_CSV_EXAMPLE),
+        ("/v1/passes", passes, PASSES_CSV_EXAMPLE),
+        ("/v1/positions", positions, POSITIONS_CSV_EXAMPLE),
+    ] {
+        let reply = post(path, &body).await;
+        assert_eq!(first_line(std::str::from_utf8(&reply.body).unwrap()), first_line(example), "{path}");
+    }
+}
