@@ -312,11 +312,15 @@ impl EphemerisRequest {
     tag = "propagation",
     operation_id = "compute_ephemeris",
     request_body = EphemerisRequest,
-    responses((status = 200, description = "The ephemeris; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
-        (super::drawings::EphemerisOrCzml = "application/json",
-            examples(("czml" = (summary = "format: czml", value = json!(super::drawings::ephemeris_czml()))))),
-        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),
-    ))),
+    responses((status = 200, description = "The ephemeris, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ephemeris-NORAD.csv\"` (or `.oem`, `.kml`, `.czml`)")),
+        content(
+            (super::drawings::EphemerisOrCzml = "application/json",
+                examples(("czml" = (summary = "format: czml", value = json!(super::drawings::ephemeris_czml()))))),
+            (String = "text/csv", example = json!(super::format::EPHEMERIS_CSV_EXAMPLE)),
+            (String = "text/plain", example = json!(super::format::EPHEMERIS_OEM_EXAMPLE)),
+            (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),
+        ))),
 )]
 pub async fn compute_ephemeris(
     State(state): State<AppState>,

@@ -117,7 +117,9 @@ impl GroundTrackRequest {
 /// sample itself is there as a Point with `points: true`.
 #[utoipa::path(post, path = "/v1/ground-track", tag = "geometry", operation_id = "compute_ground_track",
     request_body = GroundTrackRequest,
-    responses((status = 200, description = "The track; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
+    responses((status = 200, description = "The track, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ground-track-NORAD.kml\"` (or `.czml`)")),
+        content(
         (GeoJsonFeatureCollection = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ground_track_kml())),
         (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::ground_track_czml())),
@@ -297,7 +299,9 @@ impl FootprintRequest {
 /// satellite (a 90° mask) the geometry is null and `empty` is true.
 #[utoipa::path(post, path = "/v1/footprint", tag = "geometry", operation_id = "compute_footprint",
     request_body = FootprintRequest,
-    responses((status = 200, description = "The access area; with `format` \"kml\" or \"czml\", a KML or CZML download", content(
+    responses((status = 200, description = "The access area, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"footprint-NORAD.kml\"` (or `.czml`)")),
+        content(
         (GeoJsonFeature = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::footprint_kml())),
         (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::footprint_czml())),
