@@ -456,7 +456,7 @@ async fn a_catalogs_calendar_names_each_satellite() {
 }
 
 /// The biggest ephemeris the defaults allow, and one sample more.
-fn largest_ephemeris(format: &str, extra: u64) -> Value {
+pub(crate) fn largest_ephemeris(format: &str, extra: u64) -> Value {
     json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-06T03:46:39Z", "step_s": 1.0 - extra as f64 * 1e-5,
            "observer": station(), "format": format})
 }
@@ -498,7 +498,7 @@ async fn every_format_is_admitted_and_refused_as_json_is() {
 }
 
 /// The head and the body's length of a raw HTTP/1.1 POST over a socket.
-fn post_over_socket(port: u16, path: &str, body: &str) -> (String, usize) {
+pub(crate) fn post_over_socket(port: u16, path: &str, body: &str) -> (String, usize) {
     use std::io::{Read, Write};
     let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
     stream.set_read_timeout(Some(std::time::Duration::from_secs(120))).unwrap();

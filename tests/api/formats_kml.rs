@@ -407,3 +407,81 @@ async fn positions_offer_no_czml_and_errors_stay_problems() {
     let problem = assert_problem(&reply, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(problem["errors"][0]["pointer"], "/times/0");
 }
+
+#[tokio::test]
+async fn kml_and_czml_are_admitted_and_refused_as_json_is() {
+    use crate::formats::largest_ephemeris;
+    // The defaults, a memory budget too small for 100,000 samples, and too little work.
+    let configs = [
+        satrack::config::Config::default(),
+        satrack::config::Config { memory_budget_mib: 12, ..satrack::config::Config::default() },
+        satrack::config::Config { max_work: 50_000, ..satrack::config::Config::default() },
+    ];
+    for (k, config) in configs.into_iter().enumerate() {
+        for extra in [0, 1] {
+            let mut answers = Vec::new();
+            for format in ["json", "kml", "czml"] {
+                let request = axum::http::Request::post("/v1/ephemeris")
+                    .header("content-type", "application/json")
+                    .body(axum::body::Body::from(largest_ephemeris(format, extra).to_string()))
+                    .unwrap();
+                let response = tower::ServiceExt::oneshot(satrack::api::app(&config), request).await.unwrap();
+                let status = response.status();
+                let body = http_body_util::BodyExt::collect(response.into_body()).await.unwrap().to_bytes();
+                let detail = if status == StatusCode::OK {
+                    let end: &[u8] = if format == "kml" {
+                        b"</kml>"
+                    } else if format == "czml" {
+                        b"]\n"
+                    } else {
+                        b"}"
+                    };
+                    assert!(body.ends_with(end), "{format}: a whole document");
+                    assert!(body.len() > 4_000_000, "{format}: {} bytes", body.len());
+                    String::new()
+                } else {
+                    serde_json::from_slice::<Value>(&body).unwrap()["detail"].to_string()
+                };
+                answers.push((status, detail));
+            }
+            let admitted = k == 0 && extra == 0;
+            assert_eq!(answers[0].0, if admitted { StatusCode::OK } else { StatusCode::UNPROCESSABLE_ENTITY });
+            assert!(answers.iter().all(|a| *a == answers[0]), "{answers:?}");
+        }
+    }
+}
+
+#[test]
+fn the_largest_kml_and_czml_answers_stream_in_bounded_memory() {
+    use crate::formats::{largest_ephemeris, post_over_socket};
+    let server = crate::process::Server::start_quiet(&[]);
+    let port = server.port;
+    // Twelve of the largest ephemerides at once, half KML and half CZML: some
+    // 90 MB of documents, were they built before they are sent.
+    let formats = ["kml", "czml"];
+    let clients: Vec<_> = (0..12)
+        .map(|i| {
+            let body = largest_ephemeris(formats[i % 2], 0).to_string();
+            std::thread::spawn(move || post_over_socket(port, "/v1/ephemeris", &body))
+        })
+        .collect();
+    let mut served = 0;
+    for (i, client) in clients.into_iter().enumerate() {
+        let (head, length) = client.join().unwrap();
+        if head.starts_with("http/1.1 503") {
+            continue;
+        }
+        assert!(head.starts_with("http/1.1 200"), "{head}");
+        assert!(head.contains("transfer-encoding: chunked"), "streamed, not sized up front: {head}");
+        let format = formats[i % 2];
+        assert!(head.contains(&format!("content-disposition: attachment; filename=\"ephemeris-25544.{format}\"")));
+        assert!(length > 4_000_000, "{format}: {length} bytes");
+        served += 1;
+    }
+    assert!(served >= 6, "{served} served");
+    let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
+    let peak_kib: f64 =
+        status.lines().find_map(|l| l.strip_prefix("VmHWM:")).unwrap().trim().trim_end_matches(" kB").parse().unwrap();
+    let peak_mib = peak_kib / 1024.0;
+    assert!(peak_mib < 160.0, "peak RSS {peak_mib:.0} MiB");
+}
