@@ -27,6 +27,10 @@
 //! refinements), next to the library calls behind `/v1/ephemeris` with an
 //! observer (`ephemeris::ephemeris`: the states, then the chain with look
 //! angles) at the same times.
+//!
+//! `ephemeris_encoding_100k`: the largest ephemeris one request may ask for,
+//! encoded as JSON, CSV and OEM (the issue holds the CSV to 1.5× the JSON's
+//! time), and as CSV through the `csv` crate's writer instead.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -336,6 +340,91 @@ fn catalog_parse(c: &mut Criterion) {
     group.finish();
 }
 
+/// 100,000 ephemeris points with look angles and lighting (a little over a
+/// day at 1 s, the most one request may ask for) encoded as `/v1/ephemeris`
+/// encodes them: JSON (the points' DTOs through serde_json), CSV and OEM
+/// (`formats`), and the same CSV records through the `csv` crate's `Writer`
+/// for comparison. The points are made once, so only the encoding is timed;
+/// each writes into a reused buffer, as the service's chunk writer is one.
+fn ephemeris_encoding_100k(c: &mut Criterion) {
+    use satrack::api::ephemeris::EphemerisPointDto;
+    use satrack::formats::csv::EphemerisColumns;
+    use satrack::formats::oem::OemObject;
+    const COUNT: usize = 100_000;
+    let set = parse_tle(CASES[0].1, true).unwrap();
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let stop = set.epoch.checked_add_seconds((COUNT - 1) as f64).unwrap();
+    let times = time_grid(set.epoch, stop, 1.0, COUNT).unwrap();
+    let sun = SunTrack::new(set.epoch, stop);
+    let states = propagator.states(&times).unwrap();
+    let points: Vec<_> = times
+        .iter()
+        .zip(&states)
+        .map(|(&t, &state)| {
+            let p = point_from_state(t, state, Earth::Wgs84, Some(&site));
+            (p, lighting(&p, &sun.at(t), Some(&site), None))
+        })
+        .collect();
+    let mut out: Vec<u8> = Vec::with_capacity(64 << 20);
+    let mut group = c.benchmark_group("ephemeris_encoding_100k");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(COUNT as u64));
+    group.bench_function("json", |b| {
+        b.iter(|| {
+            out.clear();
+            let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None));
+            serde_json::to_writer(&mut out, &satrack::api::compute::LazySeq::new(dtos)).unwrap();
+            black_box(out.len())
+        })
+    });
+    let columns = EphemerisColumns { observer: true, magnitude: false, frequency_hz: None };
+    group.bench_function("csv", |b| {
+        b.iter(|| {
+            out.clear();
+            satrack::formats::csv::ephemeris(&mut out, columns, points.iter().copied()).unwrap();
+            black_box(out.len())
+        })
+    });
+    group.bench_function("csv_crate_writer", |b| {
+        b.iter(|| {
+            out.clear();
+            let mut writer = csv::WriterBuilder::new().terminator(csv::Terminator::CRLF).from_writer(&mut out);
+            let mut number = zmij::Buffer::new();
+            for (p, lit) in &points {
+                writer.write_field(p.time.to_string()).unwrap();
+                let vectors = [p.teme.position_km, p.teme.velocity_km_s, p.ecef.position_km, p.ecef.velocity_km_s];
+                let look = p.look.unwrap();
+                let seen = lit.seen.unwrap();
+                let scalars = [p.subpoint.lat_deg, p.subpoint.lon_deg, p.subpoint.alt_km, look.azimuth_deg];
+                for x in vectors.iter().flat_map(|v| v.iter()).chain(&scalars) {
+                    writer.write_field(number.format(*x)).unwrap();
+                }
+                for x in [look.elevation_deg, look.range_km, look.range_rate_km_s] {
+                    writer.write_field(number.format(x)).unwrap();
+                }
+                writer.write_field("sunlit").unwrap();
+                for x in [lit.sunlit_fraction, seen.sun_elevation_deg, seen.phase_angle_deg] {
+                    writer.write_field(number.format(x)).unwrap();
+                }
+                writer.write_record(None::<&[u8]>).unwrap();
+            }
+            writer.flush().unwrap();
+            drop(writer);
+            black_box(out.len())
+        })
+    });
+    let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A" };
+    group.bench_function("oem", |b| {
+        b.iter(|| {
+            out.clear();
+            satrack::formats::oem::ephemeris(&mut out, &object, set.epoch, &times, &states).unwrap();
+            black_box(out.len())
+        })
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
@@ -345,6 +434,7 @@ criterion_group!(
     catalog_overhead,
     resonance_step,
     track_14d_1s,
-    catalog_parse
+    catalog_parse,
+    ephemeris_encoding_100k
 );
 criterion_main!(benches);

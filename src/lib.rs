@@ -35,6 +35,8 @@
 //! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
 //!   fraction of the solar disc a satellite sees.
+//! * [`formats`]: answers as CSV (RFC 4180), CCSDS OEM and iCalendar,
+//!   written as they stream.
 //! * [`work`]: the cost of a computation, estimated before it starts, and the
 //!   token that stops it once started.
 //!

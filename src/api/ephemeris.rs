@@ -172,7 +172,7 @@ pub struct EphemerisPointDto {
 impl EphemerisPointDto {
     /// The point, lit as `lit` says; `magnitude` whether the request gave a
     /// standard magnitude; with `frequency_hz` its Doppler.
-    fn new(p: &EphemerisPoint, lit: &Lighting, magnitude: bool, frequency_hz: Option<f64>) -> Self {
+    pub fn new(p: &EphemerisPoint, lit: &Lighting, magnitude: bool, frequency_hz: Option<f64>) -> Self {
         Self {
             time: p.time.to_string(),
             position_teme_km: p.teme.position_km.into(),
