@@ -24,25 +24,13 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format's name, as the `format` field spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Json => "json",
-            Self::Csv => "csv",
-            Self::Oem => "oem",
-            Self::Ics => "ics",
-            Self::Kml => "kml",
-            Self::Czml => "czml",
-        }
-    }
-
     /// The `Content-Type` of an answer in this format.
     ///
-    /// OEM: IANA registers no media type for CCSDS messages and CCSDS 502.0-B-3
-    /// names none, so an unregistered `application/ccsds-oem` would be a name
-    /// of our own making in the standards tree (RFC 6838 §3.1 reserves it for
-    /// registered types). A KVN message is ASCII text (502.0-B-3 §7.2), which
-    /// is what `text/plain; charset=us-ascii` says, and every tool shows it.
+    /// OEM: IANA's registry has no media type for CCSDS messages and CCSDS
+    /// 502.0-B-3 names none, so `application/ccsds-oem` would be a name of our
+    /// own making in the standards tree, which RFC 6838 §3.1 keeps for
+    /// registered types. A KVN message is lines of ASCII text, which is what
+    /// `text/plain; charset=us-ascii` says, and every tool can show it.
     pub fn media_type(self) -> &'static str {
         match self {
             Self::Json | Self::Czml => "application/json",
