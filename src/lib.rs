@@ -31,10 +31,14 @@
 //!   with the fastest azimuth turn.
 //! * [`catalog`]: whole catalogs, positions at one time (and what a station
 //!   sees of them) or passes over stations, on all cores (whichever rayon pool the caller runs them in).
+//! * [`formats`]: answers in the formats other tools read (CSV and the other
+//!   text encodings; KML and CZML drawings), written as they are made.
 //! * [`eclipse`]: entries into and exits from the Earth's penumbra and umbra.
 //! * [`magnitude`]: a satellite's phase angle and visual magnitude.
 //! * [`shadow`]: the Earth's conical umbra and penumbra, and the sunlit
 //!   fraction of the solar disc a satellite sees.
+//! * [`formats`]: answers as CSV (RFC 4180), CCSDS OEM and iCalendar,
+//!   written as they stream.
 //! * [`work`]: the cost of a computation, estimated before it starts, and the
 //!   token that stops it once started.
 //!
@@ -54,6 +58,7 @@ pub mod doppler;
 pub mod eclipse;
 pub mod elements;
 pub mod ephemeris;
+pub mod formats;
 pub mod frames;
 pub mod geo;
 pub mod magnitude;

@@ -14,14 +14,17 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
+use super::format::{Format, file_stamp, offered_formats};
 use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
-use super::passes::{PassDto, check_lighting};
+use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::config::Limits;
+use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
+use crate::formats::kml::{self, Mark};
 use crate::frames::Site;
 use crate::passes::Lighting;
 use crate::shadow::Illumination;
@@ -63,6 +66,20 @@ catalog_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.8e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PositionsFormat,
+    }
+}
+
+offered_formats! {
+    /// The encodings of a catalog's positions (JSON is GeoJSON here).
+    pub enum PositionsFormat {
+        /// CSV (RFC 4180), one record per satellite, the units in the header's names.
+        Csv = "csv",
+        /// KML: a placemark per satellite, at its height, for Google Earth.
+        Kml = "kml",
     }
 }
 
@@ -142,7 +159,13 @@ impl From<CatalogFailure> for CatalogErrorDto {
 /// uplink_frequency_hz (f / (1 − ṙ/c): what to transmit so the satellite hears f).
 #[utoipa::path(post, path = "/v1/positions", tag = "propagation", operation_id = "compute_positions",
     request_body = PositionsRequest,
-    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The positions, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"positions-TIME.csv\"` (or `.kml`)")),
+        content(
+            (GeoJsonFeatureCollection = "application/geo+json"),
+            (String = "text/csv", example = json!(super::format::POSITIONS_CSV_EXAMPLE)),
+            (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::positions_kml())),
+        ))))]
 pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,
@@ -160,44 +183,58 @@ pub async fn compute_positions(
             "split the catalog, or ask for a time nearer its epochs",
         )?;
         let earth = request.earth.into();
-        // The features are made as the answer is written, from the positions
-        // kept: a feature's JSON map takes several times their memory.
-        let (count, features, errors): (usize, Box<dyn Iterator<Item = Feature> + Send>, _) = match site {
+        let (records, errors) = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(results.len());
                 let (mut positions, mut errors) = (Vec::with_capacity(results.len()), Vec::new());
                 for result in results {
                     match result {
-                        Ok(position) => positions.push(position),
+                        Ok(position) => positions.push(PositionRecord::Position(position)),
                         Err(failure) => errors.push(failure),
                     }
                 }
-                (positions.len(), Box::new(positions.into_iter().map(|p| point(&p, json!({})))), errors)
+                (positions, errors)
             }
             Some(site) => {
                 let overhead = catalog
                     .overhead(time, earth, &site, request.min_elevation_deg)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(catalog.len());
-                (
-                    overhead.sightings.len(),
-                    Box::new(overhead.sightings.into_iter().map(move |s| sighting(&s, request.frequency_hz))),
-                    overhead.failures,
-                )
+                (overhead.sightings.into_iter().map(PositionRecord::Sighting).collect(), overhead.failures)
             }
         };
+        if request.format == PositionsFormat::Csv {
+            let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz };
+            let stem = format!("positions-{}", file_stamp(time));
+            return Ok(Encoded::file(Format::Csv, &stem, move |out| {
+                csv::positions(out, columns, records.into_iter(), &errors)
+            }));
+        }
+        // The features are made as the answer is written, from the positions
+        // kept: a feature's JSON map takes several times their memory.
+        let count = records.len();
+        let frequency_hz = request.frequency_hz;
+        let marks = records.into_iter().map(move |record| match record {
+            PositionRecord::Position(p) => mark(&p, json!({})),
+            PositionRecord::Sighting(s) => sighting(&s, frequency_hz),
+        });
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
-        Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
+        if request.format == PositionsFormat::Kml {
+            return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
+                kml::positions(out, &format!("positions at {time}"), time, &foreign, marks)
+            }));
+        }
+        Ok(Encoded::geojson(LazyFeatureCollection::new(marks.map(feature), foreign)))
     })
     .await
 }
 
-/// The Point of a satellite, with `more` properties besides its own.
-fn point(position: &CatalogPosition, more: serde_json::Value) -> Feature {
+/// A satellite where it is, with `more` properties besides its own.
+fn mark(position: &CatalogPosition, more: serde_json::Value) -> Mark {
     let mut own = json!({
         "index": position.index,
         "name": position.name,
@@ -207,16 +244,27 @@ fn point(position: &CatalogPosition, more: serde_json::Value) -> Feature {
     if let (Some(own), serde_json::Value::Object(more)) = (own.as_object_mut(), more) {
         own.extend(more);
     }
+    Mark {
+        name: position.name.clone(),
+        norad_id: position.norad_id,
+        position: position.subpoint,
+        data: properties(own).unwrap_or_default(),
+    }
+}
+
+/// The Point feature of a satellite, with its properties.
+fn feature(mark: Mark) -> Feature {
+    let Mark { position, data, .. } = mark;
     Feature {
-        geometry: Some(Geometry::new(GeometryValue::new_point([position.subpoint.lon_deg, position.subpoint.lat_deg]))),
-        properties: properties(own),
+        geometry: Some(Geometry::new(GeometryValue::new_point([position.lon_deg, position.lat_deg]))),
+        properties: Some(data),
         ..Feature::default()
     }
 }
 
 /// The Point of a satellite seen from the station, with the Doppler of a link
 /// at `frequency_hz`.
-fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Feature {
+fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Mark {
     let mut more = json!({
         "azimuth_deg": seen.look.azimuth_deg,
         "elevation_deg": seen.look.elevation_deg,
@@ -230,7 +278,7 @@ fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Feature {
     {
         more.extend(doppler);
     }
-    point(&seen.position, more)
+    mark(&seen.position, more)
 }
 
 catalog_request! {
@@ -282,6 +330,10 @@ catalog_request! {
         #[serde(default)]
         #[schema(minimum = -30.0, maximum = 30.0, example = -1.8)]
         pub standard_magnitude: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PassesFormat,
     }
 }
 
@@ -366,7 +418,13 @@ struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
 /// order of `observers`), each with its `station_id`.
 #[utoipa::path(post, path = "/v1/catalog-passes", tag = "propagation", operation_id = "compute_catalog_passes",
     request_body = CatalogPassesRequest,
-    responses((status = 200, description = "The passes", body = CatalogPassesResponse)))]
+    responses((status = 200, description = "The passes, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"catalog-passes-START.csv\"` (or `.ics`)")),
+        content(
+            (CatalogPassesResponse = "application/json"),
+            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+        ))))]
 pub async fn compute_catalog_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<CatalogPassesRequest>,
@@ -403,28 +461,53 @@ pub async fn compute_catalog_passes(
         let results = catalog
             .visible_passes_over(&sites, start, stop, &lighting)
             .map_err(|e| ApiError::propagation(&e, "/start"))?;
-        for (k, (station, results)) in stations.iter().zip(results).enumerate() {
+        for (station, results) in stations.iter().zip(results) {
             for result in results {
                 match result {
-                    Ok(satellite) => found.extend(satellite.passes.iter().map(|pass| {
-                        let dto = PassDto { station_id: station.id.clone(), ..PassDto::from(pass) };
-                        (pass.aos, satellite.index, k, satellite.name.clone(), satellite.norad_id, dto)
+                    Ok(satellite) => found.extend(satellite.passes.into_iter().map(|pass| PassRecord {
+                        index: Some(satellite.index),
+                        name: satellite.name.clone(),
+                        norad_id: satellite.norad_id,
+                        station_id: station.id.clone(),
+                        pass,
                     })),
                     Err(failure) => {
-                        errors.entry(failure.index).or_insert_with(|| CatalogErrorDto::from(failure));
+                        errors.entry(failure.index).or_insert(failure);
                     }
                 }
             }
         }
-        found.sort_by_key(|&(aos, index, k, ..)| (aos, index, k));
-        let passes =
-            found.into_iter().map(|(_, index, _, name, norad_id, pass)| CatalogPassDto { index, name, norad_id, pass });
+        // Stable: a tie of AOS and index keeps the stations' order.
+        found.sort_by_key(|record| (record.pass.aos, record.index));
+        let errors: Vec<CatalogFailure> = errors.into_values().collect();
+        if request.format != PassesFormat::Json {
+            let columns = PassColumns {
+                catalog: true,
+                station: request.observers.is_some(),
+                magnitude: request.standard_magnitude.is_some(),
+            };
+            let stem = format!("catalog-passes-{}", file_stamp(start));
+            return Ok(pass_schedule(
+                request.format,
+                &stem,
+                columns,
+                request.observer.as_ref(),
+                found.into_iter(),
+                errors,
+            ));
+        }
+        let passes = found.into_iter().map(|record| CatalogPassDto {
+            index: record.index.unwrap_or_default(),
+            name: record.name,
+            norad_id: record.norad_id,
+            pass: PassDto { station_id: record.station_id, ..PassDto::from(&record.pass) },
+        });
         Ok(Encoded::json(CatalogPassesBody {
             start: start.to_string(),
             stop: stop.to_string(),
             min_elevation_deg: request.min_elevation_deg,
             passes: LazySeq::new(passes),
-            errors: errors.into_values().collect(),
+            errors: errors.into_iter().map(CatalogErrorDto::from).collect(),
         }))
     })
     .await

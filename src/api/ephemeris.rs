@@ -10,12 +10,17 @@ use super::AppState;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::{ApiError, ApiJson, InputError};
+use super::format::{Format, now, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
+use crate::formats::csv::{self, EphemerisColumns};
+use crate::formats::oem::{self, OemObject};
+use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
+use crate::propagate::StateVector;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
 use crate::time::{Instant, time_grid};
@@ -66,6 +71,24 @@ orbit_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: EphemerisFormat,
+    }
+}
+
+offered_formats! {
+    /// The encodings of an ephemeris.
+    pub enum EphemerisFormat {
+        /// CSV (RFC 4180), one record per point, the units in the header's names.
+        Csv = "csv",
+        /// CCSDS OEM 2.0 in KVN: the TEME states, time-ordered, each time once.
+        Oem = "oem",
+        /// KML: a `gx:Track` Google Earth plays on its time slider.
+        Kml = "kml",
+        /// CZML: a sampled, interpolated position CesiumJS animates.
+        Czml = "czml",
     }
 }
 
@@ -154,7 +177,7 @@ pub struct EphemerisPointDto {
 impl EphemerisPointDto {
     /// The point, lit as `lit` says; `magnitude` whether the request gave a
     /// standard magnitude; with `frequency_hz` its Doppler.
-    fn new(p: &EphemerisPoint, lit: &Lighting, magnitude: bool, frequency_hz: Option<f64>) -> Self {
+    pub fn new(p: &EphemerisPoint, lit: &Lighting, magnitude: bool, frequency_hz: Option<f64>) -> Self {
         Self {
             time: p.time.to_string(),
             position_teme_km: p.teme.position_km.into(),
@@ -289,14 +312,30 @@ impl EphemerisRequest {
     tag = "propagation",
     operation_id = "compute_ephemeris",
     request_body = EphemerisRequest,
-    responses((status = 200, description = "The ephemeris", body = EphemerisResponse)),
+    responses((status = 200, description = "The ephemeris, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ephemeris-NORAD.csv\"` (or `.oem`, `.kml`, `.czml`)")),
+        content(
+            (super::drawings::EphemerisOrCzml = "application/json",
+                examples(("czml" = (summary = "format: czml", value = json!(super::drawings::ephemeris_czml()))))),
+            (String = "text/csv", example = json!(super::format::EPHEMERIS_CSV_EXAMPLE)),
+            (String = "text/plain", example = json!(super::format::EPHEMERIS_OEM_EXAMPLE)),
+            (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),
+        ))),
 )]
 pub async fn compute_ephemeris(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { times, site } = request.check(job.limits())?;
+        let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
+        let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
+        if ordered {
+            // An OEM's states come in increasing time order, each epoch once;
+            // a track is drawn, and interpolated, in that order too, and
+            // interpolation divides by the steps between samples.
+            times.sort_unstable();
+            times.dedup();
+        }
         let (set, propagator) = request.source().propagator(job)?;
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
         let n = times.len() as u64;
@@ -311,25 +350,78 @@ pub async fn compute_ephemeris(
             .states(&times)
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
         super::metrics::propagations(times.len());
+        let stem = format!("ephemeris-{}", set.norad_id());
         let earth = request.earth.into();
-        let sun = SunTrack::new(first, last);
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);
+        let observer = site.is_some();
         // The rest of the chain runs as the points are written.
-        let points = times.into_iter().zip(states).map(move |(time, teme)| {
-            let point = point_from_state(time, teme, earth, site.as_ref());
-            let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
-            EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
-        });
-        Ok(Encoded::json(EphemerisBody {
-            name: set.name().map(str::to_owned),
-            norad_id: set.norad_id(),
-            model: request.model,
-            earth: request.earth,
-            frame: "TEME",
-            points: LazySeq::new(points),
-        }))
+        let points = move |times: Vec<Instant>, states: Vec<StateVector>| {
+            let sun = SunTrack::new(first, last);
+            times.into_iter().zip(states).map(move |(time, teme)| {
+                let point = point_from_state(time, teme, earth, site.as_ref());
+                let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
+                (point, lit)
+            })
+        };
+        Ok(match request.format {
+            EphemerisFormat::Json => Encoded::json(EphemerisBody {
+                name: set.name().map(str::to_owned),
+                norad_id: set.norad_id(),
+                model: request.model,
+                earth: request.earth,
+                frame: "TEME",
+                points: LazySeq::new(points(times, states).map(move |(point, lit)| {
+                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
+                })),
+            }),
+            EphemerisFormat::Csv => {
+                let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
+                Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points(times, states)))
+            }
+            EphemerisFormat::Oem => {
+                let norad_id = set.norad_id().to_string();
+                let name = set.name().unwrap_or(&norad_id).to_owned();
+                let id = set.elements.international_designator.clone().unwrap_or(norad_id);
+                let created = now();
+                Encoded::file(Format::Oem, &stem, move |out| {
+                    oem::ephemeris(out, &OemObject { name: &name, id: &id }, created, &times, &states)
+                })
+            }
+            EphemerisFormat::Kml | EphemerisFormat::Czml => {
+                track_file(&request, &stem, set.name(), set.norad_id(), times, states)
+            }
+        })
     })
     .await
+}
+
+/// The ephemeris as a track, in KML or else CZML: positions at the sorted `times`
+/// (Earth-fixed, and geodetic for KML, on the request's Earth model), the
+/// rest of the JSON point left out.
+fn track_file(
+    request: &EphemerisRequest,
+    stem: &str,
+    name: Option<&str>,
+    norad_id: u64,
+    times: Vec<Instant>,
+    states: Vec<StateVector>,
+) -> Encoded {
+    let format = Format::from(request.format);
+    let earth = request.earth.into();
+    let name = name.map(str::to_owned);
+    let mut data = Data::new();
+    data.insert("norad_id".into(), norad_id.into());
+    data.insert("model".into(), serde_json::json!(request.model));
+    data.insert("earth".into(), serde_json::json!(request.earth));
+    Encoded::file(format, stem, move |out| {
+        let satellite = Satellite { name: name.as_deref(), norad_id };
+        let points = times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, None));
+        if format == Format::Kml {
+            kml::ephemeris(out, satellite, &data, &times, points.map(|p| p.subpoint))
+        } else {
+            czml::ephemeris(out, satellite, &data, &times, points.map(|p| p.ecef.position_km))
+        }
+    })
 }
 
 /// The routes of this resource.

@@ -12,9 +12,13 @@ use super::compute::{Encoded, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::error::InputError;
 use super::error::{ApiError, ApiJson};
+use super::format::{Format, now, offered_formats};
 use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use super::stations::{CheckedStation, Station, check_stations};
+use crate::catalog::CatalogFailure;
 use crate::config::Limits;
+use crate::formats::csv::{self, PassColumns, PassRecord};
+use crate::formats::ics;
 use crate::passes::{
     Lighting, MIN_TRACK_STEP_S, Pass, Track, Visibility, VisibilityType, VisibleWindow, search_samples, track,
     track_sample_count, track_work, visible_passes, visible_search_work,
@@ -92,6 +96,20 @@ orbit_request! {
         #[serde(default)]
         #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
         pub frequency_hz: Option<f64>,
+        /// The encoding of the answer: `json` (the default) or another of
+        /// the formats this endpoint offers.
+        #[serde(default)]
+        pub format: PassesFormat,
+    }
+}
+
+offered_formats! {
+    /// The encodings of a pass schedule (`/v1/passes` and `/v1/catalog-passes`).
+    pub enum PassesFormat {
+        /// CSV (RFC 4180), one record per pass, the units in the header's names.
+        Csv = "csv",
+        /// iCalendar (RFC 5545), one event per pass from AOS to LOS.
+        Ics = "ics",
     }
 }
 
@@ -152,6 +170,12 @@ impl PassesRequest {
             )));
         }
         check_frequency(self.frequency_hz, true)?;
+        if self.track_step_s.is_some() && self.format != PassesFormat::Json {
+            return Err(ApiError::invalid(InputError::at(
+                "/format",
+                "the tracking tables (track_step_s) come in the JSON answer only: drop track_step_s, or ask for json",
+            )));
+        }
         if self.frequency_hz.is_some() && self.track_step_s.is_none() {
             return Err(ApiError::invalid(InputError::at(
                 "/frequency_hz",
@@ -437,7 +461,14 @@ pub struct PassesResponse {
 /// AOS to LOS at the step) and its fastest azimuth turn; with `frequency_hz`
 /// too, the Doppler on every sample (approaching, ṙ < 0: received higher).
 #[utoipa::path(post, path = "/v1/passes", tag = "propagation", operation_id = "compute_passes",
-    request_body = PassesRequest, responses((status = 200, description = "The passes", body = PassesResponse)))]
+    request_body = PassesRequest,
+    responses((status = 200, description = "The passes, in the `format` asked for",
+        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"passes-NORAD.csv\"` (or `.ics`)")),
+        content(
+            (PassesResponse = "application/json"),
+            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+        ))))]
 pub async fn compute_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PassesRequest>,
@@ -477,6 +508,21 @@ pub async fn compute_passes(
             Some(step_s) => Some(tracks(job, &propagator, stations, &found, step_s, search, search_bytes)?),
             None => None,
         };
+        if request.format != PassesFormat::Json {
+            let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
+            let ids: Vec<Option<String>> = stations.iter().map(|s| s.id.clone()).collect();
+            let records = found.into_iter().map(move |(k, pass)| PassRecord {
+                index: None,
+                name: name.clone(),
+                norad_id,
+                station_id: ids[k].clone(),
+                pass,
+            });
+            let columns =
+                PassColumns { catalog: false, station: several, magnitude: request.standard_magnitude.is_some() };
+            let stem = format!("passes-{norad_id}");
+            return Ok(pass_schedule(request.format, &stem, columns, request.observer.as_ref(), records, Vec::new()));
+        }
         let passes = found
             .iter()
             .enumerate()
@@ -498,6 +544,30 @@ pub async fn compute_passes(
         }))
     })
     .await
+}
+
+/// A pass schedule in a format other than JSON, saved as `stem`: the passes
+/// `records`, then in CSV (a catalog's) the sets that failed; a calendar has
+/// no place for them. (The handlers answer `json` themselves, with their own
+/// shapes; it never comes here.)
+pub(crate) fn pass_schedule(
+    format: PassesFormat,
+    stem: &str,
+    columns: PassColumns,
+    observer: Option<&Observer>,
+    records: impl Iterator<Item = PassRecord> + Send + 'static,
+    failures: Vec<CatalogFailure>,
+) -> Encoded {
+    match format {
+        PassesFormat::Ics => {
+            // The single observer has no id: its place names it.
+            let station = observer.map(|o| format!("{},{}", o.lat_deg, o.lon_deg)).unwrap_or_default();
+            Encoded::file(Format::Ics, stem, move |out| ics::passes(out, now(), &station, records))
+        }
+        PassesFormat::Json | PassesFormat::Csv => {
+            Encoded::file(Format::Csv, stem, move |out| csv::passes(out, columns, records, &failures))
+        }
+    }
 }
 
 /// The tracking tables of the passes `found` (each with its station's index),

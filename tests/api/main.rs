@@ -8,6 +8,8 @@ mod connections;
 mod cost;
 mod doppler;
 mod elements;
+mod formats;
+mod formats_kml;
 mod geometry;
 mod land;
 mod lighting;
