@@ -107,6 +107,7 @@ pub struct LatLon {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct AttitudeResponse {
     /// The time, RFC 3339.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Whether the target sees the satellite at or above the mask.
     pub visible: bool,

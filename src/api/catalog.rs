@@ -14,7 +14,7 @@ use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
-use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, properties};
+use super::geojson::{FeatureCollectionType, FeatureType, LazyFeatureCollection, Point, properties};
 use super::passes::{PassDto, check_lighting};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
@@ -142,7 +142,7 @@ impl From<CatalogFailure> for CatalogErrorDto {
 /// uplink_frequency_hz (f / (1 − ṙ/c): what to transmit so the satellite hears f).
 #[utoipa::path(post, path = "/v1/positions", tag = "propagation", operation_id = "compute_positions",
     request_body = PositionsRequest,
-    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The positions", content_type = "application/geo+json", body = PositionsResponse)))]
 pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,
@@ -194,6 +194,70 @@ pub async fn compute_positions(
         Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
     })
     .await
+}
+
+/// Where a catalog is: an RFC 7946 FeatureCollection of one [`PositionFeature`]
+/// per satellite answered, with the time, the count and the sets that failed.
+#[derive(ToSchema)]
+pub struct PositionsResponse {
+    /// Always "FeatureCollection".
+    pub r#type: FeatureCollectionType,
+    /// One Point per satellite answered (with an observer: highest first).
+    pub features: Vec<PositionFeature>,
+    /// The time of every position, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// How many features there are.
+    pub count: u64,
+    /// The sets that failed, by index.
+    pub errors: Vec<CatalogErrorDto>,
+}
+
+/// One satellite of a catalog at the subpoint where it is.
+#[derive(ToSchema)]
+pub struct PositionFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The sub-satellite point.
+    pub geometry: Point,
+    /// Which satellite, its height, and what the observer sees of it.
+    pub properties: PositionProperties,
+}
+
+/// The properties of a [`PositionFeature`]; the look angles, illumination and
+/// Doppler are there with an `observer` (the Doppler with `frequency_hz`).
+#[derive(ToSchema)]
+pub struct PositionProperties {
+    /// The set's index in the catalog, from 0.
+    pub index: u64,
+    /// The element set's name, if it has one.
+    #[schema(required = true)]
+    pub name: Option<String>,
+    /// The NORAD catalog number.
+    pub norad_id: u64,
+    /// Height above the Earth model, km.
+    pub alt_km: f64,
+    /// From north through east, degrees in [0, 360).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub azimuth_deg: Option<f64>,
+    /// Above the station's horizontal plane, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elevation_deg: Option<f64>,
+    /// From the station, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_km: Option<f64>,
+    /// In the station's rotating frame, km/s, positive receding.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_rate_km_s: Option<f64>,
+    /// The visible part of the solar disc, [0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sunlit_fraction: Option<f64>,
+    /// The illumination state under the Sun of `time`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub illumination: Option<IlluminationName>,
+    /// The Doppler of a link at `frequency_hz`.
+    #[serde(flatten)]
+    pub doppler: DopplerDto,
 }
 
 /// The Point of a satellite, with `more` properties besides its own.
@@ -326,8 +390,10 @@ pub struct CatalogPassDto {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct CatalogPassesResponse {
     /// Window start.
+    #[schema(format = DateTime)]
     pub start: String,
     /// Window end.
+    #[schema(format = DateTime)]
     pub stop: String,
     /// The elevation mask, degrees.
     pub min_elevation_deg: f64,

@@ -50,14 +50,18 @@ pub struct EclipseDto {
     /// The satellite enters the penumbra (the Earth starts to cover the solar
     /// disc), RFC 3339 to 0.1 ms (events are solved to 0.01 s), as are the other
     /// times; null when it happened before the window (the window starts in shadow).
+    #[schema(format = DateTime)]
     pub penumbra_entry: Option<String>,
     /// It enters the umbra (the whole disc is covered); null before the window,
     /// after it, or when there is no umbra (a graze through the penumbra).
+    #[schema(format = DateTime)]
     pub umbra_entry: Option<String>,
     /// It leaves the umbra; null as `umbra_entry`.
+    #[schema(format = DateTime)]
     pub umbra_exit: Option<String>,
     /// It leaves the penumbra (the whole disc is in view again); null when it
     /// happens after the window (the window ends in shadow).
+    #[schema(format = DateTime)]
     pub penumbra_exit: Option<String>,
     /// umbra_exit − umbra_entry, seconds; 0 for a graze with no umbra (both
     /// penumbra events in the window and no umbra between them); null when the
@@ -96,8 +100,10 @@ pub struct EclipsesResponse {
     /// NORAD catalog number.
     pub norad_id: u64,
     /// Window start.
+    #[schema(format = DateTime)]
     pub start: String,
     /// Window end.
+    #[schema(format = DateTime)]
     pub stop: String,
     /// The eclipses, in time order; one in progress at either end of the
     /// window is cut there (its events outside are null).

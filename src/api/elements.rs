@@ -34,6 +34,7 @@ pub struct ElementsResponse {
     /// COSPAR international designator, e.g. 1998-067A.
     pub international_designator: Option<String>,
     /// The epoch, RFC 3339 UTC.
+    #[schema(format = DateTime)]
     pub epoch: String,
     /// The epoch's four-digit year.
     pub epoch_year: i32,

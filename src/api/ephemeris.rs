@@ -99,6 +99,7 @@ impl From<Illumination> for IlluminationName {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct EphemerisPointDto {
     /// The time, RFC 3339 UTC.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Position in TEME, km.
     pub position_teme_km: [f64; 3],

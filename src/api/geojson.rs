@@ -11,30 +11,108 @@ use crate::geo::LonLat;
 /// The media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
 
-/// An RFC 7946 FeatureCollection (schema for documentation).
+/// The `type` of an RFC 7946 FeatureCollection.
 #[derive(ToSchema)]
-pub struct GeoJsonFeatureCollection {
-    /// Always "FeatureCollection".
-    #[schema(example = "FeatureCollection")]
-    pub r#type: String,
-    /// The features.
-    pub features: Vec<GeoJsonFeature>,
+pub enum FeatureCollectionType {
+    /// The only value.
+    FeatureCollection,
 }
 
-/// An RFC 7946 Feature (schema for documentation).
+/// The `type` of an RFC 7946 Feature.
 #[derive(ToSchema)]
-pub struct GeoJsonFeature {
-    /// Always "Feature".
-    #[schema(example = "Feature")]
-    pub r#type: String,
-    /// A GeoJSON geometry: `{"type": "MultiLineString" | "Polygon" | "MultiPolygon" |
-    /// "Point", "coordinates": …}` in [longitude, latitude] degrees; null for an
-    /// empty access area.
-    #[schema(value_type = Option<Object>)]
-    pub geometry: Option<serde_json::Value>,
-    /// The feature's properties (see the operation).
-    #[schema(value_type = Object)]
-    pub properties: serde_json::Value,
+pub enum FeatureType {
+    /// The only value.
+    Feature,
+}
+
+/// The `type` of a [`Point`].
+#[derive(ToSchema)]
+pub enum PointType {
+    /// The only value.
+    Point,
+}
+
+/// The `type` of a [`MultiLineString`].
+#[derive(ToSchema)]
+pub enum MultiLineStringType {
+    /// The only value.
+    MultiLineString,
+}
+
+/// The `type` of a [`Polygon`].
+#[derive(ToSchema)]
+pub enum PolygonType {
+    /// The only value.
+    Polygon,
+}
+
+/// The `type` of a [`MultiPolygon`].
+#[derive(ToSchema)]
+pub enum MultiPolygonType {
+    /// The only value.
+    MultiPolygon,
+}
+
+// The geometry types below document what the `geojson` crate writes, so that
+// generated clients get typed coordinates; a position is [longitude, latitude]
+// in degrees (RFC 7946 §3.1.1), longitudes in [−180, 180].
+
+/// An RFC 7946 Point (§3.1.2).
+#[derive(ToSchema)]
+pub struct Point {
+    /// Always "Point".
+    pub r#type: PointType,
+    /// [longitude, latitude], degrees.
+    #[schema(min_items = 2, max_items = 2)]
+    pub coordinates: [f64; 2],
+}
+
+/// An RFC 7946 MultiLineString (§3.1.5): lines of two or more positions.
+#[derive(ToSchema)]
+pub struct MultiLineString {
+    /// Always "MultiLineString".
+    pub r#type: MultiLineStringType,
+    /// Lines × positions × [longitude, latitude], degrees.
+    pub coordinates: Vec<Vec<[f64; 2]>>,
+}
+
+/// An RFC 7946 Polygon (§3.1.6): closed rings, the exterior counter-clockwise.
+#[derive(ToSchema)]
+pub struct Polygon {
+    /// Always "Polygon".
+    pub r#type: PolygonType,
+    /// Rings × positions × [longitude, latitude], degrees; each ring's last
+    /// position is its first.
+    pub coordinates: Vec<Vec<[f64; 2]>>,
+}
+
+/// An RFC 7946 MultiPolygon (§3.1.7): an area cut at ±180°, one Polygon a side.
+#[derive(ToSchema)]
+pub struct MultiPolygon {
+    /// Always "MultiPolygon".
+    pub r#type: MultiPolygonType,
+    /// Polygons × rings × positions × [longitude, latitude], degrees.
+    pub coordinates: Vec<Vec<Vec<[f64; 2]>>>,
+}
+
+/// The geometry of an area: [`area_geometry`]'s Polygon or MultiPolygon.
+#[derive(ToSchema)]
+#[serde(untagged)]
+pub enum Area {
+    /// One ring.
+    Polygon(Polygon),
+    /// Several rings, one polygon each.
+    MultiPolygon(MultiPolygon),
+}
+
+/// A pole an area contains (it closes along that pole's latitude).
+#[derive(ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Pole {
+    /// The North pole.
+    North,
+    /// The South pole.
+    South,
 }
 
 /// The geometry of an area drawn as rings (one exterior ring each, closed,

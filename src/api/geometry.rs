@@ -10,10 +10,14 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::attitude::LatLon;
 use super::compute::{Encoded, Pool, compute};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
-use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
+use super::geojson::{
+    Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, MultiLineString, Point, Pole, area_geometry,
+    properties,
+};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
 };
@@ -100,7 +104,7 @@ impl GroundTrackRequest {
 /// sample itself is there as a Point with `points: true`.
 #[utoipa::path(post, path = "/v1/ground-track", tag = "geometry", operation_id = "compute_ground_track",
     request_body = GroundTrackRequest,
-    responses((status = 200, description = "The track", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The track", content_type = "application/geo+json", body = GroundTrack)))]
 pub async fn compute_ground_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<GroundTrackRequest>,
@@ -195,6 +199,91 @@ pub async fn compute_ground_track(
 /// position in the cut line.
 const TRACK_SAMPLE_BYTES: u64 = 256;
 
+/// A ground track: an RFC 7946 FeatureCollection of [`TrackFeature`]s, then,
+/// with `points: true`, one [`TrackPointFeature`] per sample.
+#[derive(ToSchema)]
+pub struct GroundTrack {
+    /// Always "FeatureCollection".
+    pub r#type: FeatureCollectionType,
+    /// The track (one feature, or one per illumination state), then the samples.
+    pub features: Vec<GroundTrackFeature>,
+}
+
+/// A feature of a ground track.
+#[derive(ToSchema)]
+#[serde(untagged)]
+pub enum GroundTrackFeature {
+    /// The track, as a line.
+    Track(TrackFeature),
+    /// One sample, as a point.
+    Sample(TrackPointFeature),
+}
+
+/// The track as a MultiLineString cut at ±180°.
+#[derive(ToSchema)]
+pub struct TrackFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The sub-satellite points.
+    pub geometry: MultiLineString,
+    /// What the track is of.
+    pub properties: TrackProperties,
+}
+
+/// The properties of a [`TrackFeature`].
+#[derive(ToSchema)]
+pub struct TrackProperties {
+    /// The element set's name, if it has one.
+    #[schema(required = true)]
+    pub name: Option<String>,
+    /// The NORAD catalog number.
+    pub norad_id: u64,
+    /// The first sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub start: String,
+    /// The last sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub stop: String,
+    /// Step between samples, seconds.
+    pub step_s: f64,
+    /// Samples in the track (with `split_by_illumination`, in this state).
+    pub samples: u64,
+    /// The model used.
+    pub model: ModelName,
+    /// The Earth model used.
+    pub earth: EarthName,
+    /// With `split_by_illumination`: the state this part of the track is drawn in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub illumination: Option<IlluminationName>,
+}
+
+/// One sample of the track, with `points: true`.
+#[derive(ToSchema)]
+pub struct TrackPointFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The sub-satellite point.
+    pub geometry: Point,
+    /// The sample's time and height.
+    pub properties: TrackPointProperties,
+}
+
+/// The properties of a [`TrackPointFeature`].
+#[derive(ToSchema)]
+pub struct TrackPointProperties {
+    /// The sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// Height above the Earth model, km.
+    pub alt_km: f64,
+    /// With `split_by_illumination`: the sample's illumination state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub illumination: Option<IlluminationName>,
+    /// With `split_by_illumination`: the visible part of the solar disc, [0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sunlit_fraction: Option<f64>,
+}
+
 orbit_request! {
     /// An access-area request.
     #[derive(Debug, Deserialize, ToSchema)]
@@ -244,7 +333,7 @@ impl FootprintRequest {
 /// satellite (a 90° mask) the geometry is null and `empty` is true.
 #[utoipa::path(post, path = "/v1/footprint", tag = "geometry", operation_id = "compute_footprint",
     request_body = FootprintRequest,
-    responses((status = 200, description = "The access area", content_type = "application/geo+json", body = GeoJsonFeature)))]
+    responses((status = 200, description = "The access area", content_type = "application/geo+json", body = Footprint)))]
 pub async fn compute_footprint(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<FootprintRequest>,
@@ -279,6 +368,51 @@ pub async fn compute_footprint(
         }))
     })
     .await
+}
+
+/// An access area: an RFC 7946 Feature.
+#[derive(ToSchema)]
+pub struct Footprint {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The area, or null when no ground point sees the satellite.
+    #[schema(required = true)]
+    pub geometry: Option<Area>,
+    /// What the area is of.
+    pub properties: FootprintProperties,
+}
+
+/// The properties of a [`Footprint`].
+#[derive(ToSchema)]
+pub struct FootprintProperties {
+    /// The element set's name, if it has one.
+    #[schema(required = true)]
+    pub name: Option<String>,
+    /// The NORAD catalog number.
+    pub norad_id: u64,
+    /// The time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// The sub-satellite point.
+    pub subpoint: LatLon,
+    /// The satellite's height above the Earth model, km.
+    pub alt_km: f64,
+    /// The elevation mask, degrees.
+    pub min_elevation_deg: f64,
+    /// The largest angle at the Earth's centre between the subpoint and a
+    /// boundary point, degrees.
+    pub earth_central_angle_deg: f64,
+    /// The largest geodesic distance from the subpoint to the boundary, km.
+    pub ground_radius_km: f64,
+    /// The Earth model used.
+    pub earth: EarthName,
+    /// The pole the area contains, if any.
+    #[schema(required = true)]
+    pub pole: Option<Pole>,
+    /// Vertices of the boundary.
+    pub vertices: u64,
+    /// True when no ground point sees the satellite (the geometry is null).
+    pub empty: bool,
 }
 
 orbit_request! {
@@ -319,6 +453,7 @@ pub struct OrbitResponse {
     /// The model used.
     pub model: ModelName,
     /// The time of `position_km`, RFC 3339.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Semi-major axis from the mean motion, km.
     pub semi_major_axis_km: f64,

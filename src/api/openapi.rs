@@ -5,6 +5,7 @@ use serde_json::{Value, json};
 use utoipa::OpenApi;
 
 use super::error::{InputError, PROBLEM_JSON, Problem, ProblemKind};
+use super::source::{OMM_SCHEMA, omm_record_schema};
 use crate::config::Limits;
 
 #[derive(OpenApi)]
@@ -25,8 +26,13 @@ sets, line and columns), 503 overloaded (with Retry-After), 404 and 405 for unkn
 and methods.\n\n\
 Every request's work is bounded; this server's limits are in `x-satrack-limits` and in the \
 schemas (`maxItems`, `maximum`).",
-        license(name = "MIT"),
+        license(name = "MIT", identifier = "MIT"),
     ),
+    servers(
+        (url = "/", description = "The server that serves this document"),
+        (url = "http://127.0.0.1:8080", description = "`cargo run --release` on this machine"),
+    ),
+    security(),
     components(schemas(Problem, InputError)),
     tags(
         (name = "elements", description = "Element sets and mean elements (the thesis' Extract_Orbit)"),
@@ -39,6 +45,44 @@ schemas (`maxItems`, `maximum`).",
 )]
 /// The document root: info, tags and the shared schemas.
 pub struct ApiDoc;
+
+/// The answers any operation may get besides its own: what the connection
+/// layer says of every request, and for the compute operations what their
+/// bodies may cause.
+fn shared_responses(responses: &mut serde_json::Map<String, Value>, compute: bool) {
+    let mut shared = vec![
+        (
+            "400",
+            if compute {
+                "Malformed JSON, or a request that is not HTTP/1.1"
+            } else {
+                "A request that is not HTTP/1.1"
+            },
+        ),
+        ("408", "Headers or body sent too slowly"),
+        ("413", "Request body larger than max_body_bytes (also when only declared so)"),
+        ("414", "Request target longer than 8 KiB"),
+        ("431", "Request head larger than 32 KiB"),
+        ("500", "Server bug (logged)"),
+    ];
+    if compute {
+        shared.push(("415", "Content-Type is not application/json"));
+        shared.push(("422", "Values that cannot be used, with JSON pointers (and TLE line and columns)"));
+    }
+    for (status, description) in shared {
+        responses.insert(status.into(), problem_response(description));
+    }
+    let mut overloaded = problem_response(if compute {
+        "Too many requests or connections at once, or the request timed out; retry after Retry-After seconds"
+    } else {
+        "Too many connections at once; retry after Retry-After seconds"
+    });
+    overloaded["headers"] = json!({"Retry-After": {
+        "description": "Seconds to wait before retrying",
+        "schema": {"type": "integer", "minimum": 0},
+    }});
+    responses.insert("503".into(), overloaded);
+}
 
 fn problem_response(description: &str) -> Value {
     json!({
@@ -54,22 +98,7 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
         for item in paths.values_mut().filter_map(Value::as_object_mut) {
             for (method, operation) in item.iter_mut() {
                 let Some(responses) = operation.get_mut("responses").and_then(Value::as_object_mut) else { continue };
-                if method == "post" {
-                    responses.insert("400".into(), problem_response("Malformed JSON"));
-                    responses.insert("413".into(), problem_response("Request body larger than max_body_bytes"));
-                    responses.insert("415".into(), problem_response("Content-Type is not application/json"));
-                    responses.insert(
-                        "422".into(),
-                        problem_response("Values that cannot be used, with JSON pointers (and TLE line and columns)"),
-                    );
-                    let mut overloaded = problem_response(
-                        "Too many requests in progress, or the request timed out; retry after Retry-After seconds",
-                    );
-                    overloaded["headers"] =
-                        json!({"Retry-After": {"description": "Seconds to wait", "schema": {"type": "integer"}}});
-                    responses.insert("503".into(), overloaded);
-                }
-                responses.insert("500".into(), problem_response("Server bug (logged)"));
+                shared_responses(responses, method == "post");
             }
         }
     }
@@ -77,6 +106,7 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
         for (name, schema) in schemas.iter_mut().filter(|(name, _)| name.ends_with("Request")) {
             describe_request(name, schema);
         }
+        schemas.insert(OMM_SCHEMA.to_owned(), omm_record_schema());
     }
     document_problems(&mut document);
     document["x-satrack-limits"] = serde_json::to_value(limits).unwrap_or_default();
@@ -91,14 +121,16 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
 }
 
 /// What the derive cannot say about request bodies: element-set text that is not
-/// empty, and RFC 3339 times. (That exactly one of `tle` and `omm` is given is in
-/// their descriptions: null means absent, and a `oneOf` of `required` lists
-/// cannot say that.)
+/// empty, RFC 3339 times, and that exactly one of `tle` and `omm` is given.
 fn describe_request(name: &str, schema: &mut Value) {
     let Some(properties) = schema.get_mut("properties").and_then(Value::as_object_mut) else { return };
     if let Some(tle) = properties.get_mut("tle") {
         tle["minLength"] = json!(1);
     }
+    if properties.contains_key("tle") && properties.contains_key("omm") {
+        schema["allOf"] = json!([{"oneOf": one_orbit_source()}]);
+    }
+    let Some(properties) = schema.get_mut("properties").and_then(Value::as_object_mut) else { return };
     for key in ["time", "start", "stop"] {
         if let Some(field) = properties.get_mut(key) {
             field["format"] = json!("date-time");
@@ -108,8 +140,31 @@ fn describe_request(name: &str, schema: &mut Value) {
         items["format"] = json!("date-time");
     }
     if name == "PositionsRequest" {
-        schema["required"] = json!(["tle", "time"]);
+        schema["required"] = json!(["time"]);
     }
+}
+
+/// Exactly one of `tle` and `omm`, where null is absent: a `tle` string and no
+/// `omm`, or an `omm` and no `tle`. It sits in an `allOf` beside the request's
+/// own properties: openapi-typescript then types the request as its fields and
+/// one of the two sources, and openapi-python-client keeps the request as one
+/// class (a bare `oneOf` there would make it a union of the two branches,
+/// without the other fields).
+fn one_orbit_source() -> Value {
+    json!([
+        {
+            "title": "TLE source",
+            "type": "object",
+            "required": ["tle"],
+            "properties": {"tle": {"type": "string"}, "omm": {"type": "null"}},
+        },
+        {
+            "title": "OMM source",
+            "type": "object",
+            "required": ["omm"],
+            "properties": {"tle": {"type": "null"}, "omm": {"not": {"type": "null"}}},
+        },
+    ])
 }
 
 /// Lists every [`ProblemKind`] in `x-satrack-problems` and in the description

@@ -187,6 +187,7 @@ pub struct TrackSampleDto {
     /// The time, RFC 3339 UTC: the first is the pass's `aos` and the last its
     /// `los`, the same text. Times on the 0.1 ms grid have four decimals of a
     /// second, as pass times; others all the digits they need.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Azimuth from north through east, degrees in [0, 360).
     pub azimuth_deg: f64,
@@ -210,11 +211,14 @@ pub struct PassDto {
     /// Acquisition of signal (elevation rising through the mask), RFC 3339 to
     /// 0.1 ms (four decimals of a second), as are `tca` and `los`; the window
     /// start for a pass in progress then.
+    #[schema(format = DateTime)]
     pub aos: String,
     /// Time of the greatest elevation.
+    #[schema(format = DateTime)]
     pub tca: String,
     /// Loss of signal (elevation falling through the mask); the window end for a
     /// pass still in progress then.
+    #[schema(format = DateTime)]
     pub los: String,
     /// The greatest elevation, degrees.
     pub max_elevation_deg: f64,
@@ -291,8 +295,10 @@ pub struct VisibilityDto {
     /// The first time inside the pass the sunlit fraction falls through 0.5
     /// (Heavens-Above's "enters shadow", a few seconds before the umbra);
     /// null when none.
+    #[schema(format = DateTime)]
     pub shadow_entry: Option<String>,
     /// The first time inside the pass the sunlit fraction rises through 0.5; null when none.
+    #[schema(format = DateTime)]
     pub shadow_exit: Option<String>,
 }
 
@@ -324,10 +330,13 @@ pub struct SunElevationsDto {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct VisibleWindowDto {
     /// Its start.
+    #[schema(format = DateTime)]
     pub start: String,
     /// The highest point inside it (TCA only when TCA is inside).
+    #[schema(format = DateTime)]
     pub highest: String,
     /// Its end.
+    #[schema(format = DateTime)]
     pub end: String,
     /// Elevation at the start, degrees.
     pub start_elevation_deg: f64,
@@ -412,8 +421,10 @@ pub struct PassesResponse {
     /// NORAD catalog number.
     pub norad_id: u64,
     /// Window start.
+    #[schema(format = DateTime)]
     pub start: String,
     /// Window end.
+    #[schema(format = DateTime)]
     pub stop: String,
     /// The elevation mask, degrees (of the stations without their own).
     pub min_elevation_deg: f64,

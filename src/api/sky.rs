@@ -13,7 +13,9 @@ use super::AppState;
 use super::attitude::LatLon;
 use super::compute::{Encoded, Pool, compute};
 use super::error::{ApiError, ApiJson, InputError};
-use super::geojson::{GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
+use super::geojson::{
+    Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, Pole, area_geometry, properties,
+};
 use super::source::{Observer, parse_time};
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, teme_to_ecef};
 use crate::geo::footprint::MAX_VERTICES;
@@ -103,7 +105,7 @@ impl TerminatorRequest {
 /// collection carries time and subsolar too.
 #[utoipa::path(post, path = "/v1/terminator", tag = "sky", operation_id = "compute_terminator",
     request_body = TerminatorRequest,
-    responses((status = 200, description = "The night side", content_type = "application/geo+json", body = GeoJsonFeatureCollection)))]
+    responses((status = 200, description = "The night side", content_type = "application/geo+json", body = Terminator)))]
 pub async fn compute_terminator(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<TerminatorRequest>,
@@ -140,6 +142,50 @@ pub async fn compute_terminator(
         Ok(Encoded::geojson(LazyFeatureCollection::new(features.into_iter(), foreign)))
     })
     .await
+}
+
+/// The night side: an RFC 7946 FeatureCollection of [`NightFeature`]s, with
+/// the time and the subsolar point.
+#[derive(ToSchema)]
+pub struct Terminator {
+    /// Always "FeatureCollection".
+    pub r#type: FeatureCollectionType,
+    /// The night side, then with `twilight` the regions below −6°, −12° and −18°.
+    pub features: Vec<NightFeature>,
+    /// The time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// Where the Sun is at the zenith (geodetic).
+    pub subsolar: LatLon,
+}
+
+/// Where the Sun's centre stands below an elevation.
+#[derive(ToSchema)]
+pub struct NightFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The region, or null when it is empty.
+    #[schema(required = true)]
+    pub geometry: Option<Area>,
+    /// Which region.
+    pub properties: NightProperties,
+}
+
+/// The properties of a [`NightFeature`].
+#[derive(ToSchema)]
+pub struct NightProperties {
+    /// The time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// Where the Sun is at the zenith (geodetic).
+    pub subsolar: LatLon,
+    /// The Sun's centre stands below this elevation in the region, degrees.
+    pub sun_elevation_below_deg: f64,
+    /// The dark pole the region contains, if any.
+    #[schema(required = true)]
+    pub pole: Option<Pole>,
+    /// Vertices of the boundary.
+    pub vertices: u64,
 }
 
 /// A Sun and Moon request.
@@ -221,6 +267,7 @@ pub struct SkyMoon {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct SkyResponse {
     /// The time, RFC 3339.
+    #[schema(format = DateTime)]
     pub time: String,
     /// The Sun.
     pub sun: SkyBody,
