@@ -346,10 +346,10 @@ pub fn omm_record_schema() -> serde_json::Value {
             "MEAN_ELEMENT_THEORY": fixed("SGP4", "the only theory this service propagates."),
         },
         "example": {
-            "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2008-09-20T12:25:40.104192",
-            "MEAN_MOTION": 15.72125391, "ECCENTRICITY": 0.0006703, "INCLINATION": 51.6416,
-            "RA_OF_ASC_NODE": 247.4627, "ARG_OF_PERICENTER": 130.536, "MEAN_ANOMALY": 325.0288,
-            "NORAD_CAT_ID": 25544, "BSTAR": -1.1606e-5, "MEAN_MOTION_DOT": -2.182e-5, "MEAN_MOTION_DDOT": 0,
+            "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2023-07-05T02:37:56.372736",
+            "MEAN_MOTION": 15.49533251, "ECCENTRICITY": 0.0000584, "INCLINATION": 51.6388,
+            "RA_OF_ASC_NODE": 239.6867, "ARG_OF_PERICENTER": 94.6274, "MEAN_ANOMALY": 310.4783,
+            "NORAD_CAT_ID": 25544, "BSTAR": -0.0021640, "MEAN_MOTION_DOT": -0.00120065, "MEAN_MOTION_DDOT": 0,
         },
     })
 }

@@ -21,6 +21,7 @@ mod problems;
 mod process;
 mod propagation;
 mod properties;
+mod schemas;
 mod service;
 mod sky;
 mod stations;

@@ -53,11 +53,19 @@ async fn every_operation_is_documented_with_its_errors() {
                 "{method} {path}: no docs"
             );
             let responses = operation["responses"].as_object().unwrap();
-            let expected: &[&str] =
-                if method == "post" { &["200", "400", "413", "415", "422", "500", "503"] } else { &["200", "500"] };
-            for status in expected {
-                assert!(responses.contains_key(*status), "{method} {path}: no {status} response");
+            // What the connection layer answers any request, and what a body may cause.
+            let mut expected = vec!["200", "400", "408", "413", "414", "431", "500", "503"];
+            if method == "post" {
+                expected.extend(["415", "422"]);
             }
+            for status in expected {
+                assert!(responses.contains_key(status), "{method} {path}: no {status} response");
+            }
+            assert!(responses.keys().any(|s| s.starts_with('4')), "{method} {path}: no 4xx");
+            assert_eq!(
+                responses["503"]["headers"]["Retry-After"]["schema"]["type"], "integer",
+                "{method} {path}: the 503's Retry-After is not declared"
+            );
             if method == "post" {
                 let body = &operation["requestBody"]["content"]["application/json"]["schema"]["$ref"];
                 let name = body.as_str().unwrap().rsplit('/').next().unwrap();
@@ -65,6 +73,17 @@ async fn every_operation_is_documented_with_its_errors() {
             }
         }
     }
+}
+
+#[tokio::test]
+async fn servers_security_and_license_are_declared() {
+    let spec = get("/openapi.json").await.json();
+    let servers: Vec<&str> = spec["servers"].as_array().unwrap().iter().map(|s| s["url"].as_str().unwrap()).collect();
+    // The relative one first: Swagger UI and tools that read the document from a
+    // deployed server call that server, not this machine.
+    assert_eq!(servers, ["/", "http://127.0.0.1:8080"]);
+    assert_eq!(spec["security"], serde_json::json!([]), "no authentication, said at the root");
+    assert_eq!(spec["info"]["license"]["identifier"], env!("CARGO_PKG_LICENSE"));
 }
 
 #[tokio::test]
