@@ -196,6 +196,9 @@ pub async fn compute_positions(
     .await
 }
 
+// The shape of the answer, for the OpenAPI document: the handler writes it
+// with the geojson crate, as its features are made.
+
 /// Where a catalog is: an RFC 7946 FeatureCollection of one [`PositionFeature`]
 /// per satellite answered, with the time, the count and the sets that failed.
 #[derive(ToSchema)]

@@ -199,6 +199,9 @@ pub async fn compute_ground_track(
 /// position in the cut line.
 const TRACK_SAMPLE_BYTES: u64 = 256;
 
+// The shapes of the GeoJSON answers, for the OpenAPI document: the handlers
+// write them with the geojson crate, as their features are made.
+
 /// A ground track: an RFC 7946 FeatureCollection of [`TrackFeature`]s, then,
 /// with `points: true`, one [`TrackPointFeature`] per sample.
 #[derive(ToSchema)]
@@ -369,6 +372,8 @@ pub async fn compute_footprint(
     })
     .await
 }
+
+// The shape of the answer, for the OpenAPI document (as the ground track's).
 
 /// An access area: an RFC 7946 Feature.
 #[derive(ToSchema)]

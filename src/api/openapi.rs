@@ -23,7 +23,7 @@ at GEO) and at most 0.0038 degrees of Earth rotation (|UT1 - UTC| <= 0.9 s).\n\n
 Errors are RFC 9457 problem documents (`application/problem+json`): 400 malformed JSON, \
 413 body too large, 415 not JSON, 422 unusable values (with JSON pointers and, for element \
 sets, line and columns), 503 overloaded (with Retry-After), 404 and 405 for unknown routes \
-and methods.\n\n\
+and methods, and 408, 414 and 431 for requests sent too slowly or too large.\n\n\
 Every request's work is bounded; this server's limits are in `x-satrack-limits` and in the \
 schemas (`maxItems`, `maximum`).",
         license(name = "MIT", identifier = "MIT"),
@@ -43,7 +43,7 @@ schemas (`maxItems`, `maximum`).",
         (name = "service", description = "Health and documentation"),
     )
 )]
-/// The document root: info, tags and the shared schemas.
+/// The document root: info, servers, security (none), tags and the shared schemas.
 pub struct ApiDoc;
 
 /// The answers any operation may get besides its own: what the connection
@@ -124,13 +124,10 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
 /// empty, RFC 3339 times, and that exactly one of `tle` and `omm` is given.
 fn describe_request(name: &str, schema: &mut Value) {
     let Some(properties) = schema.get_mut("properties").and_then(Value::as_object_mut) else { return };
+    let orbit_source = properties.contains_key("tle") && properties.contains_key("omm");
     if let Some(tle) = properties.get_mut("tle") {
         tle["minLength"] = json!(1);
     }
-    if properties.contains_key("tle") && properties.contains_key("omm") {
-        schema["allOf"] = json!([{"anyOf": one_orbit_source()}]);
-    }
-    let Some(properties) = schema.get_mut("properties").and_then(Value::as_object_mut) else { return };
     for key in ["time", "start", "stop"] {
         if let Some(field) = properties.get_mut(key) {
             field["format"] = json!("date-time");
@@ -138,6 +135,9 @@ fn describe_request(name: &str, schema: &mut Value) {
     }
     if let Some(items) = properties.get_mut("times").and_then(|t| t.get_mut("items")) {
         items["format"] = json!("date-time");
+    }
+    if orbit_source {
+        schema["allOf"] = json!([{"anyOf": one_orbit_source()}]);
     }
     if name == "PositionsRequest" {
         schema["required"] = json!(["time"]);

@@ -144,6 +144,9 @@ pub async fn compute_terminator(
     .await
 }
 
+// The shape of the answer, for the OpenAPI document: the handler writes it
+// with the geojson crate.
+
 /// The night side: an RFC 7946 FeatureCollection of [`NightFeature`]s, with
 /// the time and the subsolar point.
 #[derive(ToSchema)]
