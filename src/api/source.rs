@@ -290,10 +290,10 @@ pub fn omm_schema() -> utoipa::openapi::schema::Schema {
 /// The name of the component [`omm_record_schema`] is.
 pub const OMM_SCHEMA: &str = "Omm";
 
-/// The schema of one CelesTrak OMM JSON object, as
-/// [`parse_omm`](crate::elements::parse_omm) reads it: its required keys, and
-/// the others with their defaults. Numbers may be strings holding one (as
-/// Space-Track serves them), null is absent, and other keys are accepted.
+/// The schema of one CelesTrak OMM JSON object, as [`parse_omm`] reads it: its
+/// required keys, and the others with their defaults. Numbers may be strings
+/// holding one (as Space-Track serves them), null is absent, and other keys are
+/// accepted.
 pub fn omm_record_schema() -> serde_json::Value {
     use serde_json::json;
     let number = |description: &str| json!({"type": ["number", "string"], "description": description});
