@@ -10,11 +10,15 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::attitude::LatLon;
 use super::compute::{Encoded, Pool, compute};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
 use super::format::{Format, offered_formats};
-use super::geojson::{GeoJsonFeature, GeoJsonFeatureCollection, LazyFeatureCollection, area_geometry, properties};
+use super::geojson::{
+    Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, MultiLineString, Point, Pole, area_geometry,
+    properties,
+};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
 };
@@ -120,7 +124,7 @@ impl GroundTrackRequest {
     responses((status = 200, description = "The track, in the `format` asked for",
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ground-track-NORAD.kml\"` (or `.czml`)")),
         content(
-        (GeoJsonFeatureCollection = "application/geo+json"),
+        (GroundTrack = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ground_track_kml())),
         (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::ground_track_czml())),
     ))))]
@@ -246,6 +250,94 @@ type Line = (Option<Illumination>, Vec<Vec<LonLat>>, usize);
 /// position in the cut line.
 const TRACK_SAMPLE_BYTES: u64 = 256;
 
+// The shapes of the GeoJSON answers, for the OpenAPI document: the handlers
+// write them with the geojson crate, as their features are made.
+
+/// A ground track: an RFC 7946 FeatureCollection of [`TrackFeature`]s, then,
+/// with `points: true`, one [`TrackPointFeature`] per sample.
+#[derive(ToSchema)]
+pub struct GroundTrack {
+    /// Always "FeatureCollection".
+    pub r#type: FeatureCollectionType,
+    /// The track (one feature, or one per illumination state), then the samples.
+    pub features: Vec<GroundTrackFeature>,
+}
+
+/// A feature of a ground track.
+#[derive(ToSchema)]
+#[serde(untagged)]
+pub enum GroundTrackFeature {
+    /// The track, as a line.
+    Track(TrackFeature),
+    /// One sample, as a point.
+    Sample(TrackPointFeature),
+}
+
+/// The track as a MultiLineString cut at ±180°.
+#[derive(ToSchema)]
+pub struct TrackFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The sub-satellite points.
+    pub geometry: MultiLineString,
+    /// What the track is of.
+    pub properties: TrackProperties,
+}
+
+/// The properties of a [`TrackFeature`].
+#[derive(ToSchema)]
+pub struct TrackProperties {
+    /// The element set's name, if it has one.
+    #[schema(required = true)]
+    pub name: Option<String>,
+    /// The NORAD catalog number.
+    pub norad_id: u64,
+    /// The first sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub start: String,
+    /// The last sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub stop: String,
+    /// Step between samples, seconds.
+    pub step_s: f64,
+    /// Samples in the track (with `split_by_illumination`, in this state).
+    pub samples: u64,
+    /// The model used.
+    pub model: ModelName,
+    /// The Earth model used.
+    pub earth: EarthName,
+    /// With `split_by_illumination`: the state this part of the track is drawn in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub illumination: Option<IlluminationName>,
+}
+
+/// One sample of the track, with `points: true`.
+#[derive(ToSchema)]
+pub struct TrackPointFeature {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The sub-satellite point.
+    pub geometry: Point,
+    /// The sample's time and height.
+    pub properties: TrackPointProperties,
+}
+
+/// The properties of a [`TrackPointFeature`].
+#[derive(ToSchema)]
+pub struct TrackPointProperties {
+    /// The sample's time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// Height above the Earth model, km.
+    pub alt_km: f64,
+    /// With `split_by_illumination`: the sample's illumination state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub illumination: Option<IlluminationName>,
+    /// With `split_by_illumination`: the visible part of the solar disc, [0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sunlit_fraction: Option<f64>,
+}
+
 orbit_request! {
     /// An access-area request.
     #[derive(Debug, Deserialize, ToSchema)]
@@ -302,7 +394,7 @@ impl FootprintRequest {
     responses((status = 200, description = "The access area, in the `format` asked for",
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"footprint-NORAD.kml\"` (or `.czml`)")),
         content(
-        (GeoJsonFeature = "application/geo+json"),
+        (Footprint = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::footprint_kml())),
         (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::footprint_czml())),
     ))))]
@@ -359,6 +451,53 @@ fn drawn(format: GeometryFormat) -> Option<Format> {
     matches!(format, GeometryFormat::Kml | GeometryFormat::Czml).then(|| format.into())
 }
 
+// The shape of the answer, for the OpenAPI document (as the ground track's).
+
+/// An access area: an RFC 7946 Feature.
+#[derive(ToSchema)]
+pub struct Footprint {
+    /// Always "Feature".
+    pub r#type: FeatureType,
+    /// The area, or null when no ground point sees the satellite.
+    #[schema(required = true)]
+    pub geometry: Option<Area>,
+    /// What the area is of.
+    pub properties: FootprintProperties,
+}
+
+/// The properties of a [`Footprint`].
+#[derive(ToSchema)]
+pub struct FootprintProperties {
+    /// The element set's name, if it has one.
+    #[schema(required = true)]
+    pub name: Option<String>,
+    /// The NORAD catalog number.
+    pub norad_id: u64,
+    /// The time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// The sub-satellite point.
+    pub subpoint: LatLon,
+    /// The satellite's height above the Earth model, km.
+    pub alt_km: f64,
+    /// The elevation mask, degrees.
+    pub min_elevation_deg: f64,
+    /// The largest angle at the Earth's centre between the subpoint and a
+    /// boundary point, degrees.
+    pub earth_central_angle_deg: f64,
+    /// The largest geodesic distance from the subpoint to the boundary, km.
+    pub ground_radius_km: f64,
+    /// The Earth model used.
+    pub earth: EarthName,
+    /// The pole the area contains, if any.
+    #[schema(required = true)]
+    pub pole: Option<Pole>,
+    /// Vertices of the boundary.
+    pub vertices: u64,
+    /// True when no ground point sees the satellite (the geometry is null).
+    pub empty: bool,
+}
+
 orbit_request! {
     /// An orbit-geometry request.
     #[derive(Debug, Deserialize, ToSchema)]
@@ -397,6 +536,7 @@ pub struct OrbitResponse {
     /// The model used.
     pub model: ModelName,
     /// The time of `position_km`, RFC 3339.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Semi-major axis from the mean motion, km.
     pub semi_major_axis_km: f64,
