@@ -5,7 +5,6 @@
 use serde_json::{Value, json};
 use utoipa::ToSchema;
 
-use super::ephemeris::EphemerisResponse;
 use crate::formats::kml::Mark;
 use crate::formats::{Data, Satellite, TrackLine, czml, kml};
 use crate::frames::{Geodetic, Vector};
@@ -45,17 +44,6 @@ pub struct CzmlPacket {
     /// The entity's values, as the GeoJSON answer's properties.
     #[schema(value_type = Option<Object>)]
     pub properties: Option<Value>,
-}
-
-/// An ephemeris answer in JSON: the ephemeris itself, or with `format`
-/// "czml" a CZML document (schema for documentation).
-#[derive(ToSchema)]
-#[serde(untagged)]
-pub enum EphemerisOrCzml {
-    /// The ephemeris (`format` "json", the default).
-    Ephemeris(EphemerisResponse),
-    /// A CZML document (`format` "czml").
-    Czml(Vec<CzmlPacket>),
 }
 
 fn iss() -> Satellite<'static> {

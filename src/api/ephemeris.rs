@@ -316,8 +316,8 @@ impl EphemerisRequest {
     responses((status = 200, description = "The ephemeris, in the `format` asked for",
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ephemeris-NORAD.csv\"` (or `.oem`, `.kml`, `.czml`)")),
         content(
-            (super::drawings::EphemerisOrCzml = "application/json",
-                examples(("czml" = (summary = "format: czml", value = json!(super::drawings::ephemeris_czml()))))),
+            (EphemerisResponse = "application/json"),
+            (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::ephemeris_czml())),
             (String = "text/csv", example = json!(super::format::EPHEMERIS_CSV_EXAMPLE)),
             (String = "text/plain", example = json!(super::format::EPHEMERIS_OEM_EXAMPLE)),
             (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),

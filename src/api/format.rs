@@ -33,7 +33,8 @@ impl Format {
     /// `text/plain; charset=us-ascii` says, and every tool can show it.
     pub fn media_type(self) -> &'static str {
         match self {
-            Self::Json | Self::Czml => "application/json",
+            Self::Json => "application/json",
+            Self::Czml => crate::formats::czml::MEDIA_TYPE,
             // RFC 4180 §3 and RFC 7111: `header` says whether a header row comes first.
             Self::Csv => "text/csv; charset=utf-8; header=present",
             Self::Oem => "text/plain; charset=us-ascii",

@@ -126,7 +126,7 @@ impl GroundTrackRequest {
         content(
         (GroundTrack = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ground_track_kml())),
-        (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::ground_track_czml())),
+        (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::ground_track_czml())),
     ))))]
 pub async fn compute_ground_track(
     State(state): State<AppState>,
@@ -396,7 +396,7 @@ impl FootprintRequest {
         content(
         (Footprint = "application/geo+json"),
         (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::footprint_kml())),
-        (Vec<super::drawings::CzmlPacket> = "application/json", example = json!(super::drawings::footprint_czml())),
+        (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::footprint_czml())),
     ))))]
 pub async fn compute_footprint(
     State(state): State<AppState>,

@@ -22,8 +22,14 @@ use crate::geo::track::TrackSample;
 use crate::shadow::Illumination;
 use crate::time::Instant;
 
-/// The media type CesiumJS serves and reads CZML as.
-pub const MEDIA_TYPE: &str = "application/json";
+/// The media type of a CZML answer. CZML has none registered (CesiumJS' own
+/// server sends `.czml` as `application/json`); a vendor-tree name with the
+/// `+json` suffix (RFC 6839 §3.1) lets JSON tools read it and lets the
+/// OpenAPI document give it its own schema beside the endpoint's JSON answer,
+/// which generated clients then type alone. (They take an operation's first
+/// JSON media type, and the document lists them in order: `application/json`
+/// and `application/geo+json` come before this one.)
+pub const MEDIA_TYPE: &str = "application/vnd.cesium.czml+json";
 /// The degree of the Lagrange interpolation between ephemeris samples, at most:
 /// CesiumJS' satellite examples use 5, which follows a LEO orbit sampled every
 /// minute to well under a metre.

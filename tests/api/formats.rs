@@ -551,13 +551,14 @@ fn the_largest_text_answers_stream_in_bounded_memory() {
 async fn the_openapi_document_lists_each_endpoints_formats_and_media_types() {
     let doc = get("/openapi.json").await.json();
     const KML: &str = "application/vnd.google-earth.kml+xml";
+    const CZML: &str = "application/vnd.cesium.czml+json";
     let cases: [(&str, &[&str], &[&str]); 6] = [
-        ("/v1/ephemeris", &["json", "csv", "oem", "kml", "czml"], &["application/json", "text/csv", "text/plain", KML]),
+        ("/v1/ephemeris", &["json", "csv", "oem", "kml", "czml"], &["application/json", "text/csv", "text/plain", KML, CZML]),
         ("/v1/passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
         ("/v1/catalog-passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
         ("/v1/positions", &["json", "csv", "kml"], &["application/geo+json", "text/csv", KML]),
-        ("/v1/ground-track", &["json", "kml", "czml"], &["application/geo+json", "application/json", KML]),
-        ("/v1/footprint", &["json", "kml", "czml"], &["application/geo+json", "application/json", KML]),
+        ("/v1/ground-track", &["json", "kml", "czml"], &["application/geo+json", CZML, KML]),
+        ("/v1/footprint", &["json", "kml", "czml"], &["application/geo+json", CZML, KML]),
     ];
     for (path, formats, media) in cases {
         let operation = &doc["paths"][path]["post"];

@@ -159,7 +159,7 @@ async fn an_ephemeris_in_czml_samples_the_json_ecef_positions_in_metres() {
     let request = json!({"tle": ISS, "times": times});
     let json = post("/v1/ephemeris", &request).await.json();
     let reply = post("/v1/ephemeris", &json!({"tle": ISS, "times": repeated, "format": "czml"})).await;
-    assert_download(&reply, "application/json", "ephemeris-25544.czml");
+    assert_download(&reply, "application/vnd.cesium.czml+json", "ephemeris-25544.czml");
     let packets = reply.json();
     let packets = packets.as_array().expect("CZML is an array of packets");
     assert_eq!(packets.len(), 2);
@@ -273,7 +273,7 @@ async fn a_ground_track_in_czml_is_a_polyline_per_part() {
     let geojson = post("/v1/ground-track", &request).await.json();
     let want = parts(&geojson["features"][0]);
     let reply = post("/v1/ground-track", &with_format(request, "czml")).await;
-    assert_download(&reply, "application/json", "ground-track-25544.czml");
+    assert_download(&reply, "application/vnd.cesium.czml+json", "ground-track-25544.czml");
     let packets = reply.json();
     let packets = packets.as_array().unwrap();
     assert_eq!(packets[0]["id"], "document");
@@ -337,7 +337,7 @@ async fn footprints_in_kml_and_czml_are_the_geojson_rings_on_the_ground() {
             }
         }
         let reply = post("/v1/footprint", &with_format(request, "czml")).await;
-        assert_download(&reply, "application/json", "footprint-25544.czml");
+        assert_download(&reply, "application/vnd.cesium.czml+json", "footprint-25544.czml");
         let packets = reply.json();
         let polygons: Vec<&Value> = packets.as_array().unwrap().iter().filter(|p| p.get("polygon").is_some()).collect();
         assert_eq!(polygons.len(), rings.len());

@@ -56,7 +56,9 @@ fn closed(document: &Value) -> Value {
     document
 }
 
-/// The schema pointer of an operation's 200 answer.
+/// The schema pointer of an operation's 200 answer: the first media type
+/// listed, which generated clients type the answer by (openapi-python-client
+/// takes the first JSON one), so it must be the JSON answer's.
 fn answer_schema(document: &Value, path: &str) -> String {
     let content = document["paths"][path]["post"]["responses"]["200"]["content"].as_object().unwrap();
     let (_, media) = content.iter().next().unwrap();

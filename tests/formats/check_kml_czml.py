@@ -108,7 +108,7 @@ def check_ephemeris(base):
         same_lon_lat((x, y), (point["lon_deg"], point["lat_deg"]), point["time"])
         close(z, point["alt_km"] * 1e3, MM, point["time"] + " height")
 
-    plain, encoded = answers(base, "/v1/ephemeris", body, "czml", "application/json")
+    plain, encoded = answers(base, "/v1/ephemeris", body, "czml", "application/vnd.cesium.czml+json")
     packets = parse_czml(encoded)
     satellite = packets[1]
     position = satellite["position"]
@@ -151,7 +151,7 @@ def check_ground_track(base):
             assert placemark.times.timestamp.dt == instant(feature["properties"]["time"])
             same_lon_lat(placemark.geometry.coords[0], feature["geometry"]["coordinates"], "sample")
 
-        plain, encoded = answers(base, "/v1/ground-track", body, "czml", "application/json")
+        plain, encoded = answers(base, "/v1/ground-track", body, "czml", "application/vnd.cesium.czml+json")
         polylines = [p for p in parse_czml(encoded) if "polyline" in p]
         parts = [part for parts in lines_of(plain) for part in parts]
         assert len(polylines) == len(parts)
@@ -188,7 +188,7 @@ def check_footprint(base):
             for got, want in zip(coords, ring):
                 same_lon_lat(got, want, "ring")
 
-        plain, encoded = answers(base, "/v1/footprint", body, "czml", "application/json")
+        plain, encoded = answers(base, "/v1/footprint", body, "czml", "application/vnd.cesium.czml+json")
         polygons = [p for p in parse_czml(encoded) if "polygon" in p]
         assert len(polygons) == len(rings)
         for packet, ring in zip(polygons, rings_of(plain)):
