@@ -414,7 +414,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
             black_box(out.len())
         })
     });
-    let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A" };
+    let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A", comment: "SGP4 states in TEME" };
     group.bench_function("oem", |b| {
         b.iter(|| {
             out.clear();

@@ -372,9 +372,15 @@ pub async fn compute_ephemeris(
                 let norad_id = set.norad_id().to_string();
                 let name = set.name().unwrap_or(&norad_id).to_owned();
                 let id = set.elements.international_designator.clone().unwrap_or(norad_id);
+                let model = match request.model {
+                    ModelName::Sgp4 => "SGP4",
+                    ModelName::Kepler => "two-body (Kepler)",
+                };
+                let comment = format!("{model} states in TEME from the element set of epoch {}", set.epoch);
                 let created = now();
                 Encoded::file(Format::Oem, &stem, move |out| {
-                    oem::ephemeris(out, &OemObject { name: &name, id: &id }, created, &times, &states)
+                    let object = OemObject { name: &name, id: &id, comment: &comment };
+                    oem::ephemeris(out, &object, created, &times, &states)
                 })
             }
         })

@@ -19,7 +19,7 @@
 //! use satrack::time::Instant;
 //! let t = Instant::parse_rfc3339("2023-07-05T00:00:00Z")?;
 //! let state = StateVector { position_km: [6778.0, 0.0, 0.0].into(), velocity_km_s: [0.0, 7.67, 0.0].into() };
-//! let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A" };
+//! let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A", comment: "SGP4" };
 //! let mut out = Vec::new();
 //! ephemeris(&mut out, &object, t, &[t], &[state])?;
 //! let text = String::from_utf8(out)?;
@@ -42,6 +42,8 @@ pub struct OemObject<'a> {
     /// `OBJECT_ID`: its international designator (`1998-067A`), the value
     /// the standard recommends, or what names it where that is not known.
     pub id: &'a str,
+    /// A `COMMENT` on where the states come from (one line).
+    pub comment: &'a str,
 }
 
 /// Writes an OEM of the `states` at `times` (as many, in increasing time
@@ -63,7 +65,7 @@ pub fn ephemeris(
     let stop = times.last().copied().unwrap_or(start);
     let mut text = Vec::with_capacity(1024);
     text.extend_from_slice(b"CCSDS_OEM_VERS = 2.0\n");
-    text.extend_from_slice(b"COMMENT SGP4 states in TEME, from a two-line or OMM element set\n");
+    keyword_free(&mut text, "COMMENT", |t| ascii(t, object.comment));
     keyword(&mut text, "CREATION_DATE", |t| epoch(t, created));
     text.extend_from_slice(b"ORIGINATOR = SATRACK\n\nMETA_START\n");
     keyword(&mut text, "OBJECT_NAME", |t| ascii(t, object.name));
@@ -84,6 +86,14 @@ pub fn ephemeris(
         out.write_all(&text)?;
     }
     Ok(())
+}
+
+/// A line of `name`, a space and `value` (a comment has no `=`).
+fn keyword_free(text: &mut Vec<u8>, name: &str, value: impl FnOnce(&mut Vec<u8>)) {
+    text.extend_from_slice(name.as_bytes());
+    text.push(b' ');
+    value(text);
+    text.push(b'\n');
 }
 
 fn keyword(text: &mut Vec<u8>, name: &str, value: impl FnOnce(&mut Vec<u8>)) {
@@ -124,7 +134,7 @@ mod tests {
     fn an_empty_ephemeris_spans_its_creation() {
         let t = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
         let mut out = Vec::new();
-        ephemeris(&mut out, &OemObject { name: "", id: "25544" }, t, &[], &[]).unwrap();
+        ephemeris(&mut out, &OemObject { name: "", id: "25544", comment: "" }, t, &[], &[]).unwrap();
         let text = String::from_utf8(out).unwrap();
         assert!(text.contains("\nOBJECT_NAME = UNKNOWN\n"), "{text}");
         assert!(

@@ -481,11 +481,12 @@ async fn every_format_is_admitted_and_refused_as_json_is() {
                     .unwrap();
                 let response = tower::ServiceExt::oneshot(app(config.clone()), request).await.unwrap();
                 let status = response.status();
-                let body = http_body_util::BodyExt::collect(response.into_body()).await.unwrap().to_bytes();
+                // An admitted answer's head is enough: dropping its body stops the rest.
                 let detail = if status == StatusCode::OK {
-                    assert!(body.len() > 10_000_000, "{format}: {} bytes", body.len());
+                    assert!(response.headers().get("content-length").is_none(), "{format}: streamed");
                     String::new()
                 } else {
+                    let body = http_body_util::BodyExt::collect(response.into_body()).await.unwrap().to_bytes();
                     serde_json::from_slice::<Value>(&body).unwrap()["detail"].to_string()
                 };
                 answers.push((status, detail));
@@ -516,6 +517,8 @@ fn post_over_socket(port: u16, path: &str, body: &str) -> (String, usize) {
 
 #[test]
 fn the_largest_text_answers_stream_in_bounded_memory() {
+    // It loads both cores for seconds: not while a test measures CPU time.
+    let _serial = crate::cost::serial();
     let server = crate::process::Server::start_quiet(&[]);
     let port = server.port;
     // Sixteen of the largest ephemerides at once, half CSV and half OEM: some
