@@ -1,7 +1,7 @@
 //! The `format` field: which encoding an answer is written in.
 //!
 //! Every endpoint that offers more than JSON has its own enum of the formats it
-//! offers, made by [`offered_formats`], so that its OpenAPI schema lists exactly
+//! offers, made by `offered_formats!`, so that its OpenAPI schema lists exactly
 //! those values and a format it does not offer is refused when the body is read
 //! (a 422 at `/format` that lists the values it takes). Each converts into
 //! [`Format`], which knows the media type and the file extension.
@@ -61,7 +61,7 @@ pub const EPHEMERIS_CSV_EXAMPLE: &str = "time_utc,x_teme_km,y_teme_km,z_teme_km,
 
 /// An example of an ephemeris as an OEM (one state).
 pub const EPHEMERIS_OEM_EXAMPLE: &str = "CCSDS_OEM_VERS = 2.0\n\
-COMMENT SGP4 states in TEME, from a two-line or OMM element set\n\
+COMMENT SGP4 states in TEME from the element set of epoch 2023-07-05T02:37:56.372736Z\n\
 CREATION_DATE = 2026-12-15T05:02:47.010\n\
 ORIGINATOR = SATRACK\n\
 \n\
