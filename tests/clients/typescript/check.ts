@@ -68,11 +68,16 @@ function isSample(feature: Schemas["GroundTrackFeature"]): feature is Schemas["T
 }
 
 async function main(baseUrl: string): Promise<void> {
-  const client = createClient<paths>({ baseUrl });
+  // The answers this program reads are the JSON and GeoJSON ones: with the
+  // media types named, openapi-fetch types each answer by its JSON schema
+  // alone rather than as a union with the CSV, KML or CZML the same operation
+  // can give with another `format`. The metrics are text.
+  const client = createClient<paths, "application/json" | "application/geo+json">({ baseUrl });
+  const text = createClient<paths, "text/plain">({ baseUrl });
 
   const health = answer("get_health", await client.GET("/healthz"));
   check(health.status === "ok", "health");
-  const metrics = answer("get_metrics", await client.GET("/metrics", { parseAs: "text" }));
+  const metrics = answer("get_metrics", await text.GET("/metrics", { parseAs: "text" }));
   check(metrics.includes("satrack_http_requests_total"), "metrics");
   const document = answer("get_openapi", await client.GET("/openapi.json"));
   check("paths" in document, "the document has paths");
