@@ -3,7 +3,7 @@
 
 use axum::extract::State;
 use axum::response::Response;
-use geojson::{Feature, Geometry, GeometryValue, JsonObject};
+use geojson::JsonObject;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use utoipa::ToSchema;
@@ -15,17 +15,17 @@ use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
 use super::format::{Format, file_stamp, offered_formats};
-use super::geojson::{FeatureCollectionType, FeatureType, LazyFeatureCollection, Point, properties};
+use super::geojson::{FeatureCollectionType, FeatureType, LazyFeatureCollection, Point, PointType};
 use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use super::stations::{CheckedStation, Station, check_stations};
-use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, CatalogSighting};
+use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
 use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
 use crate::formats::kml::{self, Mark};
-use crate::frames::Site;
+use crate::frames::{Geodetic, Site};
 use crate::passes::Lighting;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
@@ -215,26 +215,21 @@ pub async fn compute_positions(
         // kept: a feature's JSON map takes several times their memory.
         let count = records.len();
         let frequency_hz = request.frequency_hz;
-        let marks = records.into_iter().map(move |record| match record {
-            PositionRecord::Position(p) => mark(&p, json!({})),
-            PositionRecord::Sighting(s) => sighting(&s, frequency_hz),
-        });
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
+        let features = records.into_iter().map(move |record| PositionFeature::new(&record, frequency_hz));
         if request.format == PositionsFormat::Kml {
+            let marks = features.map(PositionFeature::mark);
             return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
                 kml::positions(out, &format!("positions at {time}"), time, &foreign, marks)
             }));
         }
-        Ok(Encoded::geojson(LazyFeatureCollection::new(marks.map(feature), foreign)))
+        Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
     })
     .await
 }
-
-// The shape of the answer, for the OpenAPI document: the handler writes it
-// with the geojson crate, as its features are made.
 
 /// Where a catalog is: an RFC 7946 FeatureCollection of one [`PositionFeature`]
 /// per satellite answered, with the time, the count and the sets that failed.
@@ -253,8 +248,10 @@ pub struct PositionsResponse {
     pub errors: Vec<CatalogErrorDto>,
 }
 
+// Written as it is, with no JSON map of its own: a map per feature cost more
+// than the whole catalog's propagation.
 /// One satellite of a catalog at the subpoint where it is.
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
 pub struct PositionFeature {
     /// Always "Feature".
     pub r#type: FeatureType,
@@ -266,7 +263,7 @@ pub struct PositionFeature {
 
 /// The properties of a [`PositionFeature`]; the look angles, illumination and
 /// Doppler are there with an `observer` (the Doppler with `frequency_hz`).
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
 pub struct PositionProperties {
     /// The set's index in the catalog, from 0.
     pub index: u64,
@@ -300,52 +297,49 @@ pub struct PositionProperties {
     pub doppler: DopplerDto,
 }
 
-/// A satellite where it is, with `more` properties besides its own.
-fn mark(position: &CatalogPosition, more: serde_json::Value) -> Mark {
-    let mut own = json!({
-        "index": position.index,
-        "name": position.name,
-        "norad_id": position.norad_id,
-        "alt_km": position.subpoint.alt_km,
-    });
-    if let (Some(own), serde_json::Value::Object(more)) = (own.as_object_mut(), more) {
-        own.extend(more);
+impl PositionFeature {
+    /// The feature of a satellite where it is, or as a station sees it, with
+    /// the Doppler of a link at `frequency_hz`.
+    fn new(record: &PositionRecord, frequency_hz: Option<f64>) -> Self {
+        let (position, seen) = match record {
+            PositionRecord::Position(position) => (position, None),
+            PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),
+        };
+        let look = seen.map(|s| s.look);
+        let Geodetic { lat_deg, lon_deg, alt_km } = position.subpoint;
+        Self {
+            r#type: FeatureType::Feature,
+            geometry: Point { r#type: PointType::Point, coordinates: [lon_deg, lat_deg] },
+            properties: PositionProperties {
+                index: position.index as u64,
+                name: position.name.clone(),
+                norad_id: position.norad_id,
+                alt_km,
+                azimuth_deg: look.map(|l| l.azimuth_deg),
+                elevation_deg: look.map(|l| l.elevation_deg),
+                range_km: look.map(|l| l.range_km),
+                range_rate_km_s: look.map(|l| l.range_rate_km_s),
+                sunlit_fraction: seen.map(|s| s.sunlit_fraction),
+                illumination: seen.map(|s| Illumination::of(s.sunlit_fraction).into()),
+                doppler: look.map(|l| DopplerDto::new(frequency_hz, l.range_rate_km_s)).unwrap_or_default(),
+            },
+        }
     }
-    Mark {
-        name: position.name.clone(),
-        norad_id: position.norad_id,
-        position: position.subpoint,
-        data: properties(own).unwrap_or_default(),
-    }
-}
 
-/// The Point feature of a satellite, with its properties.
-fn feature(mark: Mark) -> Feature {
-    let Mark { position, data, .. } = mark;
-    Feature {
-        geometry: Some(Geometry::new(GeometryValue::new_point([position.lon_deg, position.lat_deg]))),
-        properties: Some(data),
-        ..Feature::default()
+    /// The KML placemark of the same satellite, its properties as ExtendedData.
+    fn mark(self) -> Mark {
+        let [lon_deg, lat_deg] = self.geometry.coordinates;
+        let data = match serde_json::to_value(&self.properties) {
+            Ok(serde_json::Value::Object(data)) => data,
+            _ => JsonObject::new(),
+        };
+        Mark {
+            name: self.properties.name,
+            norad_id: self.properties.norad_id,
+            position: Geodetic { lat_deg, lon_deg, alt_km: self.properties.alt_km },
+            data,
+        }
     }
-}
-
-/// The Point of a satellite seen from the station, with the Doppler of a link
-/// at `frequency_hz`.
-fn sighting(seen: &CatalogSighting, frequency_hz: Option<f64>) -> Mark {
-    let mut more = json!({
-        "azimuth_deg": seen.look.azimuth_deg,
-        "elevation_deg": seen.look.elevation_deg,
-        "range_km": seen.look.range_km,
-        "range_rate_km_s": seen.look.range_rate_km_s,
-        "sunlit_fraction": seen.sunlit_fraction,
-        "illumination": IlluminationName::from(Illumination::of(seen.sunlit_fraction)),
-    });
-    if let (Some(more), serde_json::Value::Object(doppler)) =
-        (more.as_object_mut(), json!(DopplerDto::new(frequency_hz, seen.look.range_rate_km_s)))
-    {
-        more.extend(doppler);
-    }
-    mark(&seen.position, more)
 }
 
 catalog_request! {

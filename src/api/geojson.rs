@@ -19,14 +19,14 @@ pub enum FeatureCollectionType {
 }
 
 /// The `type` of an RFC 7946 Feature.
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
 pub enum FeatureType {
     /// The only value.
     Feature,
 }
 
 /// The `type` of a [`Point`].
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
 pub enum PointType {
     /// The only value.
     Point,
@@ -58,7 +58,7 @@ pub enum MultiPolygonType {
 // in degrees (RFC 7946 §3.1.1), longitudes in [−180, 180].
 
 /// An RFC 7946 Point (§3.1.2).
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
 pub struct Point {
     /// Always "Point".
     pub r#type: PointType,
@@ -135,10 +135,11 @@ pub fn properties(value: serde_json::Value) -> Option<JsonObject> {
 }
 
 /// An RFC 7946 FeatureCollection whose features are written as they are made,
-/// with foreign members beside them.
+/// with foreign members beside them: the `geojson` crate's features, or
+/// typed ones that write no JSON map of their own.
 #[derive(Serialize)]
 #[serde(bound = "")]
-pub struct LazyFeatureCollection<I: Iterator<Item = geojson::Feature>> {
+pub struct LazyFeatureCollection<I: Iterator<Item: Serialize>> {
     #[serde(rename = "type")]
     kind: &'static str,
     features: LazySeq<I>,
@@ -146,7 +147,7 @@ pub struct LazyFeatureCollection<I: Iterator<Item = geojson::Feature>> {
     foreign: JsonObject,
 }
 
-impl<I: Iterator<Item = geojson::Feature>> LazyFeatureCollection<I> {
+impl<I: Iterator<Item: Serialize>> LazyFeatureCollection<I> {
     /// The collection of `features`, with `foreign` members.
     pub fn new(features: I, foreign: JsonObject) -> Self {
         Self { kind: "FeatureCollection", features: LazySeq::new(features), foreign }

@@ -556,7 +556,11 @@ async fn the_openapi_document_lists_each_endpoints_formats_and_media_types() {
     const KML: &str = "application/vnd.google-earth.kml+xml";
     const CZML: &str = "application/vnd.cesium.czml+json";
     let cases: [(&str, &[&str], &[&str]); 6] = [
-        ("/v1/ephemeris", &["json", "csv", "oem", "kml", "czml"], &["application/json", "text/csv", "text/plain", KML, CZML]),
+        (
+            "/v1/ephemeris",
+            &["json", "csv", "oem", "kml", "czml"],
+            &["application/json", "text/csv", "text/plain", KML, CZML],
+        ),
         ("/v1/passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
         ("/v1/catalog-passes", &["json", "csv", "ics"], &["application/json", "text/csv", "text/calendar"]),
         ("/v1/positions", &["json", "csv", "kml"], &["application/geo+json", "text/csv", KML]),
