@@ -7,6 +7,7 @@
 
 pub mod attitude;
 pub mod catalog;
+pub mod compression;
 pub mod compute;
 pub mod doppler;
 pub mod eclipses;
@@ -86,8 +87,8 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
 }
 
 /// The layers every route gets: body limits (size, declared size, read time),
-/// panic catching (500), CORS, request tracing, metrics, and problem documents
-/// for every error response.
+/// panic catching (500), CORS, request tracing, metrics, compression, and
+/// problem documents for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
     let bounds = error::BodyBounds {
         max_bytes: config.max_body_bytes,
@@ -113,6 +114,9 @@ pub fn finish(router: Router, config: &Config) -> Router {
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(axum::middleware::from_fn(metrics::record))
+        // Inside the problem documents: the 406 it gives a client that refuses
+        // every encoding (identity included) becomes one.
+        .layer(compression::layer())
         .layer(axum::middleware::from_fn(error::problem_responses))
 }
 

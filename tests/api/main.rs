@@ -4,6 +4,7 @@
 mod attitude;
 mod catalog;
 mod common;
+mod compression;
 mod connections;
 mod cost;
 mod doppler;
