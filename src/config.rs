@@ -34,7 +34,12 @@ pub struct Config {
     #[arg(long, env = "SATRACK_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
 
-    /// Largest accepted request body, bytes.
+    /// Largest accepted request body, bytes, after any gzip `Content-Encoding`
+    /// is taken off. The default holds the whole active catalog in any
+    /// encoding: the 8,109 objects of 2023 are 1.4 MB as TLEs in JSON and
+    /// 12.2 MB as OMM XML (7.3 MB as KVN), so up to about 11,000 objects as XML
+    /// and twice that as TLE, KVN or CSV; gzip takes a tenth of that over the
+    /// wire. At most --body-memory-mib.
     #[arg(long, env = "SATRACK_MAX_BODY_BYTES", default_value_t = Limits::DEFAULT.max_body_bytes,
           value_parser = clap::value_parser!(u64).range(1_024..=1 << 30))]
     pub max_body_bytes: u64,
@@ -123,9 +128,14 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
     pub body_read_timeout_s: u64,
 
-    /// Memory the request bodies being read at once may take, MiB: a body is
-    /// admitted with its declared length (or --max-body-bytes when it has none)
-    /// before it is read; past it the request gets 503 and Retry-After.
+    /// Memory the bodies of the requests in progress may take, MiB: a body is
+    /// admitted with its declared length (or --max-body-bytes when it has none
+    /// or is compressed) before it is read, and held until its request is
+    /// answered, as its parsed text lives as long as the work; past it the
+    /// request gets 503 and Retry-After. The default takes four bodies of the
+    /// largest size at once, and any number of small ones; with
+    /// --memory-budget-mib it bounds what requests hold (64 + 256 MiB, under
+    /// the 512 MiB the Deployment allows, with the process's own).
     #[arg(long, env = "SATRACK_BODY_MEMORY_MIB", default_value_t = 64,
           value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
     pub body_memory_mib: u64,
@@ -223,7 +233,7 @@ pub struct Limits {
 impl Limits {
     /// The defaults (docs/api.md §3).
     pub const DEFAULT: Limits = Limits {
-        max_body_bytes: 4 * 1024 * 1024,
+        max_body_bytes: 16 * 1024 * 1024,
         max_samples: 100_000,
         max_catalog_sets: 20_000,
         max_pass_days: 14,
@@ -237,11 +247,19 @@ impl Limits {
 }
 
 impl Config {
-    /// Checks what clap cannot: CORS origins.
+    /// Checks what clap cannot: CORS origins, and a body limit that fits the
+    /// body memory.
     ///
     /// # Errors
     /// A message naming the bad value.
     pub fn validate(&self) -> Result<(), String> {
+        if self.max_body_bytes > self.body_memory_mib.saturating_mul(1024 * 1024) {
+            return Err(format!(
+                "--max-body-bytes {} is more than --body-memory-mib {} MiB holds: a body that large could never be \
+                 admitted",
+                self.max_body_bytes, self.body_memory_mib
+            ));
+        }
         if self.cors_origins.iter().any(|o| o == "*") && self.cors_origins.len() > 1 {
             return Err("--cors-origins: '*' allows every origin and cannot be combined with others".into());
         }

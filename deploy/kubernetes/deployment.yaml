@@ -84,7 +84,7 @@ spec:
           resources:
             # The memory limit covers the budgets: 30 MiB at rest + 256 MiB of
             # requests' working memory (SATRACK_MEMORY_BUDGET_MIB) + 64 MiB of
-            # bodies being read (SATRACK_BODY_MEMORY_MIB) + 129 MiB of connection
+            # requests' bodies (SATRACK_BODY_MEMORY_MIB) + 129 MiB of connection
             # buffers (1,032 connections x 128 KiB) = 479 MiB; see README.md.
             requests:
               cpu: 250m

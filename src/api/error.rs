@@ -352,23 +352,7 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
         if !json_content {
             return Err(ApiError::unsupported_media_type());
         }
-        let bounds = request.extensions().get::<BodyBounds>().cloned();
-        let read_timeout = bounds.as_ref().map(|bounds| bounds.read_timeout);
-        // The body's memory is admitted before it is read, and held until it is parsed.
-        let _admitted = match &bounds {
-            Some(bounds) => {
-                let declared = request
-                    .headers()
-                    .get(header::CONTENT_LENGTH)
-                    .and_then(|v| v.to_str().ok()?.parse::<u64>().ok())
-                    .unwrap_or(bounds.max_bytes);
-                let kib = u32::try_from(declared.min(bounds.max_bytes).div_ceil(1024).max(1)).unwrap_or(u32::MAX);
-                Some(bounds.memory.clone().try_acquire_many_owned(kib).map_err(|_| {
-                    ApiError::unavailable("too many request bodies are being read at once; retry shortly", 2)
-                })?)
-            }
-            None => None,
-        };
+        let read_timeout = request.extensions().get::<BodyBounds>().map(|bounds| bounds.read_timeout);
         let read = Bytes::from_request(request, state);
         // Bounded in time as a whole, not per chunk: a body trickling in a byte at a
         // time must not hold the request (and what it holds) open indefinitely.
@@ -468,7 +452,7 @@ fn pointer(path: &serde_path_to_error::Path) -> String {
 /// Longest request target (path and query) accepted, bytes; longer is 414.
 pub const MAX_URI_BYTES: usize = 8 * 1024;
 
-/// The body limits of a server, checked on the request head by
+/// The body limits of a server, checked and admitted on the request head by
 /// [`request_bounds`] and applied to the body by [`ApiJson`].
 #[derive(Debug, Clone)]
 pub struct BodyBounds {
@@ -476,7 +460,7 @@ pub struct BodyBounds {
     pub max_bytes: u64,
     /// Time the whole body may take to arrive.
     pub read_timeout: Duration,
-    /// The memory of the bodies being read at once, one permit per KiB.
+    /// The memory of the bodies of the requests in progress, one permit per KiB.
     pub memory: std::sync::Arc<tokio::sync::Semaphore>,
 }
 
@@ -484,6 +468,12 @@ pub struct BodyBounds {
 /// longer than [`MAX_URI_BYTES`], and 413 for a declared `Content-Length` past
 /// the body limit. The latter comes before anything reads the body, so a client
 /// that sent `Expect: 100-continue` gets the 413 and never a `100 Continue`.
+///
+/// Then admits the body's memory before it is read, or answers 503: its
+/// declared length, or the body limit when it has none or is compressed (it
+/// may grow that much as it is decompressed). The memory is held until the
+/// request is answered, since its parsed text (a catalog, an OMM document)
+/// lives as long as the work.
 pub async fn request_bounds(State(bounds): State<BodyBounds>, mut request: Request, next: Next) -> Response {
     let target = request.uri().path_and_query().map_or(0, |target| target.as_str().len());
     if target > MAX_URI_BYTES {
@@ -493,13 +483,33 @@ pub async fn request_bounds(State(bounds): State<BodyBounds>, mut request: Reque
         )
         .into_response();
     }
-    let declared = request.headers().get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
+    let headers = request.headers();
+    let declared = headers.get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
     if declared.is_some_and(|length| length > bounds.max_bytes) {
         // The body stays unread, so the connection cannot carry another request.
         let mut response = ApiError::too_large().into_response();
         response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
         return response;
     }
+    let has_body = declared.is_some_and(|length| length > 0) || headers.contains_key(header::TRANSFER_ENCODING);
+    let admitted = match declared {
+        _ if !has_body => None,
+        Some(length) if !headers.contains_key(header::CONTENT_ENCODING) => Some(length),
+        _ => Some(bounds.max_bytes),
+    };
+    let _admitted = match admitted {
+        Some(bytes) => {
+            let kib = u32::try_from(bytes.div_ceil(1024).max(1)).unwrap_or(u32::MAX);
+            match bounds.memory.clone().try_acquire_many_owned(kib) {
+                Ok(permit) => Some(permit),
+                Err(_) => {
+                    return ApiError::unavailable("too many request bodies are in memory at once; retry shortly", 2)
+                        .into_response();
+                }
+            }
+        }
+        None => None,
+    };
     request.extensions_mut().insert(bounds);
     next.run(request).await
 }

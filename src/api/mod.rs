@@ -35,6 +35,7 @@ use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::IntoResponse;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
@@ -79,15 +80,15 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
         CorsLayer::new()
             .allow_origin(allow)
             .allow_methods([Method::GET, Method::POST])
-            .allow_headers([axum::http::header::CONTENT_TYPE])
+            .allow_headers([axum::http::header::CONTENT_TYPE, axum::http::header::CONTENT_ENCODING])
             // A browser hides every response header outside the CORS safelist
             // unless it is exposed; a map page backing off on a 503 needs this one.
             .expose_headers([axum::http::header::RETRY_AFTER]),
     )
 }
 
-/// The layers every route gets: body limits (size, declared size, read time),
-/// panic catching (500), CORS, request tracing, metrics, compression, and
+/// The layers every route gets: body limits (size, declared size, read time,
+/// memory), gzip request bodies, panic catching (500), CORS, request tracing, metrics, compression, and
 /// problem documents for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
     let bounds = error::BodyBounds {
@@ -102,6 +103,11 @@ pub fn finish(router: Router, config: &Config) -> Router {
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
         .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()))
+        // Inside the bounds, which admit a compressed body at the body limit;
+        // the limit then applies to the decompressed bytes, so a body that
+        // inflates past it (a decompression bomb) is a 413 once it gets there.
+        // Another Content-Encoding is a 415.
+        .layer(RequestDecompressionLayer::new())
         .layer(axum::middleware::from_fn_with_state(bounds, error::request_bounds));
     let router = match cors(&config.cors_origins) {
         Some(cors) => router.layer(cors),

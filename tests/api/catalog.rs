@@ -8,7 +8,7 @@ use crate::common::*;
 #[tokio::test]
 async fn the_real_catalog_in_one_request() {
     let catalog = fixture_text("catalog/active-2023-07-04.txt");
-    assert!(catalog.len() < 4 * 1024 * 1024, "fits the default body limit");
+    assert!(catalog.len() < 16 * 1024 * 1024, "fits the default body limit");
     let reply = post("/v1/positions", &json!({"tle": catalog, "time": "2023-07-05T12:00:00.000Z"})).await;
     assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body[..reply.body.len().min(500)]));
     assert_eq!(reply.content_type, "application/geo+json");

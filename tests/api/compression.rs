@@ -271,3 +271,82 @@ async fn documents_and_the_page_are_compressed_for_clients_that_ask() {
         serde_json::from_slice::<Value>(&unbrotli(&reply.body)).unwrap_or_else(|e| panic!("{path}: {e}"));
     }
 }
+
+fn gzip(data: &[u8]) -> Vec<u8> {
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    encoder.write_all(data).unwrap();
+    encoder.finish().unwrap()
+}
+
+async fn post_encoded(path: &str, encoding: &str, body: Vec<u8>) -> Reply {
+    send(
+        Request::post(path)
+            .header(header::CONTENT_TYPE, "application/json")
+            .header(header::CONTENT_ENCODING, encoding)
+            .body(Body::from(body))
+            .unwrap(),
+    )
+    .await
+}
+
+#[tokio::test]
+async fn a_gzip_request_body_is_read_as_its_decompressed_text() {
+    // The whole catalog as OMM XML: 12 MB of JSON, half a megabyte gzipped.
+    let path = crate::common::fixture_path("omm/active-2023-07-04.xml.gz");
+    let mut xml = String::new();
+    flate2::read::GzDecoder::new(std::fs::File::open(path).unwrap()).read_to_string(&mut xml).unwrap();
+    let body = json!({"omm": xml, "time": "2023-07-05T12:00:00Z"}).to_string();
+    let compressed = gzip(body.as_bytes());
+    assert!(compressed.len() * 10 < body.len());
+    let reply = post_encoded("/v1/positions", "gzip", compressed).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body[..reply.body.len().min(500)]));
+    let answer = reply.json();
+    assert_eq!(answer["features"].as_array().unwrap().len() + answer["errors"].as_array().unwrap().len(), 8_109);
+}
+
+#[tokio::test]
+async fn request_bodies_in_another_encoding_or_not_in_theirs_are_refused() {
+    let body = json!({"tle": ISS}).to_string().into_bytes();
+    assert_problem(&post_encoded("/v1/elements", "br", body.clone()).await, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    // Said to be gzip and not: a malformed body.
+    assert_problem(&post_encoded("/v1/elements", "gzip", body).await, StatusCode::BAD_REQUEST);
+}
+
+#[test]
+fn a_decompression_bomb_is_413_once_past_the_body_limit_and_costs_no_memory() {
+    let server = Server::start(&[]);
+    // 256 MiB of spaces inside a JSON string: a quarter of a megabyte
+    // gzipped, 16 times the body limit.
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(b"{\"tle\": \"").unwrap();
+    let spaces = vec![b' '; 1 << 20];
+    for _ in 0..256 {
+        encoder.write_all(&spaces).unwrap();
+    }
+    let bomb = encoder.finish().unwrap();
+    assert!(bomb.len() < 1 << 20, "{} bytes", bomb.len());
+    let rss_mib = || {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
+        let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap().to_owned();
+        line.split_whitespace().nth(1).unwrap().parse::<f64>().unwrap() / 1024.0
+    };
+    let before = rss_mib();
+    let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    write!(
+        stream,
+        "POST /v1/elements HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Encoding: gzip\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        bomb.len()
+    )
+    .unwrap();
+    // The server may answer, and close, before it has read the whole bomb.
+    let _ = stream.write_all(&bomb);
+    let mut response = Vec::new();
+    let _ = stream.read_to_end(&mut response);
+    let response = String::from_utf8_lossy(&response);
+    assert!(response.starts_with("HTTP/1.1 413"), "{}", &response[..response.len().min(600)]);
+    assert!(response.contains("application/problem+json"), "{response}");
+    // The body limit's worth of text at most, and not the quarter gigabyte.
+    let grown = rss_mib() - before;
+    assert!(grown < 64.0, "peak RSS grew by {grown} MiB");
+}

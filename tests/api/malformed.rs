@@ -361,7 +361,7 @@ async fn request_level_errors() {
     assert_eq!(problem["errors"][0]["pointer"], "/model");
 
     assert_problem(&post_raw("/v1/elements", "text/plain", tle.clone()).await, StatusCode::UNSUPPORTED_MEDIA_TYPE);
-    let huge = json!({"tle": "x".repeat(4 * 1024 * 1024 + 1)}).to_string();
+    let huge = json!({"tle": "x".repeat(16 * 1024 * 1024 + 1)}).to_string();
     assert_problem(&post_raw("/v1/elements", "application/json", huge).await, StatusCode::PAYLOAD_TOO_LARGE);
 
     let problem = assert_problem(&get("/v2/elements").await, StatusCode::NOT_FOUND);

@@ -80,14 +80,13 @@ fn every_encoding_of_the_catalog_gives_the_ephemerides_of_its_tles() {
 }
 
 #[tokio::test]
-async fn positions_of_the_catalog_as_omm_csv_and_json_are_those_of_its_tles() {
+async fn positions_of_the_catalog_in_every_omm_encoding_are_those_of_its_tles() {
     let time = "2023-07-05T00:00:00Z";
     let from_tle = post("/v1/positions", &json!({"tle": catalog_tle(), "time": time})).await;
     assert_eq!(from_tle.status, StatusCode::OK);
     let from_tle = from_tle.json();
-    // The KVN and XML catalogs are larger than the default 4 MiB body; the
-    // library test above covers them.
-    for encoding in ["csv", "json"] {
+    // KVN and XML too: the default body limit holds the whole catalog in any encoding.
+    for encoding in ["csv", "json", "kvn", "xml"] {
         let reply = post("/v1/positions", &json!({"omm": catalog_omm(encoding), "time": time})).await;
         assert_eq!(reply.status, StatusCode::OK, "{encoding}: {}", String::from_utf8_lossy(&reply.body));
         let answer = reply.json();

@@ -37,7 +37,7 @@ async fn served_spec_is_the_committed_file() {
 async fn every_operation_is_documented_with_its_errors() {
     let spec = get("/openapi.json").await.json();
     assert_eq!(spec["openapi"].as_str().unwrap().get(..3), Some("3.1"));
-    assert_eq!(spec["x-satrack-limits"]["max_body_bytes"], 4 * 1024 * 1024);
+    assert_eq!(spec["x-satrack-limits"]["max_body_bytes"], 16 * 1024 * 1024);
     assert_eq!(spec["components"]["schemas"]["EphemerisRequest"]["properties"]["times"]["maxItems"], 100_000);
     let paths = spec["paths"].as_object().unwrap();
     for path in ["/v1/elements", "/v1/ephemeris", "/healthz", "/openapi.json"] {

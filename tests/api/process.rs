@@ -177,6 +177,7 @@ fn bad_configuration_is_refused_at_start_with_a_clear_message() {
         (vec!["--cors-origins", "maps.example.org"], "is not an origin"),
         (vec!["--max-samples", "0"], "max-samples"),
         (vec!["--bind", "nowhere"], "bind"),
+        (vec!["--max-body-bytes", "33554432", "--body-memory-mib", "16"], "could never be admitted"),
     ] {
         let output = Command::new(BINARY).args(&args).output().unwrap();
         assert!(!output.status.success(), "{args:?}");
