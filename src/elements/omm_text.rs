@@ -21,10 +21,14 @@ use crate::time::shorten;
 const ENCODINGS: &str = "CCSDS OMM KVN (KEY = value lines), CCSDS OMM XML (an <ndm> or <omm> root) or CelesTrak's \
                          OMM CSV (a header row of OMM keys)";
 
-/// One record as read from its text: its first line and its keys, each with
-/// its value (trimmed) and line, borrowed from the text where they can be.
-/// The keys SGP4 needs are indexed as they come, which finds them, and a key
-/// given twice, without comparing every key with every other.
+/// One record as read from its text: where it starts and its keys, each with
+/// its value (trimmed) and where it is, borrowed from the text where they can
+/// be. The keys SGP4 needs are indexed as they come, which finds them, and a
+/// key given twice, without comparing every key with every other.
+///
+/// A place is a line number in KVN and CSV; in XML it is a byte offset, made a
+/// line only for the record's entry and its error, so that the lines of the
+/// keys that are right are never counted.
 #[derive(Debug)]
 struct Record<'a> {
     line: Option<usize>,
@@ -71,24 +75,26 @@ impl<'a> Record<'a> {
     }
 
     /// The element set of the record that is `index`-th in its catalog.
-    fn entry(&self, index: usize) -> CatalogEntry {
+    /// `line_of` turns a place into its line.
+    fn entry(&self, index: usize, line_of: &mut impl FnMut(usize) -> usize) -> CatalogEntry {
+        let first_line = self.line.map(&mut *line_of);
         let result = match self.twice.map(|field| &self.fields[field]) {
-            Some((key, _, line)) => Err(ElementsError::new(
-                *line,
+            Some((key, _, place)) => Err(ElementsError::new(
+                place.map(&mut *line_of),
                 None,
                 key.as_ref(),
                 "the key a second time in one record",
                 "each key once (a record of many OMMs starts at CCSDS_OMM_VERS in KVN, or at <omm> in XML)",
             )),
             None => parse_fields(self).map_err(|mut error| {
-                let line = self.fields.iter().find(|(key, ..)| *key == error.field).and_then(|(.., line)| *line);
-                error.line = line.or(self.line);
+                let place = self.fields.iter().find(|(key, ..)| *key == error.field).and_then(|(.., place)| *place);
+                error.line = place.map(&mut *line_of).or(first_line);
                 error
             }),
         };
         CatalogEntry {
             index,
-            first_line: self.line,
+            first_line,
             result: result.map_err(|mut error| {
                 error.record = u32::try_from(index).ok();
                 error
@@ -102,8 +108,14 @@ impl<'a> Record<'a> {
 struct Entries(Vec<CatalogEntry>);
 
 impl Entries {
+    /// Adds the entry of a record whose places are lines.
     fn push(&mut self, record: &Record<'_>) {
-        let entry = record.entry(self.0.len());
+        self.push_placed(record, &mut |line| line);
+    }
+
+    /// Adds the entry of a record whose places `line_of` turns into lines.
+    fn push_placed(&mut self, record: &Record<'_>, line_of: &mut impl FnMut(usize) -> usize) {
+        let entry = record.entry(self.0.len(), line_of);
         self.0.push(entry);
     }
 }
@@ -302,31 +314,30 @@ impl LineCounter<'_> {
     }
 }
 
-/// Adds `more` to the text of an element, borrowing while it is one piece.
-fn append<'a>(value: &mut Option<Cow<'a, str>>, more: Cow<'a, str>) {
-    match value {
-        None => *value = Some(more),
-        Some(value) => value.to_mut().push_str(&more),
-    }
-}
-
 /// CCSDS 505.0-B (NDM/XML): an `<omm>` root, or an `<ndm>` root holding
 /// `<omm>` messages. Inside an `<omm>`, every element holding text is a key
 /// (its local name) and the text its value; `COMMENT` and `USER_DEFINED`
 /// elements are skipped.
+///
+/// quick-xml checks the document and finds the tags; the values are slices of
+/// the text between an element's start and end tags, borrowed and never
+/// decoded again, unless the element holds a reference, CDATA or a carriage
+/// return, whose text is then put together from the reader's events.
 fn read_xml(text: &str) -> Result<Entries, ElementsError> {
     use quick_xml::events::Event;
 
-    // Text is trimmed once whole: the reader's own trimming would also cut the
-    // spaces next to an entity (`CELESTIS-02 &amp; TAURUS R/B`).
     let mut reader = quick_xml::Reader::from_str(text);
     let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
     let mut entries = Entries::default();
     let mut record: Option<Record<'_>> = None;
-    // The open elements' local names, and the text of the innermost.
+    // The open elements' local names; where the innermost one's content
+    // starts; and its text put together when it cannot be a slice.
     let mut open: Vec<&str> = Vec::new();
-    let mut value: Option<Cow<'_, str>> = None;
+    let mut content = 0;
+    let mut assembled: Option<String> = None;
     let mut root_seen = false;
+    // The text of the innermost element from its start to `end`, markup and all.
+    let so_far = |content: usize, end: usize| text.get(content..end).unwrap_or_default();
     loop {
         let start = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
@@ -334,27 +345,30 @@ fn read_xml(text: &str) -> Result<Entries, ElementsError> {
             unreadable(Some(line), shorten(&e.to_string()), "well-formed XML")
         })?;
         match event {
-            Event::Start(_) => {
-                let name = tag_name(text, start);
-                let line = lines.line_at(start);
+            Event::Start(tag) => {
+                let name = tag_name(text, start, tag.name().as_ref().len());
                 match (open.len(), record.is_some()) {
                     (0, _) if root_seen => {
-                        return Err(unreadable(Some(line), format!("<{name}> after the root"), "one root element"));
+                        return Err(unreadable(
+                            Some(lines.line_at(start)),
+                            format!("<{name}> after the root"),
+                            "one root element",
+                        ));
                     }
                     (0, _) | (1, false) if name == "omm" => {
-                        record = Some(Record::new(Some(line)));
+                        record = Some(Record::new(Some(start)));
                     }
                     (0, _) if name == "ndm" => {}
                     (0, _) => {
                         return Err(unreadable(
-                            Some(line),
+                            Some(lines.line_at(start)),
                             format!("a <{name}> root"),
                             "an <ndm> root holding <omm> messages, or an <omm> root",
                         ));
                     }
                     (1, false) => {
                         return Err(unreadable(
-                            Some(line),
+                            Some(lines.line_at(start)),
                             format!("an <{name}> in the <ndm>"),
                             "only <omm> messages (orbit sources are mean elements)",
                         ));
@@ -363,10 +377,21 @@ fn read_xml(text: &str) -> Result<Entries, ElementsError> {
                 }
                 root_seen = true;
                 open.push(name);
-                value = None;
+                content = reader.buffer_position() as usize;
+                assembled = None;
             }
-            Event::Text(content) => append(&mut value, content.xml10_content()),
-            Event::CData(content) => append(&mut value, content.xml10_content()),
+            // Text is the slice between the tags; a carriage return in it
+            // (XML 1.0 §2.11 makes CRLF and CR one LF) needs the decoded text.
+            Event::Text(piece) => {
+                if let Some(assembled) = assembled.as_mut() {
+                    assembled.push_str(&piece.xml10_content());
+                } else if piece.as_ref().contains('\r') {
+                    assembled = Some(so_far(content, start).to_owned() + &piece.xml10_content());
+                }
+            }
+            Event::CData(piece) => {
+                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&piece.xml10_content());
+            }
             Event::GeneralRef(reference) => {
                 let resolved = match reference.resolve_char_ref() {
                     Ok(Some(c)) => Some(Cow::Owned(c.to_string())),
@@ -380,7 +405,7 @@ fn read_xml(text: &str) -> Result<Entries, ElementsError> {
                         "well-formed XML (only the predefined entities and character references)",
                     ));
                 };
-                append(&mut value, resolved);
+                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&resolved);
             }
             Event::End(_) => {
                 let name = open.pop().unwrap_or_default();
@@ -388,28 +413,43 @@ fn read_xml(text: &str) -> Result<Entries, ElementsError> {
                     && open.len() <= 1
                     && let Some(done) = record.take()
                 {
-                    entries.push(&done);
+                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
                 } else if let Some(record) = record.as_mut()
-                    && let Some(found) = value.take()
+                    && content <= start
                     && name != "COMMENT"
                     && name != "USER_DEFINED"
                 {
-                    let trimmed = match found {
-                        Cow::Borrowed(found) => Cow::Borrowed(found.trim()),
-                        Cow::Owned(found) => Cow::Owned(found.trim().to_owned()),
+                    // Text is trimmed once whole: trimming each piece would
+                    // also cut the spaces next to a reference
+                    // (`CELESTIS-02 &amp; TAURUS R/B`).
+                    let value = match assembled.take() {
+                        Some(found) => Cow::Owned(found.trim().to_owned()),
+                        None => Cow::Borrowed(so_far(content, start).trim()),
                     };
-                    if !trimmed.is_empty() {
-                        record.push(Cow::Borrowed(name), trimmed, Some(lines.line_at(start)));
+                    if !value.is_empty() {
+                        record.push(Cow::Borrowed(name), value, Some(start));
                     }
                 }
-                value = None;
+                // The text of an element that held others is theirs, not its own.
+                content = usize::MAX;
+                assembled = None;
             }
             Event::Empty(_) if open.is_empty() => {
                 return Err(unreadable(
                     Some(lines.line_at(start)),
-                    format!("an empty <{}/> root", tag_name(text, start)),
+                    format!("an empty <{}/> root", tag_name(text, start, text.len())),
                     "an <ndm> root holding <omm> messages, or an <omm> root",
                 ));
+            }
+            // An element inside makes the text its parent's no more.
+            Event::Empty(_) => {
+                content = usize::MAX;
+                assembled = None;
+            }
+            // A comment or a processing instruction inside an element's text
+            // splits it: the text is then its pieces, without the markup.
+            Event::Comment(_) | Event::PI(_) if content <= start && assembled.is_none() => {
+                assembled = Some(so_far(content, start).to_owned());
             }
             Event::Eof => break,
             _ => {}
@@ -425,11 +465,14 @@ fn read_xml(text: &str) -> Result<Entries, ElementsError> {
 }
 
 /// The local name (without a namespace prefix) of the tag that starts at
-/// `offset` in `text`, where the reader found it.
-fn tag_name(text: &str, offset: usize) -> &str {
-    let tag = text.get(offset + 1..).unwrap_or_default();
-    let end = tag.find(|c: char| c.is_ascii_whitespace() || c == '>' || c == '/').unwrap_or(tag.len());
-    let name = &tag[..end];
+/// `offset` in `text`, where the reader found it, and whose qualified name is
+/// at most `length` bytes long.
+fn tag_name(text: &str, offset: usize, length: usize) -> &str {
+    let tag = text.as_bytes().get(offset + 1..).unwrap_or_default();
+    let tag = &tag[..length.min(tag.len())];
+    let end = tag.iter().position(|&b| b.is_ascii_whitespace() || b == b'>' || b == b'/').unwrap_or(tag.len());
+    // The name ends at an ASCII byte or at the end of the text: a char boundary.
+    let name = text.get(offset + 1..offset + 1 + end).unwrap_or_default();
     name.rsplit_once(':').map_or(name, |(_, local)| local)
 }
 
