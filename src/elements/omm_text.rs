@@ -13,6 +13,8 @@ use std::borrow::Cow;
 
 use serde_json::Value;
 
+mod xml;
+
 use super::omm::{Fields, KEY_COUNT, Raw, key_index, parse_fields};
 use super::{CatalogEntry, ElementsError};
 use crate::time::shorten;
@@ -190,7 +192,7 @@ fn read_text(text: &str) -> Result<Entries, ElementsError> {
         return Err(unreadable(None, "no records", ENCODINGS));
     };
     if first.starts_with('<') {
-        read_xml(text)
+        xml::read_xml(text)
     } else if first.starts_with('{') || first.starts_with('[') {
         Err(unreadable(
             Some(line),
@@ -307,173 +309,18 @@ impl LineCounter<'_> {
     fn line_at(&mut self, offset: usize) -> usize {
         let offset = offset.min(self.text.len());
         if offset > self.offset {
-            self.line += self.text[self.offset..offset].iter().filter(|&&b| b == b'\n').count();
+            self.line += count_line_ends(&self.text[self.offset..offset]);
             self.offset = offset;
         }
         self.line
     }
 }
 
-/// CCSDS 505.0-B (NDM/XML): an `<omm>` root, or an `<ndm>` root holding
-/// `<omm>` messages. Inside an `<omm>`, every element holding text is a key
-/// (its local name) and the text its value; `COMMENT` and `USER_DEFINED`
-/// elements are skipped.
-///
-/// quick-xml checks the document and finds the tags; the values are slices of
-/// the text between an element's start and end tags, borrowed and never
-/// decoded again, unless the element holds a reference, CDATA or a carriage
-/// return, whose text is then put together from the reader's events.
-fn read_xml(text: &str) -> Result<Entries, ElementsError> {
-    use quick_xml::events::Event;
-
-    let mut reader = quick_xml::Reader::from_str(text);
-    let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
-    let mut entries = Entries::default();
-    let mut record: Option<Record<'_>> = None;
-    // The open elements' local names; where the innermost one's content
-    // starts; and its text put together when it cannot be a slice.
-    let mut open: Vec<&str> = Vec::new();
-    let mut content = 0;
-    let mut assembled: Option<String> = None;
-    let mut root_seen = false;
-    // The text of the innermost element from its start to `end`, markup and all.
-    let so_far = |content: usize, end: usize| text.get(content..end).unwrap_or_default();
-    loop {
-        let start = reader.buffer_position() as usize;
-        let event = reader.read_event().map_err(|e| {
-            let line = lines.line_at(reader.error_position() as usize);
-            unreadable(Some(line), shorten(&e.to_string()), "well-formed XML")
-        })?;
-        match event {
-            Event::Start(tag) => {
-                let name = tag_name(text, start, tag.name().as_ref().len());
-                match (open.len(), record.is_some()) {
-                    (0, _) if root_seen => {
-                        return Err(unreadable(
-                            Some(lines.line_at(start)),
-                            format!("<{name}> after the root"),
-                            "one root element",
-                        ));
-                    }
-                    (0, _) | (1, false) if name == "omm" => {
-                        record = Some(Record::new(Some(start)));
-                    }
-                    (0, _) if name == "ndm" => {}
-                    (0, _) => {
-                        return Err(unreadable(
-                            Some(lines.line_at(start)),
-                            format!("a <{name}> root"),
-                            "an <ndm> root holding <omm> messages, or an <omm> root",
-                        ));
-                    }
-                    (1, false) => {
-                        return Err(unreadable(
-                            Some(lines.line_at(start)),
-                            format!("an <{name}> in the <ndm>"),
-                            "only <omm> messages (orbit sources are mean elements)",
-                        ));
-                    }
-                    _ => {}
-                }
-                root_seen = true;
-                open.push(name);
-                content = reader.buffer_position() as usize;
-                assembled = None;
-            }
-            // Text is the slice between the tags; a carriage return in it
-            // (XML 1.0 §2.11 makes CRLF and CR one LF) needs the decoded text.
-            Event::Text(piece) => {
-                if let Some(assembled) = assembled.as_mut() {
-                    assembled.push_str(&piece.xml10_content());
-                } else if piece.as_ref().contains('\r') {
-                    assembled = Some(so_far(content, start).to_owned() + &piece.xml10_content());
-                }
-            }
-            Event::CData(piece) => {
-                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&piece.xml10_content());
-            }
-            Event::GeneralRef(reference) => {
-                let resolved = match reference.resolve_char_ref() {
-                    Ok(Some(c)) => Some(Cow::Owned(c.to_string())),
-                    Ok(None) => quick_xml::escape::resolve_predefined_entity(&reference).map(Cow::Borrowed),
-                    Err(_) => None,
-                };
-                let Some(resolved) = resolved else {
-                    return Err(unreadable(
-                        Some(lines.line_at(start)),
-                        format!("&{};", shorten(&reference)),
-                        "well-formed XML (only the predefined entities and character references)",
-                    ));
-                };
-                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&resolved);
-            }
-            Event::End(_) => {
-                let name = open.pop().unwrap_or_default();
-                if name == "omm"
-                    && open.len() <= 1
-                    && let Some(done) = record.take()
-                {
-                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
-                } else if let Some(record) = record.as_mut()
-                    && content <= start
-                    && name != "COMMENT"
-                    && name != "USER_DEFINED"
-                {
-                    // Text is trimmed once whole: trimming each piece would
-                    // also cut the spaces next to a reference
-                    // (`CELESTIS-02 &amp; TAURUS R/B`).
-                    let value = match assembled.take() {
-                        Some(found) => Cow::Owned(found.trim().to_owned()),
-                        None => Cow::Borrowed(so_far(content, start).trim()),
-                    };
-                    if !value.is_empty() {
-                        record.push(Cow::Borrowed(name), value, Some(start));
-                    }
-                }
-                // The text of an element that held others is theirs, not its own.
-                content = usize::MAX;
-                assembled = None;
-            }
-            Event::Empty(_) if open.is_empty() => {
-                return Err(unreadable(
-                    Some(lines.line_at(start)),
-                    format!("an empty <{}/> root", tag_name(text, start, text.len())),
-                    "an <ndm> root holding <omm> messages, or an <omm> root",
-                ));
-            }
-            // An element inside makes the text its parent's no more.
-            Event::Empty(_) => {
-                content = usize::MAX;
-                assembled = None;
-            }
-            // A comment or a processing instruction inside an element's text
-            // splits it: the text is then its pieces, without the markup.
-            Event::Comment(_) | Event::PI(_) if content <= start && assembled.is_none() => {
-                assembled = Some(so_far(content, start).to_owned());
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    if !root_seen {
-        return Err(unreadable(Some(lines.line_at(text.len())), "no root element", "an <ndm> or <omm> root"));
-    }
-    if let Some(name) = open.last() {
-        return Err(unreadable(Some(lines.line_at(text.len())), format!("<{name}> never closed"), "well-formed XML"));
-    }
-    Ok(entries)
-}
-
-/// The local name (without a namespace prefix) of the tag that starts at
-/// `offset` in `text`, where the reader found it, and whose qualified name is
-/// at most `length` bytes long.
-fn tag_name(text: &str, offset: usize, length: usize) -> &str {
-    let tag = text.as_bytes().get(offset + 1..).unwrap_or_default();
-    let tag = &tag[..length.min(tag.len())];
-    let end = tag.iter().position(|&b| b.is_ascii_whitespace() || b == b'>' || b == b'/').unwrap_or(tag.len());
-    // The name ends at an ASCII byte or at the end of the text: a char boundary.
-    let name = text.get(offset + 1..offset + 1 + end).unwrap_or_default();
-    name.rsplit_once(':').map_or(name, |(_, local)| local)
+/// The `\n` bytes in `bytes`, counted in runs of 255 into one byte each,
+/// which the compiler turns into vector adds of 16 or 32 bytes at a time
+/// (counting straight into a `usize` widens every byte to 64 bits).
+fn count_line_ends(bytes: &[u8]) -> usize {
+    bytes.chunks(255).map(|run| usize::from(run.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')))).sum()
 }
 
 #[cfg(test)]

@@ -1,0 +1,455 @@
+//! CCSDS OMM XML (CCSDS 505.0-B, NDM/XML): read by quick-xml, or, for a
+//! document in the plain shape that CelesTrak and Space-Track serve, by a scan
+//! of its bytes that takes the same records from it in a fraction of the time.
+
+use std::borrow::Cow;
+
+use super::{Entries, LineCounter, Record, unreadable};
+use crate::elements::ElementsError;
+use crate::time::shorten;
+
+/// The entries of an XML document: an `<omm>` root, or an `<ndm>` root
+/// holding `<omm>` messages. Inside an `<omm>`, every element holding text is
+/// a key (its local name) and the text its value; `COMMENT` and
+/// `USER_DEFINED` elements are skipped.
+pub(super) fn read_xml(text: &str) -> Result<Entries, ElementsError> {
+    match read_plain(text) {
+        Some(entries) => Ok(entries),
+        None => read_events(text),
+    }
+}
+
+/// [`NAME_BYTES`]: a byte of a name.
+const NAME: u8 = 1;
+/// [`NAME_BYTES`]: the colon of a namespace prefix.
+const COLON: u8 = 2;
+/// What each byte is in a name: [`NAME`] (`A-Za-z0-9_.-`), [`COLON`], or 0.
+const NAME_BYTES: [u8; 256] = {
+    let mut classes = [0; 256];
+    let mut byte = 0;
+    while byte < 256 {
+        let b = byte as u8;
+        if b.is_ascii_alphanumeric() || b == b'_' || b == b'.' || b == b'-' {
+            classes[byte] = NAME;
+        }
+        byte += 1;
+    }
+    classes[b':' as usize] = COLON;
+    classes
+};
+
+/// A scan of a document's bytes, from `at`.
+struct Plain<'a> {
+    text: &'a str,
+    at: usize,
+}
+
+impl<'a> Plain<'a> {
+    fn bytes(&self) -> &'a [u8] {
+        self.text.as_bytes()
+    }
+
+    fn peek(&self) -> Option<u8> {
+        self.bytes().get(self.at).copied()
+    }
+
+    fn skip_space(&mut self) {
+        while self.peek().is_some_and(|b| b.is_ascii_whitespace()) {
+            self.at += 1;
+        }
+    }
+
+    /// An ASCII XML name (`[A-Za-z_:][A-Za-z0-9_.:-]*`) and its local part
+    /// (after the last `:`), or `None`.
+    fn name(&mut self) -> Option<(&'a str, &'a str)> {
+        let start = self.at;
+        if !self.peek().is_some_and(|b| b.is_ascii_alphabetic() || b == b'_' || b == b':') {
+            return None;
+        }
+        let mut local = start;
+        while let Some(&class) = self.bytes().get(self.at).map(|&b| &NAME_BYTES[usize::from(b)]) {
+            match class {
+                NAME => {}
+                COLON => local = self.at + 1,
+                _ => break,
+            }
+            self.at += 1;
+        }
+        // The ends are at ASCII bytes: char boundaries.
+        Some((self.text.get(start..self.at)?, self.text.get(local..self.at)?))
+    }
+
+    /// Past `needle`, from here; `None` when the text ends first.
+    fn past(&mut self, needle: &str) -> Option<()> {
+        let found = self.text.get(self.at..)?.find(needle)?;
+        self.at += found + needle.len();
+        Some(())
+    }
+}
+
+/// The entries of a document in the plain shape, or `None` when it is not
+/// plain: elements with ASCII names and attributes whose values hold neither
+/// `<` nor `&`, text without carriage returns (and with only the predefined
+/// references and character references), comments, an XML
+/// declaration first, and nothing else (no CDATA, DOCTYPE or other processing
+/// instruction). A plain document is well-formed when its end tags match and it
+/// has one root, which this checks; anything else, errors included, is left
+/// to [`read_events`], which reads what this reads to the same entries.
+fn read_plain(text: &str) -> Option<Entries> {
+    let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
+    let mut entries = Entries::default();
+    let mut record: Option<Record<'_>> = None;
+    // The open elements' qualified and local names.
+    let mut open: Vec<(&str, &str)> = Vec::new();
+    let mut content: Option<usize> = None;
+    // Whether a comment split the innermost element's text so far, and
+    // whether it holds a reference.
+    let mut split = false;
+    let mut referenced = false;
+    let mut root_seen = false;
+    let mut scan = Plain { text, at: 0 };
+    if text.starts_with("<?xml") {
+        scan.past("?>")?;
+    }
+    loop {
+        // Text up to the next tag; outside the root only white space.
+        // Mostly a few bytes: a loop is quicker than a search.
+        let rest = scan.bytes().get(scan.at..)?;
+        let length = rest.iter().position(|&b| b == b'<').unwrap_or(rest.len());
+        let between = &rest[..length];
+        if open.is_empty() {
+            if !between.trim_ascii().is_empty() {
+                return None;
+            }
+        } else {
+            referenced |= between.contains(&b'&');
+        }
+        let tag = scan.at + length;
+        if tag == text.len() {
+            break;
+        }
+        scan.at = tag + 1;
+        match scan.peek()? {
+            b'!' => {
+                if !text.get(scan.at..)?.starts_with("!--") {
+                    return None;
+                }
+                scan.past("-->")?;
+                split |= content.is_some();
+            }
+            b'/' => {
+                scan.at += 1;
+                let (name, local) = open.pop()?;
+                if !text.get(scan.at..)?.starts_with(name) {
+                    return None;
+                }
+                scan.at += name.len();
+                scan.skip_space();
+                // A value a comment splits is put together by the events.
+                if scan.peek()? != b'>' || split {
+                    return None;
+                }
+                scan.at += 1;
+                if local == "omm" && open.len() <= 1 {
+                    let done = record.take()?;
+                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
+                } else if let Some(record) = record.as_mut()
+                    && let Some(content) = content
+                    && local != "COMMENT"
+                    && local != "USER_DEFINED"
+                {
+                    let value = text.get(content..tag)?;
+                    if value.contains('\r') {
+                        return None;
+                    }
+                    // Trimmed once the references are resolved, as the events do;
+                    // a reference that is not predefined is an error they name.
+                    let value = match referenced {
+                        true => Cow::Owned(quick_xml::escape::unescape(value).ok()?.trim().to_owned()),
+                        false => Cow::Borrowed(value.trim()),
+                    };
+                    if !value.is_empty() {
+                        record.push(Cow::Borrowed(local), value, Some(tag));
+                    }
+                }
+                content = None;
+                referenced = false;
+            }
+            _ => {
+                let (name, local) = scan.name()?;
+                // Attributes, each after white space: name = "value".
+                let empty = loop {
+                    let spaced = scan.peek().is_some_and(|b| b.is_ascii_whitespace());
+                    scan.skip_space();
+                    match scan.peek()? {
+                        b'>' => break false,
+                        b'/' => {
+                            scan.at += 1;
+                            if scan.peek()? != b'>' {
+                                return None;
+                            }
+                            break true;
+                        }
+                        _ if spaced => {
+                            scan.name()?;
+                            scan.skip_space();
+                            if scan.peek()? != b'=' {
+                                return None;
+                            }
+                            scan.at += 1;
+                            scan.skip_space();
+                            let quote = scan.peek().filter(|b| matches!(b, b'"' | b'\''))?;
+                            scan.at += 1;
+                            let value_start = scan.at;
+                            scan.past(if quote == b'"' { "\"" } else { "'" })?;
+                            if text.get(value_start..scan.at - 1)?.contains(['<', '&']) {
+                                return None;
+                            }
+                        }
+                        _ => return None,
+                    }
+                };
+                scan.at += 1;
+                if open.is_empty() {
+                    // One root, an <ndm> or an <omm>; anything else is an
+                    // error the events name.
+                    if root_seen || empty || !matches!(local, "ndm" | "omm") {
+                        return None;
+                    }
+                    root_seen = true;
+                } else if open.len() == 1 && record.is_none() && local != "omm" {
+                    return None;
+                }
+                if local == "omm" && open.len() <= 1 {
+                    record = Some(Record::new(Some(tag)));
+                }
+                split = false;
+                referenced = false;
+                if empty {
+                    content = None;
+                } else {
+                    open.push((name, local));
+                    content = Some(scan.at);
+                }
+            }
+        }
+    }
+    (root_seen && open.is_empty()).then_some(entries)
+}
+
+/// [`read_xml`] by quick-xml's events, for any document: quick-xml checks the document and finds the tags; the values are slices of
+/// the text between an element's start and end tags, borrowed and never
+/// decoded again, unless the element holds a reference, CDATA or a carriage
+/// return, whose text is then put together from the reader's events.
+fn read_events(text: &str) -> Result<Entries, ElementsError> {
+    use quick_xml::events::Event;
+
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
+    let mut entries = Entries::default();
+    let mut record: Option<Record<'_>> = None;
+    // The open elements' local names; where the innermost one's content
+    // starts; and its text put together when it cannot be a slice.
+    let mut open: Vec<&str> = Vec::new();
+    let mut content = 0;
+    let mut assembled: Option<String> = None;
+    let mut root_seen = false;
+    // The text of the innermost element from its start to `end`, markup and all.
+    let so_far = |content: usize, end: usize| text.get(content..end).unwrap_or_default();
+    loop {
+        let start = reader.buffer_position() as usize;
+        let event = reader.read_event().map_err(|e| {
+            let line = lines.line_at(reader.error_position() as usize);
+            unreadable(Some(line), shorten(&e.to_string()), "well-formed XML")
+        })?;
+        match event {
+            Event::Start(tag) => {
+                let name = tag_name(text, start, tag.name().as_ref().len());
+                match (open.len(), record.is_some()) {
+                    (0, _) if root_seen => {
+                        return Err(unreadable(
+                            Some(lines.line_at(start)),
+                            format!("<{name}> after the root"),
+                            "one root element",
+                        ));
+                    }
+                    (0, _) | (1, false) if name == "omm" => {
+                        record = Some(Record::new(Some(start)));
+                    }
+                    (0, _) if name == "ndm" => {}
+                    (0, _) => {
+                        return Err(unreadable(
+                            Some(lines.line_at(start)),
+                            format!("a <{name}> root"),
+                            "an <ndm> root holding <omm> messages, or an <omm> root",
+                        ));
+                    }
+                    (1, false) => {
+                        return Err(unreadable(
+                            Some(lines.line_at(start)),
+                            format!("an <{name}> in the <ndm>"),
+                            "only <omm> messages (orbit sources are mean elements)",
+                        ));
+                    }
+                    _ => {}
+                }
+                root_seen = true;
+                open.push(name);
+                content = reader.buffer_position() as usize;
+                assembled = None;
+            }
+            // Text is the slice between the tags; a carriage return in it
+            // (XML 1.0 §2.11 makes CRLF and CR one LF) needs the decoded text.
+            Event::Text(piece) => {
+                if let Some(assembled) = assembled.as_mut() {
+                    assembled.push_str(&piece.xml10_content());
+                } else if piece.as_ref().contains('\r') {
+                    assembled = Some(so_far(content, start).to_owned() + &piece.xml10_content());
+                }
+            }
+            Event::CData(piece) => {
+                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&piece.xml10_content());
+            }
+            Event::GeneralRef(reference) => {
+                let resolved = match reference.resolve_char_ref() {
+                    Ok(Some(c)) => Some(Cow::Owned(c.to_string())),
+                    Ok(None) => quick_xml::escape::resolve_predefined_entity(&reference).map(Cow::Borrowed),
+                    Err(_) => None,
+                };
+                let Some(resolved) = resolved else {
+                    return Err(unreadable(
+                        Some(lines.line_at(start)),
+                        format!("&{};", shorten(&reference)),
+                        "well-formed XML (only the predefined entities and character references)",
+                    ));
+                };
+                assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&resolved);
+            }
+            Event::End(_) => {
+                let name = open.pop().unwrap_or_default();
+                if name == "omm"
+                    && open.len() <= 1
+                    && let Some(done) = record.take()
+                {
+                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
+                } else if let Some(record) = record.as_mut()
+                    && content <= start
+                    && name != "COMMENT"
+                    && name != "USER_DEFINED"
+                {
+                    // Text is trimmed once whole: trimming each piece would
+                    // also cut the spaces next to a reference
+                    // (`CELESTIS-02 &amp; TAURUS R/B`).
+                    let value = match assembled.take() {
+                        Some(found) => Cow::Owned(found.trim().to_owned()),
+                        None => Cow::Borrowed(so_far(content, start).trim()),
+                    };
+                    if !value.is_empty() {
+                        record.push(Cow::Borrowed(name), value, Some(start));
+                    }
+                }
+                // The text of an element that held others is theirs, not its own.
+                content = usize::MAX;
+                assembled = None;
+            }
+            Event::Empty(_) if open.is_empty() => {
+                return Err(unreadable(
+                    Some(lines.line_at(start)),
+                    format!("an empty <{}/> root", tag_name(text, start, text.len())),
+                    "an <ndm> root holding <omm> messages, or an <omm> root",
+                ));
+            }
+            // An element inside makes the text its parent's no more.
+            Event::Empty(_) => {
+                content = usize::MAX;
+                assembled = None;
+            }
+            // A comment or a processing instruction inside an element's text
+            // splits it: the text is then its pieces, without the markup.
+            Event::Comment(_) | Event::PI(_) if content <= start && assembled.is_none() => {
+                assembled = Some(so_far(content, start).to_owned());
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if !root_seen {
+        return Err(unreadable(Some(lines.line_at(text.len())), "no root element", "an <ndm> or <omm> root"));
+    }
+    if let Some(name) = open.last() {
+        return Err(unreadable(Some(lines.line_at(text.len())), format!("<{name}> never closed"), "well-formed XML"));
+    }
+    Ok(entries)
+}
+
+/// The local name (without a namespace prefix) of the tag that starts at
+/// `offset` in `text`, where the reader found it, and whose qualified name is
+/// at most `length` bytes long.
+fn tag_name(text: &str, offset: usize, length: usize) -> &str {
+    let tag = text.as_bytes().get(offset + 1..).unwrap_or_default();
+    let tag = &tag[..length.min(tag.len())];
+    let end = tag.iter().position(|&b| b.is_ascii_whitespace() || b == b'>' || b == b'/').unwrap_or(tag.len());
+    // The name ends at an ASCII byte or at the end of the text: a char boundary.
+    let name = text.get(offset + 1..offset + 1 + end).unwrap_or_default();
+    name.rsplit_once(':').map_or(name, |(_, local)| local)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The entries as the events read them, and whether the scan read the same.
+    fn both(text: &str) -> (String, Option<String>) {
+        let events = format!("{:?}", read_events(text).map(|entries| entries.0));
+        (events, read_plain(text).map(|entries| format!("{:?}", Ok::<_, ElementsError>(entries.0))))
+    }
+
+    const RECORD: &str = "<omm id=\"CCSDS_OMM_VERS\" version='2.0'>\n<header><CREATION_DATE/></header>\n<body><segment>\
+        <metadata><OBJECT_NAME> ISS (ZARYA) </OBJECT_NAME><OBJECT_ID>1998-067A</OBJECT_ID>\
+        <MEAN_ELEMENT_THEORY>SGP4</MEAN_ELEMENT_THEORY></metadata><data><meanElements>\n\
+        <EPOCH>2008-09-20T12:25:40.104192</EPOCH><MEAN_MOTION units=\"rev/day\">15.72125391</MEAN_MOTION>\n\
+        <ECCENTRICITY>.0006703</ECCENTRICITY><INCLINATION>51.6416</INCLINATION><RA_OF_ASC_NODE>247.4627</RA_OF_ASC_NODE>\
+        <ARG_OF_PERICENTER>130.5360</ARG_OF_PERICENTER><MEAN_ANOMALY>325.0288</MEAN_ANOMALY></meanElements>\
+        <tleParameters><NORAD_CAT_ID>25544</NORAD_CAT_ID><BSTAR>-.11606E-4</BSTAR>\n</tleParameters>\
+        <COMMENT>not a key</COMMENT></data></segment></body></omm>";
+
+    #[test]
+    fn plain_documents_are_scanned_to_the_entries_of_the_events() {
+        let two = format!("<?xml version=\"1.0\"?>\n<ndm xmlns:xsi=\"x\">\n<!-- two -->\n{RECORD}\n{RECORD}\n</ndm>\n");
+        let bad = RECORD.replace("51.6416", "x").replace("-.11606E-4", "");
+        let crlf = two.replace('\n', "\r\n");
+        let referenced = RECORD.replace("ISS (ZARYA)", "&#32;ISS &amp; &#x5A;ARYA &lt;1&gt; ");
+        for document in [
+            RECORD.to_owned(),
+            two,
+            crlf,
+            format!("<ndm>{bad}{RECORD}</ndm>"),
+            format!("<ndm>{RECORD}</ndm >"),
+            referenced,
+        ] {
+            let (events, plain) = both(&document);
+            assert!(events.starts_with("Ok(["), "{events}");
+            assert_eq!(Some(&events), plain.as_ref(), "{document}");
+        }
+    }
+
+    #[test]
+    fn what_is_not_plain_is_left_to_the_events() {
+        for document in [
+            RECORD.replace("ISS (ZARYA)", "ISS &nbsp; ZARYA"),
+            RECORD.replace("ISS (ZARYA)", "<![CDATA[ISS]]>"),
+            RECORD.replace("ISS (ZARYA)", "ISS<!-- c --> (ZARYA)"),
+            RECORD.replace("1998-067A", "1998\r\n-067A"),
+            RECORD.replace("</OBJECT_ID>", "</OBJECT>"),
+            RECORD.replace("<omm ", "<opm "),
+            format!("{RECORD}{RECORD}"),
+            format!("<!DOCTYPE omm>{RECORD}"),
+            format!("x{RECORD}"),
+            RECORD[..RECORD.len() - 6].to_owned(),
+            RECORD.replace("version='2.0'", "version=2.0"),
+            RECORD.replace("OBJECT_NAME", "NOM_DE_L_OBJET_É"),
+        ] {
+            assert!(read_plain(&document).is_none(), "{document}");
+        }
+    }
+}
