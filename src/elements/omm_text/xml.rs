@@ -19,6 +19,39 @@ pub(super) fn read_xml(text: &str) -> Result<Entries, ElementsError> {
     }
 }
 
+/// The offset of the first `<` in `bytes` from `from` (or their length), and
+/// whether a `&` comes before it. Eight bytes at a time: the text between two
+/// tags is mostly a value or an indentation of a few bytes, where a search
+/// costs more in setting up than it saves.
+fn next_tag(bytes: &[u8], from: usize) -> (usize, bool) {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGHS: u64 = 0x8080_8080_8080_8080;
+    // A byte of `word` equal to the byte repeated in `pattern`, as a high bit
+    // at or below the first such byte (Hacker's Delight §6-1).
+    let has = |word: u64, pattern: u64| {
+        let x = word ^ pattern;
+        x.wrapping_sub(ONES) & !x & HIGHS
+    };
+    let mut at = from;
+    let mut ampersand = false;
+    while let Some(chunk) = bytes.get(at..at + 8) {
+        let word = u64::from_le_bytes(chunk.try_into().unwrap_or_default());
+        let lt = has(word, u64::from(b'<') * ONES);
+        let amp = has(word, u64::from(b'&') * ONES);
+        if lt != 0 {
+            // The lowest flagged byte is the first `<` (borrows only run upwards).
+            let first = lt.trailing_zeros() as usize / 8;
+            ampersand |= chunk[..first].contains(&b'&');
+            return (at + first, ampersand);
+        }
+        ampersand |= amp != 0;
+        at += 8;
+    }
+    let rest = &bytes[at.min(bytes.len())..];
+    let length = rest.iter().position(|&b| b == b'<').unwrap_or(rest.len());
+    (at + length, ampersand || rest[..length].contains(&b'&'))
+}
+
 /// [`NAME_BYTES`]: a byte of a name.
 const NAME: u8 = 1;
 /// [`NAME_BYTES`]: the colon of a namespace prefix.
@@ -113,18 +146,14 @@ fn read_plain(text: &str) -> Option<Entries> {
     }
     loop {
         // Text up to the next tag; outside the root only white space.
-        // Mostly a few bytes: a loop is quicker than a search.
-        let rest = scan.bytes().get(scan.at..)?;
-        let length = rest.iter().position(|&b| b == b'<').unwrap_or(rest.len());
-        let between = &rest[..length];
+        let (tag, ampersand) = next_tag(scan.bytes(), scan.at);
         if open.is_empty() {
-            if !between.trim_ascii().is_empty() {
+            if !scan.bytes()[scan.at..tag].trim_ascii().is_empty() {
                 return None;
             }
         } else {
-            referenced |= between.contains(&b'&');
+            referenced |= ampersand;
         }
-        let tag = scan.at + length;
         if tag == text.len() {
             break;
         }
@@ -412,6 +441,19 @@ mod tests {
         <ARG_OF_PERICENTER>130.5360</ARG_OF_PERICENTER><MEAN_ANOMALY>325.0288</MEAN_ANOMALY></meanElements>\
         <tleParameters><NORAD_CAT_ID>25544</NORAD_CAT_ID><BSTAR>-.11606E-4</BSTAR>\n</tleParameters>\
         <COMMENT>not a key</COMMENT></data></segment></body></omm>";
+
+    #[test]
+    fn the_next_tag_is_found_with_the_ampersands_before_it() {
+        for text in ["", "<", "abc", "a&b", "12345678<&", "1234567&<", "&", "        &       <", "x<y&z<", "&&&&&&&&&"]
+        {
+            for from in 0..=text.len() {
+                let rest = &text[from..];
+                let length = rest.find('<').unwrap_or(rest.len());
+                let expected = (from + length, rest[..length].contains('&'));
+                assert_eq!(next_tag(text.as_bytes(), from), expected, "{text:?} from {from}");
+            }
+        }
+    }
 
     #[test]
     fn plain_documents_are_scanned_to_the_entries_of_the_events() {
