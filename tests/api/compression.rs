@@ -12,6 +12,7 @@ use axum::http::{Request, StatusCode, header};
 use serde_json::{Value, json};
 
 use crate::common::{Reply, assert_problem, fixture_text, send};
+use crate::cost::serial;
 use crate::process::Server;
 
 const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
@@ -124,6 +125,7 @@ fn post(port: u16, path: &str, body: &str, encoding: &str) -> Answer {
 
 #[test]
 fn gzip_and_brotli_answers_over_a_socket_decode_to_the_identity_bytes() {
+    let _serial = serial();
     let server = Server::start(&[]);
     for (path, request, content_type) in [
         ("/v1/ephemeris", ephemeris(20_000), "application/json"),
@@ -163,6 +165,7 @@ fn cpu_s(server: &Server) -> f64 {
 
 #[test]
 fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
+    let _serial = serial();
     let server = Server::start(&["--concurrency-limit", "1"]);
     let body = ephemeris(100_000).to_string();
     for encoding in ["gzip", "br"] {
@@ -191,6 +194,7 @@ fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
 fn compressed_answers_at_the_concurrency_limit_stay_under_the_deployment_limit() {
     // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).
     const LIMIT_MIB: f64 = 512.0;
+    let _serial = serial();
     let server = Server::start(&[]);
     let port = server.port;
     // As in the cost tests: 64 ephemerides of 50,000 samples at once, here
@@ -314,6 +318,7 @@ async fn request_bodies_in_another_encoding_or_not_in_theirs_are_refused() {
 
 #[test]
 fn a_decompression_bomb_is_413_once_past_the_body_limit_and_costs_no_memory() {
+    let _serial = serial();
     let server = Server::start(&[]);
     // 256 MiB of spaces inside a JSON string: a quarter of a megabyte
     // gzipped, 16 times the body limit.

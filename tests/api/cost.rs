@@ -16,10 +16,11 @@ const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2
                    2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n";
 
 /// These tests measure a server's CPU time: one at a time, so that they do
-/// not measure each other's load.
+/// not measure each other's load (nor that of the other tests that load a
+/// server this much, which take the same lock).
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn serial() -> std::sync::MutexGuard<'static, ()> {
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
