@@ -13,6 +13,8 @@ use std::borrow::Cow;
 
 use serde_json::Value;
 
+mod xml;
+
 use super::omm::{Fields, KEY_COUNT, Raw, key_index, parse_fields};
 use super::{CatalogEntry, ElementsError};
 use crate::time::shorten;
@@ -21,10 +23,14 @@ use crate::time::shorten;
 const ENCODINGS: &str = "CCSDS OMM KVN (KEY = value lines), CCSDS OMM XML (an <ndm> or <omm> root) or CelesTrak's \
                          OMM CSV (a header row of OMM keys)";
 
-/// One record as read from its text: its first line and its keys, each with
-/// its value (trimmed) and line, borrowed from the text where they can be.
-/// The keys SGP4 needs are indexed as they come, which finds them, and a key
-/// given twice, without comparing every key with every other.
+/// One record as read from its text: where it starts and its keys, each with
+/// its value (trimmed) and where it is, borrowed from the text where they can
+/// be. The keys SGP4 needs are indexed as they come, which finds them, and a
+/// key given twice, without comparing every key with every other.
+///
+/// A place is a line number in KVN and CSV; in XML it is a byte offset, made a
+/// line only for the record's entry and its error, so that the lines of the
+/// keys that are right are never counted.
 #[derive(Debug)]
 struct Record<'a> {
     line: Option<usize>,
@@ -71,24 +77,26 @@ impl<'a> Record<'a> {
     }
 
     /// The element set of the record that is `index`-th in its catalog.
-    fn entry(&self, index: usize) -> CatalogEntry {
+    /// `line_of` turns a place into its line.
+    fn entry(&self, index: usize, line_of: &mut impl FnMut(usize) -> usize) -> CatalogEntry {
+        let first_line = self.line.map(&mut *line_of);
         let result = match self.twice.map(|field| &self.fields[field]) {
-            Some((key, _, line)) => Err(ElementsError::new(
-                *line,
+            Some((key, _, place)) => Err(ElementsError::new(
+                place.map(&mut *line_of),
                 None,
                 key.as_ref(),
                 "the key a second time in one record",
                 "each key once (a record of many OMMs starts at CCSDS_OMM_VERS in KVN, or at <omm> in XML)",
             )),
             None => parse_fields(self).map_err(|mut error| {
-                let line = self.fields.iter().find(|(key, ..)| *key == error.field).and_then(|(.., line)| *line);
-                error.line = line.or(self.line);
+                let place = self.fields.iter().find(|(key, ..)| *key == error.field).and_then(|(.., place)| *place);
+                error.line = place.map(&mut *line_of).or(first_line);
                 error
             }),
         };
         CatalogEntry {
             index,
-            first_line: self.line,
+            first_line,
             result: result.map_err(|mut error| {
                 error.record = u32::try_from(index).ok();
                 error
@@ -102,8 +110,14 @@ impl<'a> Record<'a> {
 struct Entries(Vec<CatalogEntry>);
 
 impl Entries {
+    /// Adds the entry of a record whose places are lines.
     fn push(&mut self, record: &Record<'_>) {
-        let entry = record.entry(self.0.len());
+        self.push_placed(record, &mut |line| line);
+    }
+
+    /// Adds the entry of a record whose places `line_of` turns into lines.
+    fn push_placed(&mut self, record: &Record<'_>, line_of: &mut impl FnMut(usize) -> usize) {
+        let entry = record.entry(self.0.len(), line_of);
         self.0.push(entry);
     }
 }
@@ -178,7 +192,7 @@ fn read_text(text: &str) -> Result<Entries, ElementsError> {
         return Err(unreadable(None, "no records", ENCODINGS));
     };
     if first.starts_with('<') {
-        read_xml(text)
+        xml::read_xml(text)
     } else if first.starts_with('{') || first.starts_with('[') {
         Err(unreadable(
             Some(line),
@@ -295,142 +309,18 @@ impl LineCounter<'_> {
     fn line_at(&mut self, offset: usize) -> usize {
         let offset = offset.min(self.text.len());
         if offset > self.offset {
-            self.line += self.text[self.offset..offset].iter().filter(|&&b| b == b'\n').count();
+            self.line += count_line_ends(&self.text[self.offset..offset]);
             self.offset = offset;
         }
         self.line
     }
 }
 
-/// Adds `more` to the text of an element, borrowing while it is one piece.
-fn append<'a>(value: &mut Option<Cow<'a, str>>, more: Cow<'a, str>) {
-    match value {
-        None => *value = Some(more),
-        Some(value) => value.to_mut().push_str(&more),
-    }
-}
-
-/// CCSDS 505.0-B (NDM/XML): an `<omm>` root, or an `<ndm>` root holding
-/// `<omm>` messages. Inside an `<omm>`, every element holding text is a key
-/// (its local name) and the text its value; `COMMENT` and `USER_DEFINED`
-/// elements are skipped.
-fn read_xml(text: &str) -> Result<Entries, ElementsError> {
-    use quick_xml::events::Event;
-
-    // Text is trimmed once whole: the reader's own trimming would also cut the
-    // spaces next to an entity (`CELESTIS-02 &amp; TAURUS R/B`).
-    let mut reader = quick_xml::Reader::from_str(text);
-    let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
-    let mut entries = Entries::default();
-    let mut record: Option<Record<'_>> = None;
-    // The open elements' local names, and the text of the innermost.
-    let mut open: Vec<&str> = Vec::new();
-    let mut value: Option<Cow<'_, str>> = None;
-    let mut root_seen = false;
-    loop {
-        let start = reader.buffer_position() as usize;
-        let event = reader.read_event().map_err(|e| {
-            let line = lines.line_at(reader.error_position() as usize);
-            unreadable(Some(line), shorten(&e.to_string()), "well-formed XML")
-        })?;
-        match event {
-            Event::Start(_) => {
-                let name = tag_name(text, start);
-                let line = lines.line_at(start);
-                match (open.len(), record.is_some()) {
-                    (0, _) if root_seen => {
-                        return Err(unreadable(Some(line), format!("<{name}> after the root"), "one root element"));
-                    }
-                    (0, _) | (1, false) if name == "omm" => {
-                        record = Some(Record::new(Some(line)));
-                    }
-                    (0, _) if name == "ndm" => {}
-                    (0, _) => {
-                        return Err(unreadable(
-                            Some(line),
-                            format!("a <{name}> root"),
-                            "an <ndm> root holding <omm> messages, or an <omm> root",
-                        ));
-                    }
-                    (1, false) => {
-                        return Err(unreadable(
-                            Some(line),
-                            format!("an <{name}> in the <ndm>"),
-                            "only <omm> messages (orbit sources are mean elements)",
-                        ));
-                    }
-                    _ => {}
-                }
-                root_seen = true;
-                open.push(name);
-                value = None;
-            }
-            Event::Text(content) => append(&mut value, content.xml10_content()),
-            Event::CData(content) => append(&mut value, content.xml10_content()),
-            Event::GeneralRef(reference) => {
-                let resolved = match reference.resolve_char_ref() {
-                    Ok(Some(c)) => Some(Cow::Owned(c.to_string())),
-                    Ok(None) => quick_xml::escape::resolve_predefined_entity(&reference).map(Cow::Borrowed),
-                    Err(_) => None,
-                };
-                let Some(resolved) = resolved else {
-                    return Err(unreadable(
-                        Some(lines.line_at(start)),
-                        format!("&{};", shorten(&reference)),
-                        "well-formed XML (only the predefined entities and character references)",
-                    ));
-                };
-                append(&mut value, resolved);
-            }
-            Event::End(_) => {
-                let name = open.pop().unwrap_or_default();
-                if name == "omm"
-                    && open.len() <= 1
-                    && let Some(done) = record.take()
-                {
-                    entries.push(&done);
-                } else if let Some(record) = record.as_mut()
-                    && let Some(found) = value.take()
-                    && name != "COMMENT"
-                    && name != "USER_DEFINED"
-                {
-                    let trimmed = match found {
-                        Cow::Borrowed(found) => Cow::Borrowed(found.trim()),
-                        Cow::Owned(found) => Cow::Owned(found.trim().to_owned()),
-                    };
-                    if !trimmed.is_empty() {
-                        record.push(Cow::Borrowed(name), trimmed, Some(lines.line_at(start)));
-                    }
-                }
-                value = None;
-            }
-            Event::Empty(_) if open.is_empty() => {
-                return Err(unreadable(
-                    Some(lines.line_at(start)),
-                    format!("an empty <{}/> root", tag_name(text, start)),
-                    "an <ndm> root holding <omm> messages, or an <omm> root",
-                ));
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    if !root_seen {
-        return Err(unreadable(Some(lines.line_at(text.len())), "no root element", "an <ndm> or <omm> root"));
-    }
-    if let Some(name) = open.last() {
-        return Err(unreadable(Some(lines.line_at(text.len())), format!("<{name}> never closed"), "well-formed XML"));
-    }
-    Ok(entries)
-}
-
-/// The local name (without a namespace prefix) of the tag that starts at
-/// `offset` in `text`, where the reader found it.
-fn tag_name(text: &str, offset: usize) -> &str {
-    let tag = text.get(offset + 1..).unwrap_or_default();
-    let end = tag.find(|c: char| c.is_ascii_whitespace() || c == '>' || c == '/').unwrap_or(tag.len());
-    let name = &tag[..end];
-    name.rsplit_once(':').map_or(name, |(_, local)| local)
+/// The `\n` bytes in `bytes`, counted in runs of 255 into one byte each,
+/// which the compiler turns into vector adds of 16 or 32 bytes at a time
+/// (counting straight into a `usize` widens every byte to 64 bits).
+fn count_line_ends(bytes: &[u8]) -> usize {
+    bytes.chunks(255).map(|run| usize::from(run.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')))).sum()
 }
 
 #[cfg(test)]
