@@ -58,25 +58,35 @@ impl Illumination {
 /// assert_eq!(sunlit_fraction(&Vector::new(-7_000.0, 0.0, 0.0), &sun), 0.0); // behind the Earth
 /// ```
 pub fn sunlit_fraction(satellite_km: &Vector, sun_km: &Vector) -> f64 {
+    const RE2: f64 = EARTH_RADIUS_KM * EARTH_RADIUS_KM;
+    const RS2: f64 = SUN_RADIUS_KM * SUN_RADIUS_KM;
+    const RS_RE: f64 = SUN_RADIUS_KM * EARTH_RADIUS_KM;
     let to_sun = sun_km - satellite_km;
-    let (r, d) = (satellite_km.norm(), to_sun.norm());
-    if r <= EARTH_RADIUS_KM {
+    let (r2, d2) = (satellite_km.norm_squared(), to_sun.norm_squared());
+    if r2 <= RE2 {
         return 0.0;
     }
-    let (sin_a, sin_b) = ((SUN_RADIUS_KM / d).min(1.0), EARTH_RADIUS_KM / r);
     // Most satellites are wholly lit (c ≥ a + b) or wholly in the umbra
-    // (c ≤ b − a): both are decided on the cosines, with the arcsines'
-    // cosines from square roots, at no trigonometric function's cost (a
-    // third of a catalog's overhead otherwise). cos is decreasing on [0, π].
-    let (cos_a, cos_b) = ((1.0 - sin_a * sin_a).sqrt(), (1.0 - sin_b * sin_b).sqrt());
-    let cos_c = -satellite_km.dot(&to_sun) / (r * d);
-    if cos_c <= cos_a * cos_b - sin_a * sin_b {
-        return 1.0;
+    // (b > a, c ≤ b − a), with the discs' radii a = asin(Rs/d), b = asin(Re/r)
+    // and their separation c, r and d the distances to the Earth's centre and
+    // the Sun. Both are decided with no root, division or trigonometric
+    // function (a third of a catalog's overhead otherwise): cos is decreasing
+    // on [0, π], r d cos c = −r·(s − r), and r d cos(a ± b) = √P ∓ Rs Re with
+    // P = (d² − Rs²)(r² − Re²), so each test compares r d cos c ± Rs Re with
+    // √P, squared where both sides are non-negative.
+    if d2 > RS2 {
+        let rd_cos_c = -satellite_km.dot(&to_sun);
+        let p = (d2 - RS2) * (r2 - RE2);
+        let lit = rd_cos_c + RS_RE;
+        if lit <= 0.0 || lit * lit <= p {
+            return 1.0;
+        }
+        let dark = rd_cos_c - RS_RE;
+        if RE2 * d2 > RS2 * r2 && dark >= 0.0 && dark * dark >= p {
+            return 0.0;
+        }
     }
-    if sin_b > sin_a && cos_c >= cos_b * cos_a + sin_b * sin_a {
-        return 0.0;
-    }
-    let (a, b) = (sin_a.asin(), sin_b.asin());
+    let (a, b) = ((SUN_RADIUS_KM / d2.sqrt()).min(1.0).asin(), (EARTH_RADIUS_KM / r2.sqrt()).asin());
     // The angle between the directions to the Earth's centre (−r) and the Sun.
     let c = (-satellite_km).angle(&to_sun);
     disc_fraction(a, b, c)
@@ -145,7 +155,8 @@ mod tests {
 
     const AU_KM: f64 = 149_597_870.7;
 
-    /// The cosine shortcuts for the wholly lit and the umbra cases give what
+    /// The shortcuts for the wholly lit and the umbra cases (squared, with no
+    /// root or division) give what
     /// the angles themselves give, around a LEO, a GEO and a lunar-distance
     /// orbit through the shadow, except within rounding of the edges.
     #[test]
