@@ -156,9 +156,9 @@ mod tests {
     const AU_KM: f64 = 149_597_870.7;
 
     /// The shortcuts for the wholly lit and the umbra cases (squared, with no
-    /// root or division) give what
-    /// the angles themselves give, around a LEO, a GEO and a lunar-distance
-    /// orbit through the shadow, except within rounding of the edges.
+    /// root or division) give what the angles themselves give, around a LEO,
+    /// a GEO and a lunar-distance orbit through the shadow, except within
+    /// rounding of the edges.
     #[test]
     fn the_shortcuts_agree_with_the_angles() {
         let sun = Vector::new(AU_KM, 2.0e7, -1.0e7);
