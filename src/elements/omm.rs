@@ -44,7 +44,34 @@ pub(super) const KEY_COUNT: usize = KEYS.len();
 
 /// The position of `key` among the keys [`parse_omm`] reads.
 pub(super) fn key_index(key: &str) -> Option<usize> {
-    KEYS.iter().position(|known| *known == key)
+    // A match, which compiles to a switch on the length and a comparison or
+    // two, where a search along KEYS compared most of them: every value of a
+    // text record is looked up here twice. `key_index_is_the_place_in_keys`
+    // holds the two together.
+    Some(match key {
+        "CENTER_NAME" => 0,
+        "REF_FRAME" => 1,
+        "TIME_SYSTEM" => 2,
+        "MEAN_ELEMENT_THEORY" => 3,
+        "OBJECT_NAME" => 4,
+        "OBJECT_ID" => 5,
+        "EPOCH" => 6,
+        "MEAN_MOTION" => 7,
+        "ECCENTRICITY" => 8,
+        "INCLINATION" => 9,
+        "RA_OF_ASC_NODE" => 10,
+        "ARG_OF_PERICENTER" => 11,
+        "MEAN_ANOMALY" => 12,
+        "EPHEMERIS_TYPE" => 13,
+        "CLASSIFICATION_TYPE" => 14,
+        "NORAD_CAT_ID" => 15,
+        "ELEMENT_SET_NO" => 16,
+        "REV_AT_EPOCH" => 17,
+        "BSTAR" => 18,
+        "MEAN_MOTION_DOT" => 19,
+        "MEAN_MOTION_DDOT" => 20,
+        _ => return None,
+    })
 }
 
 /// The largest catalog number read from OMM: nine digits, the width
@@ -117,10 +144,11 @@ fn describe(value: Raw<'_>) -> String {
     }
 }
 
-/// The text of a JSON string or of a text value.
+/// The text of a JSON string, trimmed, or of a text value (trimmed as it
+/// was read).
 fn as_text(value: Raw<'_>) -> Option<&str> {
     match value {
-        Raw::Json(Value::String(s)) => Some(s),
+        Raw::Json(Value::String(s)) => Some(s.trim()),
         Raw::Text(s) => Some(s),
         Raw::Json(_) => None,
     }
@@ -133,7 +161,7 @@ fn number(object: &impl Fields, key: &str, default: Option<f64>) -> Result<f64, 
     };
     let parsed = match value {
         Raw::Json(Value::Number(n)) => n.as_f64(),
-        other => as_text(other).and_then(|s| s.trim().parse::<f64>().ok()),
+        other => as_text(other).and_then(|s| s.parse::<f64>().ok()),
     };
     parsed.filter(|v| v.is_finite()).ok_or_else(|| error(key, describe(value), expected))
 }
@@ -145,7 +173,7 @@ fn integer(object: &impl Fields, key: &str, default: Option<u64>, max: u64) -> R
     };
     let parsed = match value {
         Raw::Json(Value::Number(n)) => n.as_u64(),
-        other => as_text(other).and_then(|s| s.trim().parse::<u64>().ok()),
+        other => as_text(other).and_then(|s| s.parse::<u64>().ok()),
     };
     parsed.filter(|v| *v <= max).ok_or_else(|| error(key, describe(value), expected()))
 }
@@ -296,5 +324,40 @@ fn omm_key(field: &str) -> &str {
         "mean_motion_ddot" => "MEAN_MOTION_DDOT",
         "bstar" => "BSTAR",
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn key_index_is_the_place_in_keys() {
+        for (index, key) in KEYS.iter().enumerate() {
+            assert_eq!(key_index(key), Some(index), "{key}");
+        }
+        for other in ["", "EPOCHS", "epoch", "MEAN_MOTION_DDDOT", "CCSDS_OMM_VERS"] {
+            assert_eq!(key_index(other), None, "{other}");
+        }
+    }
+
+    /// Numbers in JSON strings are read with the white space around them
+    /// (Space-Track's GP objects hold every number as a string), and the same
+    /// as JSON numbers.
+    #[test]
+    fn numbers_in_json_strings_are_trimmed() {
+        let mut object = serde_json::json!({
+            "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2023-07-04T11:36:21.893472",
+            "MEAN_MOTION": " 15.49533251 ", "ECCENTRICITY": "0.0000584\t", "INCLINATION": 51.6388,
+            "RA_OF_ASC_NODE": "239.6867", "ARG_OF_PERICENTER": "94.6274", "MEAN_ANOMALY": "310.4783",
+            "NORAD_CAT_ID": " 25544", "BSTAR": "-0.0021640", "MEAN_MOTION_DOT": "-0.00120065", "MEAN_MOTION_DDOT": "0"
+        });
+        let padded = parse_omm(&object).unwrap();
+        object["MEAN_MOTION"] = serde_json::json!(15.49533251);
+        object["ECCENTRICITY"] = serde_json::json!(0.0000584);
+        object["NORAD_CAT_ID"] = serde_json::json!(25544);
+        let plain = parse_omm(&object).unwrap();
+        assert_eq!(padded.norad_id(), 25544);
+        assert_eq!(format!("{padded:?}"), format!("{plain:?}"));
     }
 }

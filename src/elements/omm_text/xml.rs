@@ -191,11 +191,12 @@ fn read_plain(text: &str) -> Option<Entries> {
                     if value.contains('\r') {
                         return None;
                     }
-                    // Trimmed once the references are resolved, as the events do;
-                    // a reference that is not predefined is an error they name.
+                    // Trimmed of XML's white space once the references are
+                    // resolved, as the events do; a reference that is not
+                    // predefined is an error they name.
                     let value = match referenced {
-                        true => Cow::Owned(quick_xml::escape::unescape(value).ok()?.trim().to_owned()),
-                        false => Cow::Borrowed(value.trim()),
+                        true => Cow::Owned(quick_xml::escape::unescape(value).ok()?.trim_ascii().to_owned()),
+                        false => Cow::Borrowed(value.trim_ascii()),
                     };
                     if !value.is_empty() {
                         record.push(Cow::Borrowed(local), value, Some(tag));
@@ -370,8 +371,8 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                     // also cut the spaces next to a reference
                     // (`CELESTIS-02 &amp; TAURUS R/B`).
                     let value = match assembled.take() {
-                        Some(found) => Cow::Owned(found.trim().to_owned()),
-                        None => Cow::Borrowed(so_far(content, start).trim()),
+                        Some(found) => Cow::Owned(found.trim_ascii().to_owned()),
+                        None => Cow::Borrowed(so_far(content, start).trim_ascii()),
                     };
                     if !value.is_empty() {
                         record.push(Cow::Borrowed(name), value, Some(start));
