@@ -195,15 +195,18 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
             std::thread::spawn(move || request(port, "POST", "/v1/catalog-passes", &body).0)
         })
         .collect();
-    // Both catalogs are at work on the catalog pool.
-    let deadline = Instant::now() + Duration::from_secs(20);
+    // Both catalogs are at work on the catalog pool. Until they are (their
+    // bodies read and parsed, which on a loaded machine takes a while in a
+    // debug build), a third is answered; the wait is generous because it is
+    // not what the test is about.
+    let deadline = Instant::now() + Duration::from_secs(120);
     loop {
         let (status, _) =
             request(port, "POST", "/v1/positions", &json!({"tle": ISS, "time": "2023-07-05T00:00:00Z"}).to_string());
         if status == 503 {
             break;
         }
-        assert!(Instant::now() < deadline, "a third catalog request was never refused");
+        assert!(Instant::now() < deadline, "a third catalog request was never refused: the last answer was {status}");
         std::thread::sleep(Duration::from_millis(50));
     }
     // A third catalog is refused at once rather than queued behind them, and
