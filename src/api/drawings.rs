@@ -44,6 +44,15 @@ pub struct CzmlPacket {
     /// The entity's values, as the GeoJSON answer's properties.
     #[schema(value_type = Option<Object>)]
     pub properties: Option<Value>,
+    /// The satellite's label: its name, with its font, colours and offset.
+    #[schema(value_type = Option<Object>)]
+    pub label: Option<Value>,
+    /// The satellite's point (or a ground track sample's): size and colour.
+    #[schema(value_type = Option<Object>)]
+    pub point: Option<Value>,
+    /// The satellite's path: the line it draws through its samples.
+    #[schema(value_type = Option<Object>)]
+    pub path: Option<Value>,
 }
 
 fn iss() -> Satellite<'static> {
