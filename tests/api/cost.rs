@@ -34,7 +34,7 @@ fn cpu_s(server: &Server) -> f64 {
 }
 
 /// The process's peak resident memory, MiB.
-fn peak_rss_mib(server: &Server) -> f64 {
+pub(crate) fn peak_rss_mib(server: &Server) -> f64 {
     let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
     let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
     line.split_whitespace().nth(1).unwrap().parse::<f64>().unwrap() / 1024.0

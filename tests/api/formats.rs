@@ -517,15 +517,30 @@ pub(crate) fn post_over_socket(port: u16, path: &str, body: &str) -> (String, us
 
 #[test]
 fn the_largest_text_answers_stream_in_bounded_memory() {
+    // Sixteen of the largest ephemerides at once, half CSV and half OEM: some
+    // 450 MB of text in all, were the documents built before they are sent.
+    largest_answers_stream_in_bounded_memory(&["csv", "oem"], 16, 10_000_000, 8);
+}
+
+/// `clients` of the largest ephemerides at once over sockets to the real
+/// binary, in turn in each of `formats`: each one answered (at least
+/// `min_served` of them; the rest refused as busy) is streamed chunked as a
+/// download of more than `min_bytes`, and the server's peak memory stays
+/// under 160 MiB.
+pub(crate) fn largest_answers_stream_in_bounded_memory(
+    formats: &[&str],
+    clients: usize,
+    min_bytes: usize,
+    min_served: usize,
+) {
     // It loads both cores for seconds: not while a test measures CPU time.
     let _serial = crate::cost::serial();
     let server = crate::process::Server::start_quiet(&[]);
     let port = server.port;
-    // Sixteen of the largest ephemerides at once, half CSV and half OEM: some
-    // 450 MB of text in all, were the documents built before they are sent.
-    let clients: Vec<_> = (0..16)
+    let format = |i: usize| formats[i % formats.len()];
+    let clients: Vec<_> = (0..clients)
         .map(|i| {
-            let body = largest_ephemeris(if i % 2 == 0 { "csv" } else { "oem" }, 0).to_string();
+            let body = largest_ephemeris(format(i), 0).to_string();
             std::thread::spawn(move || post_over_socket(port, "/v1/ephemeris", &body))
         })
         .collect();
@@ -537,16 +552,13 @@ fn the_largest_text_answers_stream_in_bounded_memory() {
         }
         assert!(head.starts_with("http/1.1 200"), "{head}");
         assert!(head.contains("transfer-encoding: chunked"), "streamed, not sized up front: {head}");
-        let extension = if i % 2 == 0 { "csv" } else { "oem" };
+        let extension = format(i);
         assert!(head.contains(&format!("content-disposition: attachment; filename=\"ephemeris-25544.{extension}\"")));
-        assert!(length > 10_000_000, "{length} bytes");
+        assert!(length > min_bytes, "{extension}: {length} bytes");
         served += 1;
     }
-    assert!(served >= 8, "{served} served");
-    let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
-    let peak_kib: f64 =
-        status.lines().find_map(|l| l.strip_prefix("VmHWM:")).unwrap().trim().trim_end_matches(" kB").parse().unwrap();
-    let peak_mib = peak_kib / 1024.0;
+    assert!(served >= min_served, "{served} served");
+    let peak_mib = crate::cost::peak_rss_mib(&server);
     assert!(peak_mib < 160.0, "peak RSS {peak_mib:.0} MiB");
 }
 

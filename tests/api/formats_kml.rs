@@ -453,35 +453,7 @@ async fn kml_and_czml_are_admitted_and_refused_as_json_is() {
 
 #[test]
 fn the_largest_kml_and_czml_answers_stream_in_bounded_memory() {
-    use crate::formats::{largest_ephemeris, post_over_socket};
-    let server = crate::process::Server::start_quiet(&[]);
-    let port = server.port;
     // Twelve of the largest ephemerides at once, half KML and half CZML: some
     // 90 MB of documents, were they built before they are sent.
-    let formats = ["kml", "czml"];
-    let clients: Vec<_> = (0..12)
-        .map(|i| {
-            let body = largest_ephemeris(formats[i % 2], 0).to_string();
-            std::thread::spawn(move || post_over_socket(port, "/v1/ephemeris", &body))
-        })
-        .collect();
-    let mut served = 0;
-    for (i, client) in clients.into_iter().enumerate() {
-        let (head, length) = client.join().unwrap();
-        if head.starts_with("http/1.1 503") {
-            continue;
-        }
-        assert!(head.starts_with("http/1.1 200"), "{head}");
-        assert!(head.contains("transfer-encoding: chunked"), "streamed, not sized up front: {head}");
-        let format = formats[i % 2];
-        assert!(head.contains(&format!("content-disposition: attachment; filename=\"ephemeris-25544.{format}\"")));
-        assert!(length > 4_000_000, "{format}: {length} bytes");
-        served += 1;
-    }
-    assert!(served >= 6, "{served} served");
-    let status = std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap();
-    let peak_kib: f64 =
-        status.lines().find_map(|l| l.strip_prefix("VmHWM:")).unwrap().trim().trim_end_matches(" kB").parse().unwrap();
-    let peak_mib = peak_kib / 1024.0;
-    assert!(peak_mib < 160.0, "peak RSS {peak_mib:.0} MiB");
+    crate::formats::largest_answers_stream_in_bounded_memory(&["kml", "czml"], 12, 4_000_000, 6);
 }
