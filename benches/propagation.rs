@@ -180,20 +180,26 @@ fn ground_track_24h(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 8,109-object catalog of the fixtures, parsed.
+fn catalog_entries() -> Vec<satrack::elements::CatalogEntry> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+    parse_catalog(&std::fs::read_to_string(path).unwrap(), true)
+}
+
+/// How the catalog benches propagate: SGP4 as AFSPC runs it, no span limit
+/// that the fixture's sets reach.
+fn catalog_options() -> CatalogOptions {
+    CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() }
+}
+
 /// Every pass of the real catalog over Porto Alegre at 0° for the day after it
 /// was fetched.
 fn catalog_passes_24h(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
-    let entries = parse_catalog(&std::fs::read_to_string(path).unwrap(), true);
+    let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let stop = start.checked_add_seconds(86_400.0).unwrap();
-    let options = CatalogOptions {
-        model: Model::Sgp4,
-        opsmode: Opsmode::Afspc,
-        max_days_from_epoch: 3650.0,
-        cancel: Cancel::new(),
-    };
+    let options = catalog_options();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_passes_24h");
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
@@ -210,17 +216,11 @@ fn catalog_passes_24h(c: &mut Criterion) {
 /// inside, as a request builds it), which the issue holds to 1.5 times the
 /// plain one.
 fn catalog_passes_12h(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
-    let entries = parse_catalog(&std::fs::read_to_string(path).unwrap(), true);
+    let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-04T21:00:00Z").unwrap();
     let stop = start.checked_add_seconds(43_200.0).unwrap();
-    let options = CatalogOptions {
-        model: Model::Sgp4,
-        opsmode: Opsmode::Afspc,
-        max_days_from_epoch: 3650.0,
-        cancel: Cancel::new(),
-    };
+    let options = catalog_options();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_passes_12h");
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
@@ -244,16 +244,10 @@ fn catalog_passes_12h(c: &mut Criterion) {
 /// angles, the Sun once, each set's sunlit fraction, the sort by elevation),
 /// with no mask and at 0°; the issue holds overhead to 1.2 times positions.
 fn catalog_overhead(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
-    let entries = parse_catalog(&std::fs::read_to_string(path).unwrap(), true);
+    let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
-    let options = CatalogOptions {
-        model: Model::Sgp4,
-        opsmode: Opsmode::Afspc,
-        max_days_from_epoch: 3650.0,
-        cancel: Cancel::new(),
-    };
+    let options = catalog_options();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_overhead");
     group.sample_size(20).measurement_time(std::time::Duration::from_secs(4));
