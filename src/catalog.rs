@@ -38,13 +38,45 @@ pub struct CatalogSighting {
     pub sunlit_fraction: f64,
 }
 
-/// What a station sees of a catalog at one time ([`Catalog::overhead`]).
+/// What a station sees of a catalog at one time ([`Catalog::overhead`]): the
+/// satellites kept, read highest first, and the sets that failed.
+///
+/// The sightings stay where their propagation wrote them, in catalog order,
+/// and are read through their order by elevation: moving each one into place
+/// cost more than sorting them.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Overhead {
+    /// Every set's sighting (none below the mask) or failure, in catalog order.
+    found: Vec<Result<Option<CatalogSighting>, CatalogFailure>>,
+    /// The places in `found` of the sightings kept, highest first (ties by index).
+    order: Vec<usize>,
+}
+
+impl Overhead {
+    /// How many satellites were kept.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Whether none was.
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    /// The `rank`-th highest satellite kept, from 0.
+    pub fn get(&self, rank: usize) -> Option<&CatalogSighting> {
+        self.found.get(*self.order.get(rank)?)?.as_ref().ok()?.as_ref()
+    }
+
     /// The satellites kept, highest first (ties by index).
-    pub sightings: Vec<CatalogSighting>,
+    pub fn sightings(&self) -> impl Iterator<Item = &CatalogSighting> {
+        (0..self.len()).filter_map(|rank| self.get(rank))
+    }
+
     /// The sets that gave no position, in catalog order.
-    pub failures: Vec<CatalogFailure>,
+    pub fn failures(&self) -> impl Iterator<Item = &CatalogFailure> {
+        self.found.iter().filter_map(|result| result.as_ref().err())
+    }
 }
 
 /// A set of the catalog that gave no position.
@@ -211,9 +243,9 @@ impl<'a> Catalog<'a> {
     /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     /// let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z")?;
     /// let all = catalog.overhead(time, Earth::Wgs84, &site, None)?;
-    /// assert_eq!(all.sightings.len(), 1);
+    /// assert_eq!(all.len(), 1);
     /// let above = catalog.overhead(time, Earth::Wgs84, &site, Some(0.0))?;
-    /// assert_eq!(above.sightings.len(), usize::from(all.sightings[0].look.elevation_deg >= 0.0));
+    /// assert_eq!(above.len(), usize::from(all.get(0).unwrap().look.elevation_deg >= 0.0));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn overhead(
@@ -226,7 +258,7 @@ impl<'a> Catalog<'a> {
         let gmst = time.gmst_rad();
         let rotation = EarthRotation::new(gmst);
         let sun = crate::sky::sun(time).position_teme_km;
-        let mut found = self.each(|member| {
+        let found = self.each(|member| {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             let (r, v) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);
             let look = site.look_angles(&r, &v);
@@ -244,30 +276,15 @@ impl<'a> Catalog<'a> {
                 sunlit_fraction: sunlit_fraction(&state.position_km, &sun),
             }))
         })?;
-        // The sightings are sorted as keys, each moved once into place: sorting
-        // the 100-byte sightings themselves cost a tenth of the whole.
-        let mut order = Vec::with_capacity(found.len());
-        let mut failures = Vec::new();
-        for (at, result) in found.iter().enumerate() {
-            match result {
-                Ok(Some(sighting)) => {
-                    let elevation_deg = sighting.look.elevation_deg;
-                    order.push((elevation_band(elevation_deg), highest_first(elevation_deg), at));
-                }
-                Ok(None) => {}
-                Err(failure) => failures.push(failure.clone()),
-            }
-        }
-        sort_highest_first(&mut order);
         // Sized once: a filter_map's collect cannot know its length, and grew
         // the vector by copies.
-        let mut sightings = Vec::with_capacity(order.len());
-        for (_, _, at) in order {
-            if let Ok(Some(sighting)) = std::mem::replace(&mut found[at], Ok(None)) {
-                sightings.push(sighting);
-            }
-        }
-        Ok(Overhead { sightings, failures })
+        let mut order = Vec::with_capacity(found.len());
+        order.extend(found.iter().enumerate().filter_map(|(at, result)| {
+            let elevation_deg = result.as_ref().ok()?.as_ref()?.look.elevation_deg;
+            Some((elevation_band(elevation_deg), highest_first(elevation_deg), at))
+        }));
+        sort_highest_first(&mut order);
+        Ok(Overhead { order: order.into_iter().map(|(_, _, at)| at).collect(), found })
     }
 
     /// Every entry's passes over `site` between `start` and `stop` at or above
@@ -463,8 +480,8 @@ mod tests {
         let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
         let found = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();
-        let order: Vec<usize> = found.sightings.iter().map(|s| s.position.index).collect();
-        let (gps_el, iss_el) = (found.sightings[0].look.elevation_deg, found.sightings[4].look.elevation_deg);
+        let order: Vec<usize> = found.sightings().map(|s| s.position.index).collect();
+        let (gps_el, iss_el) = (found.get(0).unwrap().look.elevation_deg, found.get(4).unwrap().look.elevation_deg);
         let expected = if gps_el > iss_el { [0, 2, 1, 3, 4] } else { [1, 3, 4, 0, 2] };
         assert_eq!(order, expected, "GPS at {gps_el}°, ISS at {iss_el}°");
 

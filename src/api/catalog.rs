@@ -21,7 +21,7 @@ use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use super::stations::{CheckedStation, Station, check_stations};
-use crate::catalog::{Catalog, CatalogFailure};
+use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::config::Limits;
 use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
 use crate::formats::kml::{self, Mark};
@@ -183,43 +183,44 @@ pub async fn compute_positions(
             "split the catalog, or ask for a time nearer its epochs",
         )?;
         let earth = request.earth.into();
-        let (records, errors) = match site {
+        let (found, errors) = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(results.len());
                 let (mut positions, mut errors) = (Vec::with_capacity(results.len()), Vec::new());
                 for result in results {
                     match result {
-                        Ok(position) => positions.push(PositionRecord::Position(position)),
+                        Ok(position) => positions.push(position),
                         Err(failure) => errors.push(failure),
                     }
                 }
-                (positions, errors)
+                (Found::Positions(positions), errors)
             }
             Some(site) => {
                 let overhead = catalog
                     .overhead(time, earth, &site, request.min_elevation_deg)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(catalog.len());
-                (overhead.sightings.into_iter().map(PositionRecord::Sighting).collect(), overhead.failures)
+                let errors = overhead.failures().cloned().collect();
+                (Found::Overhead(overhead), errors)
             }
         };
         if request.format == PositionsFormat::Csv {
             let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz };
             let stem = format!("positions-{}", file_stamp(time));
             return Ok(Encoded::file(Format::Csv, &stem, move |out| {
-                csv::positions(out, columns, records.into_iter(), &errors)
+                csv::positions(out, columns, found.records(), &errors)
             }));
         }
-        // The features are made as the answer is written, from the positions
-        // kept: a feature's JSON map takes several times their memory.
-        let count = records.len();
+        // The features are made as the answer is written, each from its
+        // position where the catalog's propagation left it.
+        let count = found.len();
         let frequency_hz = request.frequency_hz;
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
-        let features = records.into_iter().map(move |record| PositionFeature::new(&record, frequency_hz));
+        let features = (0..count).filter_map(move |rank| Some(PositionFeature::new(found.record(rank)?, frequency_hz)));
         if request.format == PositionsFormat::Kml {
             let marks = features.map(PositionFeature::mark);
             return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
@@ -229,6 +230,33 @@ pub async fn compute_positions(
         Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
     })
     .await
+}
+
+/// What a positions request found: every set's position, or what a station
+/// sees of the catalog; read by rank, in the order of the answer.
+enum Found {
+    Positions(Vec<CatalogPosition>),
+    Overhead(Overhead),
+}
+
+impl Found {
+    fn len(&self) -> usize {
+        match self {
+            Found::Positions(positions) => positions.len(),
+            Found::Overhead(overhead) => overhead.len(),
+        }
+    }
+
+    fn record(&self, rank: usize) -> Option<PositionRecord<'_>> {
+        match self {
+            Found::Positions(positions) => positions.get(rank).map(PositionRecord::Position),
+            Found::Overhead(overhead) => overhead.get(rank).map(PositionRecord::Sighting),
+        }
+    }
+
+    fn records(&self) -> impl Iterator<Item = PositionRecord<'_>> {
+        (0..self.len()).filter_map(|rank| self.record(rank))
+    }
 }
 
 /// Where a catalog is: an RFC 7946 FeatureCollection of one [`PositionFeature`]
@@ -300,7 +328,7 @@ pub struct PositionProperties {
 impl PositionFeature {
     /// The feature of a satellite where it is, or as a station sees it, with
     /// the Doppler of a link at `frequency_hz`.
-    fn new(record: &PositionRecord, frequency_hz: Option<f64>) -> Self {
+    fn new(record: PositionRecord<'_>, frequency_hz: Option<f64>) -> Self {
         let (position, seen) = match record {
             PositionRecord::Position(position) => (position, None),
             PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),

@@ -411,11 +411,12 @@ pub struct PositionColumns {
 }
 
 /// A satellite of a catalog, where it is and, from a station, how it is seen.
-pub enum PositionRecord {
+#[derive(Debug, Clone, Copy)]
+pub enum PositionRecord<'a> {
     /// Where it is.
-    Position(CatalogPosition),
+    Position(&'a CatalogPosition),
     /// As a station sees it.
-    Sighting(CatalogSighting),
+    Sighting(&'a CatalogSighting),
 }
 
 /// Writes a catalog's positions, one record per satellite in the order
@@ -428,10 +429,10 @@ pub enum PositionRecord {
 ///
 /// # Errors
 /// `out`'s.
-pub fn positions(
+pub fn positions<'a>(
     out: &mut dyn Write,
     columns: PositionColumns,
-    records: impl Iterator<Item = PositionRecord>,
+    records: impl Iterator<Item = PositionRecord<'a>>,
     failures: &[CatalogFailure],
 ) -> io::Result<()> {
     let mut header = vec!["index", "name", "norad_id", "lat_deg", "lon_deg", "alt_km"];
@@ -446,7 +447,7 @@ pub fn positions(
     let width = header.len();
     let mut csv = CsvWriter::new(out, &header)?;
     for record in records {
-        let (position, seen) = match &record {
+        let (position, seen) = match record {
             PositionRecord::Position(p) => (p, None),
             PositionRecord::Sighting(s) => (&s.position, Some(s)),
         };
