@@ -41,6 +41,8 @@ use crate::work::{Cancel, Work};
 
 /// Bytes of an answer handed to the connection at a time.
 pub const CHUNK_BYTES: usize = 64 * 1024;
+/// Bytes a JSON answer is encoded into before they go to its chunks.
+const ENCODE_BUFFER_BYTES: usize = 8 * 1024;
 /// Chunks an answer may have waiting for its client.
 pub const CHANNEL_CHUNKS: usize = 4;
 /// Working memory every request is charged for besides its own estimate, bytes:
@@ -216,7 +218,19 @@ impl Encoded {
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
         Self {
             head: Meta { content_type, disposition: None },
-            encode: Box::new(move |out| serde_json::to_writer(out, &value).map_err(std::io::Error::other)),
+            encode: Box::new(move |out| {
+                // serde_json writes a token at a time: into a buffer of this
+                // type its writes are inlined copies, where through `out` each
+                // was a call through the vtable.
+                let mut buffered = std::io::BufWriter::with_capacity(ENCODE_BUFFER_BYTES, out);
+                let written = serde_json::to_writer(&mut buffered, &value)
+                    .map_err(std::io::Error::other)
+                    .and_then(|()| buffered.flush());
+                // Unwritten, not flushed on drop: after an error the client is
+                // gone or has stopped reading, and a second write would wait again.
+                let _ = buffered.into_parts();
+                written
+            }),
         }
     }
 
@@ -401,11 +415,17 @@ impl ChunkWriter {
 
 impl Write for ChunkWriter {
     fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.write_all(data)?;
+        Ok(data.len())
+    }
+
+    // Everything is taken at once: the default loops over `write`.
+    fn write_all(&mut self, data: &[u8]) -> std::io::Result<()> {
         self.buffer.extend_from_slice(data);
         if self.buffer.len() >= CHUNK_BYTES {
             self.flush_chunk()?;
         }
-        Ok(data.len())
+        Ok(())
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
