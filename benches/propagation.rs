@@ -17,7 +17,9 @@
 //! Then a 24 h ground track, and the passes of the whole 8,109-object catalog
 //! over one station for 24 h (on all cores), the same for the 12 h of a night
 //! without and with visibility (`visible_only`), the whole catalog's positions
-//! next to what a station sees of it (`catalog_overhead`), the cost of a
+//! next to what a station sees of it (`catalog_overhead`), the same two as
+//! whole `/v1/positions` requests answered by the router in-process
+//! (`catalog_positions_request`), the cost of a
 //! step of SDP4's resonance integrator, and the parse of that catalog as TLEs
 //! and as OMM in each encoding (`catalog_parse`; the OMM JSON array from the
 //! `serde_json::Value` the request body already is).
@@ -262,6 +264,45 @@ fn catalog_overhead(c: &mut Criterion) {
     group.finish();
 }
 
+/// The two requests of the overhead bound, answered in full by the service's
+/// router in this process (no socket between): `POST /v1/positions` with the
+/// whole catalog's 8,109 TLEs, without an observer and with one (every set,
+/// highest first), each body read to its end. Everything the request costs is
+/// in it: reading the JSON and the TLEs, the propagators, the propagation,
+/// the look angles and their order, and the GeoJSON written out.
+fn catalog_positions_requests(c: &mut Criterion) {
+    use axum::body::Body;
+    use axum::http::{Request, StatusCode, header};
+    use http_body_util::BodyExt;
+    use tower::ServiceExt;
+
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
+    let app = satrack::api::app(&satrack::config::Config::default());
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+    let tle = std::fs::read_to_string(path).unwrap();
+    let positions = serde_json::json!({"tle": tle, "time": "2023-07-05T12:00:00Z"}).to_string();
+    let mut overhead: serde_json::Value = serde_json::from_str(&positions).unwrap();
+    overhead["observer"] = serde_json::json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10});
+    let overhead = overhead.to_string();
+    let answer = |body: &str| {
+        let request = Request::post("/v1/positions")
+            .header(header::CONTENT_TYPE, "application/json")
+            .body(Body::from(body.to_owned()))
+            .unwrap();
+        runtime.block_on(async {
+            let response = app.clone().oneshot(request).await.unwrap();
+            assert_eq!(response.status(), StatusCode::OK);
+            response.into_body().collect().await.unwrap().to_bytes().len()
+        })
+    };
+    let mut group = c.benchmark_group("catalog_positions_request");
+    group.sample_size(20).measurement_time(std::time::Duration::from_secs(10));
+    group.throughput(Throughput::Elements(8_109));
+    group.bench_function("positions", |b| b.iter(|| black_box(answer(&positions))));
+    group.bench_function("overhead_all", |b| b.iter(|| black_box(answer(&overhead))));
+    group.finish();
+}
+
 /// One walk of SDP4's resonance integrator from the epoch out ten years (7,300
 /// steps of 720 min) for a Molniya orbit: the cost `work::RESONANCE_STEP`
 /// weighs against a propagation.
@@ -426,6 +467,7 @@ criterion_group!(
     catalog_passes_24h,
     catalog_passes_12h,
     catalog_overhead,
+    catalog_positions_requests,
     resonance_step,
     track_14d_1s,
     catalog_parse,
