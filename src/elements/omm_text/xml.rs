@@ -20,55 +20,67 @@ pub(super) fn read_xml(text: &str) -> Result<Entries, ElementsError> {
 }
 
 /// The offset of the first `<` in `bytes` from `from` (or their length), and
-/// whether a `&` comes before it. Eight bytes at a time: the text between two
-/// tags is mostly a value or an indentation of a few bytes, where a search
-/// costs more in setting up than it saves.
+/// whether a `&` or a `\r` comes before it: a reference to resolve, or a line
+/// end XML makes a `\n`, where the text is no slice of the document. Eight
+/// bytes at a time: the text between two tags is mostly a value or an
+/// indentation of a few bytes, where a search costs more in setting up than it
+/// saves, and looking for the three bytes in the same words spares a second
+/// pass over each value.
 fn next_tag(bytes: &[u8], from: usize) -> (usize, bool) {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGHS: u64 = 0x8080_8080_8080_8080;
-    // A byte of `word` equal to the byte repeated in `pattern`, as a high bit
-    // at or below the first such byte (Hacker's Delight §6-1).
+    // A high bit in every byte of `word` equal to the byte repeated in
+    // `pattern`, and possibly in bytes above such a byte, never below the
+    // first (Hacker's Delight §6-1: borrows only run upwards).
     let has = |word: u64, pattern: u64| {
         let x = word ^ pattern;
         x.wrapping_sub(ONES) & !x & HIGHS
     };
     let mut at = from;
-    let mut ampersand = false;
+    let mut marked = false;
     while let Some(chunk) = bytes.get(at..at + 8) {
         let word = u64::from_le_bytes(chunk.try_into().unwrap_or_default());
         let lt = has(word, u64::from(b'<') * ONES);
-        let amp = has(word, u64::from(b'&') * ONES);
+        let marks = has(word, u64::from(b'&') * ONES) | has(word, u64::from(b'\r') * ONES);
         if lt != 0 {
-            // The lowest flagged byte is the first `<` (borrows only run upwards).
-            let first = lt.trailing_zeros() as usize / 8;
-            ampersand |= chunk[..first].contains(&b'&');
-            return (at + first, ampersand);
+            // The bits below the first `<`: a mark among them is one (the
+            // lowest flagged byte of each search is a match).
+            let before = (lt & lt.wrapping_neg()) - 1;
+            return (at + lt.trailing_zeros() as usize / 8, marked || marks & before != 0);
         }
-        ampersand |= amp != 0;
+        marked |= marks != 0;
         at += 8;
     }
     let rest = &bytes[at.min(bytes.len())..];
     let length = rest.iter().position(|&b| b == b'<').unwrap_or(rest.len());
-    (at + length, ampersand || rest[..length].contains(&b'&'))
+    (at + length, marked || rest[..length].iter().any(|&b| b == b'&' || b == b'\r'))
 }
 
-/// [`NAME_BYTES`]: a byte of a name.
-const NAME: u8 = 1;
-/// [`NAME_BYTES`]: the colon of a namespace prefix.
-const COLON: u8 = 2;
-/// What each byte is in a name: [`NAME`] (`A-Za-z0-9_.-`), [`COLON`], or 0.
-const NAME_BYTES: [u8; 256] = {
-    let mut classes = [0; 256];
+/// Whether `bytes` starts with `name`, compared eight bytes at a time (the
+/// last eight overlapping the ones before): a name is a few words, which a
+/// call to `memcmp` at every end tag took longer to set up than to compare.
+fn starts_with(bytes: &[u8], name: &[u8]) -> bool {
+    let Some(head) = bytes.get(..name.len()) else {
+        return false;
+    };
+    let Some(last) = name.len().checked_sub(8) else {
+        return head.iter().zip(name).all(|(a, b)| a == b);
+    };
+    let word = |text: &[u8], at: usize| u64::from_le_bytes(text[at..at + 8].try_into().unwrap_or_default());
+    (0..last).step_by(8).all(|at| word(head, at) == word(name, at)) && word(head, last) == word(name, last)
+}
+
+/// Whether each byte is one of a name other than the colon of a namespace
+/// prefix: `A-Za-z0-9_.-`.
+const NAME_BYTES: [bool; 256] = {
+    let mut names = [false; 256];
     let mut byte = 0;
     while byte < 256 {
         let b = byte as u8;
-        if b.is_ascii_alphanumeric() || b == b'_' || b == b'.' || b == b'-' {
-            classes[byte] = NAME;
-        }
+        names[byte] = b.is_ascii_alphanumeric() || b == b'_' || b == b'.' || b == b'-';
         byte += 1;
     }
-    classes[b':' as usize] = COLON;
-    classes
+    names
 };
 
 /// A scan of a document's bytes, from `at`.
@@ -96,17 +108,26 @@ impl<'a> Plain<'a> {
     /// (after the last `:`), or `None`.
     fn name(&mut self) -> Option<(&'a str, &'a str)> {
         let start = self.at;
+        let bytes = self.bytes();
         if !self.peek().is_some_and(|b| b.is_ascii_alphabetic() || b == b'_' || b == b':') {
             return None;
         }
+        // Name bytes up to each colon, the local part starting after the last;
+        // eight at a time while they last, with one branch for the eight.
         let mut local = start;
-        while let Some(&class) = self.bytes().get(self.at).map(|&b| &NAME_BYTES[usize::from(b)]) {
-            match class {
-                NAME => {}
-                COLON => local = self.at + 1,
-                _ => break,
+        loop {
+            while let Some(chunk) = bytes.get(self.at..self.at + 8)
+                && chunk.iter().fold(true, |all, &b| all & NAME_BYTES[usize::from(b)])
+            {
+                self.at += 8;
+            }
+            let rest = &bytes[self.at..];
+            self.at += rest.iter().position(|&b| !NAME_BYTES[usize::from(b)]).unwrap_or(rest.len());
+            if bytes.get(self.at) != Some(&b':') {
+                break;
             }
             self.at += 1;
+            local = self.at;
         }
         // The ends are at ASCII bytes: char boundaries.
         Some((self.text.get(start..self.at)?, self.text.get(local..self.at)?))
@@ -136,9 +157,9 @@ fn read_plain(text: &str) -> Option<Entries> {
     let mut open: Vec<(&str, &str)> = Vec::new();
     let mut content: Option<usize> = None;
     // Whether a comment split the innermost element's text so far, and
-    // whether it holds a reference.
+    // whether it holds a `&` or a `\r`.
     let mut split = false;
-    let mut referenced = false;
+    let mut marked = false;
     let mut root_seen = false;
     let mut scan = Plain { text, at: 0 };
     if text.starts_with("<?xml") {
@@ -146,13 +167,13 @@ fn read_plain(text: &str) -> Option<Entries> {
     }
     loop {
         // Text up to the next tag; outside the root only white space.
-        let (tag, ampersand) = next_tag(scan.bytes(), scan.at);
+        let (tag, marks) = next_tag(scan.bytes(), scan.at);
         if open.is_empty() {
             if !scan.bytes()[scan.at..tag].trim_ascii().is_empty() {
                 return None;
             }
         } else {
-            referenced |= ampersand;
+            marked |= marks;
         }
         if tag == text.len() {
             break;
@@ -169,7 +190,7 @@ fn read_plain(text: &str) -> Option<Entries> {
             b'/' => {
                 scan.at += 1;
                 let (name, local) = open.pop()?;
-                if !text.get(scan.at..)?.starts_with(name) {
+                if !starts_with(&scan.bytes()[scan.at..], name.as_bytes()) {
                     return None;
                 }
                 scan.at += name.len();
@@ -188,13 +209,12 @@ fn read_plain(text: &str) -> Option<Entries> {
                     && local != "USER_DEFINED"
                 {
                     let value = text.get(content..tag)?;
-                    if value.contains('\r') {
-                        return None;
-                    }
                     // Trimmed of XML's white space once the references are
                     // resolved, as the events do; a reference that is not
-                    // predefined is an error they name.
-                    let value = match referenced {
+                    // predefined is an error they name, and a `\r` is a line
+                    // end they put together.
+                    let value = match marked {
+                        true if value.contains('\r') => return None,
                         true => Cow::Owned(quick_xml::escape::unescape(value).ok()?.trim_ascii().to_owned()),
                         false => Cow::Borrowed(value.trim_ascii()),
                     };
@@ -203,7 +223,7 @@ fn read_plain(text: &str) -> Option<Entries> {
                     }
                 }
                 content = None;
-                referenced = false;
+                marked = false;
             }
             _ => {
                 let (name, local) = scan.name()?;
@@ -230,11 +250,13 @@ fn read_plain(text: &str) -> Option<Entries> {
                             scan.skip_space();
                             let quote = scan.peek().filter(|b| matches!(b, b'"' | b'\''))?;
                             scan.at += 1;
-                            let value_start = scan.at;
-                            scan.past(if quote == b'"' { "\"" } else { "'" })?;
-                            if text.get(value_start..scan.at - 1)?.contains(['<', '&']) {
+                            // The value ends at its quote, and holds no `<` or `&`.
+                            let value = scan.bytes().get(scan.at..)?;
+                            let end = value.iter().position(|&b| b == quote || b == b'<' || b == b'&')?;
+                            if value[end] != quote {
                                 return None;
                             }
+                            scan.at += end + 1;
                         }
                         _ => return None,
                     }
@@ -254,7 +276,7 @@ fn read_plain(text: &str) -> Option<Entries> {
                     record = Some(Record::new(Some(tag)));
                 }
                 split = false;
-                referenced = false;
+                marked = false;
                 if empty {
                     content = None;
                 } else {
@@ -444,13 +466,29 @@ mod tests {
         <COMMENT>not a key</COMMENT></data></segment></body></omm>";
 
     #[test]
-    fn the_next_tag_is_found_with_the_ampersands_before_it() {
-        for text in ["", "<", "abc", "a&b", "12345678<&", "1234567&<", "&", "        &       <", "x<y&z<", "&&&&&&&&&"]
-        {
+    fn the_next_tag_is_found_with_the_marks_before_it() {
+        for text in [
+            "",
+            "<",
+            "abc",
+            "a&b",
+            "12345678<&",
+            "1234567&<",
+            "&",
+            "        &       <",
+            "x<y&z<",
+            "&&&&&&&&&",
+            "\r\n      <a>",
+            "1234567\r<",
+            "12345678<\r",
+            "\x01\x00&\x01\r\x01<\x01\r",
+            "\u{e9}\r\u{2028}<",
+            "a&'\x0c=<\r",
+        ] {
             for from in 0..=text.len() {
-                let rest = &text[from..];
-                let length = rest.find('<').unwrap_or(rest.len());
-                let expected = (from + length, rest[..length].contains('&'));
+                let rest = &text.as_bytes()[from..];
+                let length = rest.iter().position(|&b| b == b'<').unwrap_or(rest.len());
+                let expected = (from + length, rest[..length].iter().any(|&b| b == b'&' || b == b'\r'));
                 assert_eq!(next_tag(text.as_bytes(), from), expected, "{text:?} from {from}");
             }
         }
