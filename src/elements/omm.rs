@@ -144,11 +144,22 @@ fn describe(value: Raw<'_>) -> String {
     }
 }
 
+/// `text` as [`str::trim`] cuts it. A text that starts and ends with an ASCII
+/// byte that is not white space, as nearly every value does, is the same
+/// trimmed: it is kept without the two searches for Unicode white space.
+fn trim(text: &str) -> &str {
+    let solid = |byte: Option<&u8>| byte.is_some_and(|&b| b.is_ascii() && !char::from(b).is_whitespace());
+    match solid(text.as_bytes().first()) && solid(text.as_bytes().last()) {
+        true => text,
+        false => text.trim(),
+    }
+}
+
 /// The text of a JSON string, trimmed, or of a text value (trimmed as it
 /// was read).
 fn as_text(value: Raw<'_>) -> Option<&str> {
     match value {
-        Raw::Json(Value::String(s)) => Some(s.trim()),
+        Raw::Json(Value::String(s)) => Some(trim(s)),
         Raw::Text(s) => Some(s),
         Raw::Json(_) => None,
     }
@@ -242,7 +253,7 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
     misspelt_key(object)?;
     for (key, wanted, expected) in METADATA {
         if let Some(found) = text(object, key)?
-            && !found.trim().eq_ignore_ascii_case(wanted)
+            && !trim(found).eq_ignore_ascii_case(wanted)
         {
             return Err(error(key, format!("{:?}", crate::time::shorten(found)), expected));
         }
@@ -252,10 +263,10 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
     })?;
     // `FromStr` reads `%Y-%m-%dT%H:%M:%S%.f` without parsing a format string
     // for every record of a catalog.
-    let datetime = epoch_text
-        .trim()
+    let epoch = trim(epoch_text);
+    let datetime = epoch
         .strip_suffix('Z')
-        .unwrap_or(epoch_text.trim())
+        .unwrap_or(epoch)
         .parse::<chrono::NaiveDateTime>()
         .ok()
         .filter(|d| YEARS.contains(&chrono::Datelike::year(d)) && crate::time::leap_second_exists(d))
@@ -278,11 +289,8 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
         Some(other) => return Err(error("CLASSIFICATION_TYPE", format!("{other:?}"), "U, C or S")),
     };
     let elements = sgp4::Elements {
-        object_name: text(object, "OBJECT_NAME")?.map(|s| s.trim().to_owned()),
-        international_designator: text(object, "OBJECT_ID")?
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .map(str::to_owned),
+        object_name: text(object, "OBJECT_NAME")?.map(|s| trim(s).to_owned()),
+        international_designator: text(object, "OBJECT_ID")?.map(trim).filter(|s| !s.is_empty()).map(str::to_owned),
         norad_id: integer(object, "NORAD_CAT_ID", None, MAX_NORAD_ID)?,
         classification,
         datetime,
@@ -338,6 +346,34 @@ mod tests {
         }
         for other in ["", "EPOCHS", "epoch", "MEAN_MOTION_DDDOT", "CCSDS_OMM_VERS"] {
             assert_eq!(key_index(other), None, "{other}");
+        }
+    }
+
+    #[test]
+    fn trim_cuts_what_str_trim_cuts() {
+        for text in [
+            "",
+            " ",
+            "a",
+            "ab",
+            " a",
+            "a ",
+            "\u{b}a",
+            "a\u{b}",
+            "\u{c}a\r\n",
+            "\u{a0}ISS",
+            "ISS\u{a0}",
+            "\u{85}x",
+            "x\u{3000}",
+            "\u{2028}",
+            "é",
+            "éa",
+            "aé",
+            "a\u{1f}",
+            "\u{0}a",
+            "2023-07-04T11:36:21.893472",
+        ] {
+            assert_eq!(trim(text), text.trim(), "{text:?}");
         }
     }
 

@@ -152,7 +152,11 @@ impl<'a> Plain<'a> {
 fn read_plain(text: &str) -> Option<Entries> {
     let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
     let mut entries = Entries::default();
-    let mut record: Option<Record<'_>> = None;
+    // The record of the `<omm>` being read, if `reading`: one for every
+    // message, cleared for the next, so that the fields' room is allocated
+    // once.
+    let mut record = Record::new(None);
+    let mut reading = false;
     // The open elements' qualified and local names.
     let mut open: Vec<(&str, &str)> = Vec::new();
     let mut content: Option<usize> = None;
@@ -201,9 +205,12 @@ fn read_plain(text: &str) -> Option<Entries> {
                 }
                 scan.at += 1;
                 if local == "omm" && open.len() <= 1 {
-                    let done = record.take()?;
-                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
-                } else if let Some(record) = record.as_mut()
+                    if !reading {
+                        return None;
+                    }
+                    entries.push_placed(&record, &mut |offset| lines.line_at(offset));
+                    reading = false;
+                } else if reading
                     && let Some(content) = content
                     && local != "COMMENT"
                     && local != "USER_DEFINED"
@@ -269,11 +276,13 @@ fn read_plain(text: &str) -> Option<Entries> {
                         return None;
                     }
                     root_seen = true;
-                } else if open.len() == 1 && record.is_none() && local != "omm" {
+                } else if open.len() == 1 && !reading && local != "omm" {
                     return None;
                 }
                 if local == "omm" && open.len() <= 1 {
-                    record = Some(Record::new(Some(tag)));
+                    record.clear();
+                    record.line = Some(tag);
+                    reading = true;
                 }
                 split = false;
                 marked = false;
