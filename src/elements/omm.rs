@@ -264,11 +264,9 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
     // `FromStr` reads `%Y-%m-%dT%H:%M:%S%.f` without parsing a format string
     // for every record of a catalog.
     let epoch = trim(epoch_text);
-    let datetime = epoch
-        .strip_suffix('Z')
-        .unwrap_or(epoch)
-        .parse::<chrono::NaiveDateTime>()
-        .ok()
+    let epoch = epoch.strip_suffix('Z').unwrap_or(epoch);
+    let datetime = fixed_width_datetime(epoch)
+        .or_else(|| epoch.parse::<chrono::NaiveDateTime>().ok())
         .filter(|d| YEARS.contains(&chrono::Datelike::year(d)) && crate::time::leap_second_exists(d))
         .ok_or_else(|| {
             error(
@@ -319,6 +317,43 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
     ElementSet::new(elements, day).map_err(|message| error("EPOCH", message, "an epoch within 1677-2262"))
 }
 
+/// `text` as [`chrono::NaiveDateTime`]'s `FromStr` reads it, when it has the
+/// shape of nearly every epoch, `YYYY-MM-DDThh:mm:ss` with one to nine
+/// decimals of the second or none: read by position, where chrono's parser of
+/// any format took a twentieth of an XML catalog's parse. `None` for any other
+/// text, a leap second or a date or time out of range, which `FromStr` reads
+/// (or refuses) instead.
+fn fixed_width_datetime(text: &str) -> Option<chrono::NaiveDateTime> {
+    let (whole, fraction) = text.as_bytes().split_at_checked(19)?;
+    let number =
+        |digits: &[u8]| digits.iter().try_fold(0u32, |n, &d| d.is_ascii_digit().then(|| n * 10 + u32::from(d - b'0')));
+    let separators = [(4, b'-'), (7, b'-'), (10, b'T'), (13, b':'), (16, b':')];
+    if separators.iter().any(|&(at, separator)| whole[at] != separator) {
+        return None;
+    }
+    let nanosecond = match fraction {
+        [] => 0,
+        [b'.', decimals @ ..] if (1..=9).contains(&decimals.len()) => {
+            number(decimals)? * 10u32.pow(9 - decimals.len() as u32)
+        }
+        _ => return None,
+    };
+    let date = chrono::NaiveDate::from_ymd_opt(
+        i32::try_from(number(&whole[..4])?).ok()?,
+        number(&whole[5..7])?,
+        number(&whole[8..10])?,
+    )?;
+    // Seconds from 0 to 59: a 60th is a leap second, which chrono's own
+    // reading keeps as it does.
+    let time = chrono::NaiveTime::from_hms_nano_opt(
+        number(&whole[11..13])?,
+        number(&whole[14..16])?,
+        number(&whole[17..19])?,
+        nanosecond,
+    )?;
+    Some(chrono::NaiveDateTime::new(date, time))
+}
+
 /// The OMM key of a value-check field name.
 fn omm_key(field: &str) -> &str {
     match field {
@@ -346,6 +381,65 @@ mod tests {
         }
         for other in ["", "EPOCHS", "epoch", "MEAN_MOTION_DDDOT", "CCSDS_OMM_VERS"] {
             assert_eq!(key_index(other), None, "{other}");
+        }
+    }
+
+    #[test]
+    fn fixed_width_datetimes_are_what_chrono_reads() {
+        let common = [
+            "2023-07-04T11:36:21.893472",
+            "2023-07-04T11:36:21",
+            "2023-07-04T11:36:21.8",
+            "2023-07-04T11:36:21.123456789",
+            "2024-02-29T00:00:00.0",
+            "0000-01-01T00:00:00",
+            "9999-12-31T23:59:59.999999999",
+        ];
+        for text in common {
+            assert!(fixed_width_datetime(text).is_some(), "{text}");
+        }
+        let others = [
+            "2016-12-31T23:59:60",
+            "2016-12-31T23:59:60.5",
+            "2023-02-29T00:00:00",
+            "2023-13-01T00:00:00",
+            "2023-00-10T00:00:00",
+            "2023-07-32T00:00:00",
+            "2023-07-04T24:00:00",
+            "2023-07-04T11:60:00",
+            "2023-07-04T11:36:21.",
+            "2023-07-04T11:36:21.1234567891",
+            "2023-07-04T11:36:21,5",
+            "2023-07-04 11:36:21",
+            "2023-07-04t11:36:21",
+            "2023-7-04T11:36:21.5",
+            "+2023-07-04T11:36:21",
+            "02023-07-04T11:36:21",
+            "2023-07-04T11:36:21 ",
+            "2023-07-04T11:36:2",
+            "2023-07-04T11:36:21.5x",
+            "2023-07-04T1:36:21.50",
+            "",
+        ];
+        // Every text above, and each with one byte changed at every place.
+        let mut texts: Vec<String> = common.iter().chain(&others).map(|t| t.to_string()).collect();
+        for text in common {
+            for at in 0..text.len() {
+                for byte in [b'0', b'9', b'-', b':', b'.', b'T', b' ', b'+', b'a'] {
+                    let mut bytes = text.as_bytes().to_vec();
+                    bytes[at] = byte;
+                    texts.push(String::from_utf8(bytes).unwrap());
+                }
+            }
+        }
+        for text in &texts {
+            let chrono = text.parse::<chrono::NaiveDateTime>().ok();
+            if let Some(fixed) = fixed_width_datetime(text) {
+                assert_eq!(Some(fixed), chrono, "{text}");
+            }
+        }
+        for text in others {
+            assert_eq!(fixed_width_datetime(text), None, "{text}");
         }
     }
 

@@ -316,11 +316,13 @@ impl LineCounter<'_> {
     }
 }
 
-/// The `\n` bytes in `bytes`, counted in runs of 255 into one byte each,
-/// which the compiler turns into vector adds of 16 or 32 bytes at a time
-/// (counting straight into a `usize` widens every byte to 64 bits).
+/// The `\n` bytes in `bytes`, counted in runs into one byte each, which the
+/// compiler turns into vector adds of 16 or 32 bytes at a time (counting
+/// straight into a `usize` widens every byte to 64 bits). A run is 224 bytes:
+/// at most 255 fit a byte's count, and a multiple of 32 leaves no tail for
+/// every run to count four and then one byte at a time.
 fn count_line_ends(bytes: &[u8]) -> usize {
-    bytes.chunks(255).map(|run| usize::from(run.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')))).sum()
+    bytes.chunks(224).map(|run| usize::from(run.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')))).sum()
 }
 
 #[cfg(test)]
@@ -329,6 +331,15 @@ mod tests {
 
     fn document_error(text: &str) -> ElementsError {
         parse_omm_catalog(&Value::String(text.into())).unwrap_err()
+    }
+
+    #[test]
+    fn line_ends_are_counted_across_runs() {
+        let text: String = (0..1000).map(|i| if i % 7 == 0 || i % 13 == 0 { '\n' } else { 'x' }).collect();
+        for end in 0..=text.len() {
+            let bytes = &text.as_bytes()[..end];
+            assert_eq!(count_line_ends(bytes), bytes.iter().filter(|&&b| b == b'\n').count(), "{end}");
+        }
     }
 
     #[test]
