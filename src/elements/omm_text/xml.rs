@@ -106,6 +106,9 @@ impl<'a> Plain<'a> {
 
     /// An ASCII XML name (`[A-Za-z_:][A-Za-z0-9_.:-]*`) and its local part
     /// (after the last `:`), or `None`.
+    // Inlined at both calls, one for every tag: the names then come back in
+    // registers rather than through memory, some 20 instructions a tag.
+    #[inline(always)]
     fn name(&mut self) -> Option<(&'a str, &'a str)> {
         let start = self.at;
         let bytes = self.bytes();
