@@ -507,6 +507,24 @@ mod tests {
     }
 
     #[test]
+    fn names_are_compared_whole() {
+        let names = ["a", "omm", "data", "EPOCH", "header", "segment", "metadata", "OBJECT_ID", "MEAN_MOTION_DDOT"];
+        for name in names {
+            for other in names {
+                for suffix in ["", ">", "X >", "_DOT>"] {
+                    let text = format!("{other}{suffix}");
+                    assert_eq!(starts_with(text.as_bytes(), name.as_bytes()), text.starts_with(name), "{name} {text}");
+                }
+            }
+            for at in 0..name.len() {
+                let mut changed = name.as_bytes().to_vec();
+                changed[at] ^= 0x20;
+                assert!(!starts_with(&changed, name.as_bytes()), "{name} at {at}");
+            }
+        }
+    }
+
+    #[test]
     fn plain_documents_are_scanned_to_the_entries_of_the_events() {
         let two = format!("<?xml version=\"1.0\"?>\n<ndm xmlns:xsi=\"x\">\n<!-- two -->\n{RECORD}\n{RECORD}\n</ndm>\n");
         let bad = RECORD.replace("51.6416", "x").replace("-.11606E-4", "");
@@ -519,6 +537,7 @@ mod tests {
             format!("<ndm>{bad}{RECORD}</ndm>"),
             format!("<ndm>{RECORD}</ndm >"),
             referenced,
+            RECORD.replace("rev/day", "rev>day").replace("'2.0'", "'2\"0'"),
         ] {
             let (events, plain) = both(&document);
             assert!(events.starts_with("Ok(["), "{events}");
@@ -533,6 +552,9 @@ mod tests {
             RECORD.replace("ISS (ZARYA)", "<![CDATA[ISS]]>"),
             RECORD.replace("ISS (ZARYA)", "ISS<!-- c --> (ZARYA)"),
             RECORD.replace("1998-067A", "1998\r\n-067A"),
+            RECORD.replace("1998-067A", "1998-067A\r"),
+            RECORD.replace("rev/day", "rev&amp;day"),
+            RECORD.replace("rev/day", "rev<day"),
             RECORD.replace("</OBJECT_ID>", "</OBJECT>"),
             RECORD.replace("<omm ", "<opm "),
             format!("{RECORD}{RECORD}"),
