@@ -415,14 +415,19 @@ impl<'a> Catalog<'a> {
         if self.cancel.is_cancelled() { Err(PropagationError::Cancelled) } else { Ok(found) }
     }
 }
+
 /// Sorts sightings' (band, exact key, place) highest first, ties by place. A
 /// comparison sort of the whole catalog cost a third of the overhead; instead
 /// a radix sort by the 16-bit band (two passes), then each band, a handful of
-/// sightings, by the exact key and the place.
+/// sightings at most, by the exact key and the place.
 fn sort_highest_first(order: &mut [(u16, u64, usize)]) {
     radsort::sort_by_key(order, |&(band, _, _)| band);
     for band in order.chunk_by_mut(|a, b| a.0 == b.0) {
-        band.sort_unstable();
+        // Most bands hold one sighting: the call to sort it cost as much as
+        // the radix sort.
+        if band.len() > 1 {
+            band.sort_unstable();
+        }
     }
 }
 
