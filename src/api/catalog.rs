@@ -183,28 +183,21 @@ pub async fn compute_positions(
             "split the catalog, or ask for a time nearer its epochs",
         )?;
         let earth = request.earth.into();
-        let (found, errors) = match site {
+        let found = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(results.len());
-                let (mut positions, mut errors) = (Vec::with_capacity(results.len()), Vec::new());
-                for result in results {
-                    match result {
-                        Ok(position) => positions.push(position),
-                        Err(failure) => errors.push(failure),
-                    }
-                }
-                (Found::Positions(positions), errors)
+                Found::Positions(results)
             }
             Some(site) => {
                 let overhead = catalog
                     .overhead(time, earth, &site, request.min_elevation_deg)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 super::metrics::propagations(catalog.len());
-                let errors = overhead.failures().cloned().collect();
-                (Found::Overhead(overhead), errors)
+                Found::Overhead(overhead)
             }
         };
+        let errors = found.failures();
         if request.format == PositionsFormat::Csv {
             let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz };
             let stem = format!("positions-{}", file_stamp(time));
@@ -214,13 +207,14 @@ pub async fn compute_positions(
         }
         // The features are made as the answer is written, each from its
         // position where the catalog's propagation left it.
-        let count = found.len();
+        let count = found.records().count();
         let frequency_hz = request.frequency_hz;
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
-        let features = (0..count).filter_map(move |rank| Some(PositionFeature::new(found.record(rank)?, frequency_hz)));
+        let features =
+            (0..found.places()).filter_map(move |place| Some(PositionFeature::new(found.record(place)?, frequency_hz)));
         if request.format == PositionsFormat::Kml {
             let marks = features.map(PositionFeature::mark);
             return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
@@ -232,30 +226,43 @@ pub async fn compute_positions(
     .await
 }
 
-/// What a positions request found: every set's position, or what a station
-/// sees of the catalog; read by rank, in the order of the answer.
+/// What a positions request found, read where the library left it: every
+/// set's position or failure in catalog order, or what a station sees of the
+/// catalog, highest first.
 enum Found {
-    Positions(Vec<CatalogPosition>),
+    Positions(Vec<Result<CatalogPosition, CatalogFailure>>),
     Overhead(Overhead),
 }
 
 impl Found {
-    fn len(&self) -> usize {
+    /// How many places [`Found::record`] reads.
+    fn places(&self) -> usize {
         match self {
-            Found::Positions(positions) => positions.len(),
+            Found::Positions(results) => results.len(),
             Found::Overhead(overhead) => overhead.len(),
         }
     }
 
-    fn record(&self, rank: usize) -> Option<PositionRecord<'_>> {
+    /// The record at `place` (a set's index, or a sighting's rank), if it
+    /// has one: a set that failed has none.
+    fn record(&self, place: usize) -> Option<PositionRecord<'_>> {
         match self {
-            Found::Positions(positions) => positions.get(rank).map(PositionRecord::Position),
-            Found::Overhead(overhead) => overhead.get(rank).map(PositionRecord::Sighting),
+            Found::Positions(results) => results.get(place)?.as_ref().ok().map(PositionRecord::Position),
+            Found::Overhead(overhead) => overhead.get(place).map(PositionRecord::Sighting),
         }
     }
 
+    /// The records, in the order of the answer.
     fn records(&self) -> impl Iterator<Item = PositionRecord<'_>> {
-        (0..self.len()).filter_map(|rank| self.record(rank))
+        (0..self.places()).filter_map(|place| self.record(place))
+    }
+
+    /// The sets that failed, in catalog order.
+    fn failures(&self) -> Vec<CatalogFailure> {
+        match self {
+            Found::Positions(results) => results.iter().filter_map(|result| result.as_ref().err()).cloned().collect(),
+            Found::Overhead(overhead) => overhead.failures().cloned().collect(),
+        }
     }
 }
 
