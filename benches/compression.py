@@ -22,9 +22,10 @@ import http.client
 import json
 import os
 import statistics
-import subprocess
 import time
 import urllib.parse
+
+from served import served
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CATALOG = os.path.join(ROOT, "tests/fixtures/catalog/active-2023-07-04.txt")
@@ -54,20 +55,7 @@ def main():
     parser.add_argument("--url", help="a running satrack (default: start target/release/satrack)")
     parser.add_argument("--repetitions", type=int, default=9)
     args = parser.parse_args()
-    server = None
-    url = args.url
-    if url is None:
-        binary = os.path.join(ROOT, "target/release/satrack")
-        server = subprocess.Popen([binary, "--bind", "127.0.0.1:18766"], stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL)
-        url = "http://127.0.0.1:18766"
-        for _ in range(100):
-            try:
-                http.client.HTTPConnection("127.0.0.1", 18766, timeout=1).request("GET", "/healthz")
-                break
-            except OSError:
-                time.sleep(0.05)
-    try:
+    with served(args.url, 18766) as (url, server):
         answers = [
             ("whole-catalog GeoJSON (/v1/positions)", "/v1/positions",
              {"tle": open(CATALOG).read(), "time": "2023-07-05T12:00:00Z"}),
@@ -93,10 +81,6 @@ def main():
                 median = statistics.median(times[encoding])
                 print(f"| {name} | {encoding} | {sizes[encoding]:,} | {sizes[encoding] / base_size:.2f} "
                       f"| {median * 1e3:.0f} ms | {median / base_time:.2f} |")
-    finally:
-        if server is not None:
-            server.terminate()
-            server.wait()
 
 
 if __name__ == "__main__":

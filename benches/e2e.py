@@ -20,12 +20,12 @@ import http.client
 import json
 import os
 import statistics
-import subprocess
 import sys
 import time
 import urllib.parse
 
 import numpy as np
+from served import served
 from sgp4.api import Satrec, SatrecArray, WGS72, jday
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -167,19 +167,7 @@ def main():
     parser.add_argument("--url", help="a running satrack (default: start target/release/satrack)")
     parser.add_argument("--repetitions", type=int, default=15)
     args = parser.parse_args()
-    server = None
-    url = args.url
-    if url is None:
-        binary = os.path.join(ROOT, "target/release/satrack")
-        server = subprocess.Popen([binary, "--bind", "127.0.0.1:18765"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        url = "http://127.0.0.1:18765"
-        for _ in range(100):
-            try:
-                http.client.HTTPConnection("127.0.0.1", 18765, timeout=1).request("GET", "/healthz")
-                break
-            except OSError:
-                time.sleep(0.05)
-    try:
+    with served(args.url, 18765) as (url, server):
         client = Client(url)
         sets = read_catalog()
         catalog_text = open(CATALOG).read()
@@ -213,10 +201,6 @@ def main():
                   f"   (min {ours_min * 1e3:.1f} / {theirs_min * 1e3:.1f} ms)")
         if server is not None:
             print(f"server peak RSS after the runs: {peak_rss_kib(server.pid) / 1024:.1f} MiB")
-    finally:
-        if server is not None:
-            server.terminate()
-            server.wait(timeout=10)
 
 
 if __name__ == "__main__":
