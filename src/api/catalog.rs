@@ -1,6 +1,8 @@
 //! `POST /v1/positions` (a whole catalog at one time) and
 //! `POST /v1/catalog-passes` (a whole catalog's passes over a station).
 
+use std::io::Write;
+
 use axum::extract::State;
 use axum::response::Response;
 use geojson::JsonObject;
@@ -10,12 +12,12 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
-use super::compute::{Encoded, LazySeq, Pool, compute};
+use super::compute::{ENCODE_BUFFER_BYTES, Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
 use super::format::{Format, file_stamp, offered_formats};
-use super::geojson::{FeatureCollectionType, FeatureType, LazyFeatureCollection, Point, PointType};
+use super::geojson::{FeatureCollectionType, FeatureType, Point, PointType};
 use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
 use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
@@ -23,7 +25,9 @@ use super::source::{
 use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::config::Limits;
+use crate::doppler::Doppler;
 use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
+use crate::formats::illumination_name;
 use crate::formats::kml::{self, Mark};
 use crate::frames::{Geodetic, Site};
 use crate::passes::Lighting;
@@ -213,15 +217,13 @@ pub async fn compute_positions(
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
-        let features =
-            (0..found.places()).filter_map(move |place| Some(PositionFeature::new(found.record(place)?, frequency_hz)));
         if request.format == PositionsFormat::Kml {
-            let marks = features.map(PositionFeature::mark);
             return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
+                let marks = found.records().map(|record| PositionFeature::new(record, frequency_hz).mark());
                 kml::positions(out, &format!("positions at {time}"), time, &foreign, marks)
             }));
         }
-        Ok(Encoded::geojson(LazyFeatureCollection::new(features, foreign)))
+        Ok(Encoded::geojson_written(move |out| write_positions(out, found.records(), frequency_hz, &foreign)))
     })
     .await
 }
@@ -375,6 +377,102 @@ impl PositionFeature {
             data,
         }
     }
+}
+
+/// Writes the FeatureCollection of `records` as serde_json writes a
+/// [`LazyFeatureCollection`](super::geojson::LazyFeatureCollection) of their [`PositionFeature`]s with `foreign`
+/// members, byte for byte, but with each feature's keys and punctuation
+/// copied as the constants they are: serde's key escaping and token writes
+/// cost the overhead answer, whose features have twice the fields, more
+/// than its look angles and sorting together.
+fn write_positions<'a>(
+    out: &mut dyn Write,
+    records: impl Iterator<Item = PositionRecord<'a>>,
+    frequency_hz: Option<f64>,
+    foreign: &JsonObject,
+) -> std::io::Result<()> {
+    let mut json = Vec::with_capacity(2 * ENCODE_BUFFER_BYTES);
+    json.extend_from_slice(br#"{"type":"FeatureCollection","features":["#);
+    for (at, record) in records.enumerate() {
+        if at > 0 {
+            json.push(b',');
+        }
+        push_feature(&mut json, record, frequency_hz);
+        if json.len() >= ENCODE_BUFFER_BYTES {
+            out.write_all(&json)?;
+            json.clear();
+        }
+    }
+    json.push(b']');
+    for (key, value) in foreign {
+        json.push(b',');
+        push_json(&mut json, key);
+        json.push(b':');
+        push_json(&mut json, value);
+    }
+    json.push(b'}');
+    out.write_all(&json)
+}
+
+/// Appends what serde_json writes of `PositionFeature::new(record, frequency_hz)`.
+fn push_feature(json: &mut Vec<u8>, record: PositionRecord<'_>, frequency_hz: Option<f64>) {
+    let (position, seen) = match record {
+        PositionRecord::Position(position) => (position, None),
+        PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),
+    };
+    let Geodetic { lat_deg, lon_deg, alt_km } = position.subpoint;
+    json.extend_from_slice(br#"{"type":"Feature","geometry":{"type":"Point","coordinates":["#);
+    push_number(json, lon_deg);
+    json.push(b',');
+    push_number(json, lat_deg);
+    json.extend_from_slice(br#"]},"properties":{"index":"#);
+    json.extend_from_slice(itoa::Buffer::new().format(position.index).as_bytes());
+    json.extend_from_slice(br#","name":"#);
+    push_json(json, &position.name);
+    json.extend_from_slice(br#","norad_id":"#);
+    json.extend_from_slice(itoa::Buffer::new().format(position.norad_id).as_bytes());
+    push_field(json, br#","alt_km":"#, alt_km);
+    if let Some(seen) = seen {
+        let look = &seen.look;
+        push_field(json, br#","azimuth_deg":"#, look.azimuth_deg);
+        push_field(json, br#","elevation_deg":"#, look.elevation_deg);
+        push_field(json, br#","range_km":"#, look.range_km);
+        push_field(json, br#","range_rate_km_s":"#, look.range_rate_km_s);
+        push_field(json, br#","sunlit_fraction":"#, seen.sunlit_fraction);
+        json.extend_from_slice(br#","illumination":""#);
+        json.extend_from_slice(illumination_name(Illumination::of(seen.sunlit_fraction)).as_bytes());
+        json.push(b'"');
+        if let Some(frequency_hz) = frequency_hz {
+            let doppler = Doppler::new(frequency_hz, look.range_rate_km_s);
+            push_field(json, br#","doppler_factor":"#, doppler.factor);
+            push_field(json, br#","doppler_shift_hz":"#, doppler.shift_hz);
+            push_field(json, br#","received_frequency_hz":"#, doppler.received_frequency_hz);
+            push_field(json, br#","uplink_frequency_hz":"#, doppler.uplink_frequency_hz);
+        }
+    }
+    json.extend_from_slice(b"}}");
+}
+
+/// Appends `key` (its comma, quotes and colon included) and `value`.
+fn push_field(json: &mut Vec<u8>, key: &[u8], value: f64) {
+    json.extend_from_slice(key);
+    push_number(json, value);
+}
+
+/// Appends `value` as serde_json does: the shortest text that reads back as
+/// the same `f64` ([`zmij`]), `null` for one that is not finite.
+fn push_number(json: &mut Vec<u8>, value: f64) {
+    if value.is_finite() {
+        json.extend_from_slice(zmij::Buffer::new().format_finite(value).as_bytes());
+    } else {
+        json.extend_from_slice(b"null");
+    }
+}
+
+/// Appends `value` as serde_json writes it (strings escaped).
+fn push_json(json: &mut Vec<u8>, value: &impl Serialize) {
+    // A string, a name or a JSON value goes into a Vec without an error.
+    let _ = serde_json::to_writer(json, value);
 }
 
 catalog_request! {
@@ -614,4 +712,105 @@ pub async fn compute_catalog_passes(
 /// The routes of these resources.
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(compute_positions)).routes(routes!(compute_catalog_passes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::geojson::LazyFeatureCollection;
+    use crate::catalog::{CatalogOptions, CatalogSighting};
+    use crate::elements::parse_catalog;
+    use crate::frames::{Earth, LookAngles};
+    use crate::propagate::{Model, Opsmode};
+    use crate::work::Cancel;
+
+    /// The hand-written collection and serde_json's of the same features,
+    /// with the same foreign members.
+    fn both_ways(records: &[PositionRecord<'_>], frequency_hz: Option<f64>) -> (String, String) {
+        let mut foreign = JsonObject::new();
+        foreign.insert("time".into(), json!("2023-07-05T12:00:00Z"));
+        foreign.insert("count".into(), json!(records.len()));
+        foreign.insert("errors".into(), json!([{"index": 7, "line": 22, "error": "decayed \"early\""}]));
+        let mut written = Vec::new();
+        write_positions(&mut written, records.iter().copied(), frequency_hz, &foreign).unwrap();
+        let features = records.iter().map(|&record| PositionFeature::new(record, frequency_hz));
+        let serialized = serde_json::to_string(&LazyFeatureCollection::new(features, foreign)).unwrap();
+        (String::from_utf8(written).unwrap(), serialized)
+    }
+
+    /// Every set of the catalog fixture's first thousand, where it is and as
+    /// Porto Alegre sees it, with and without a frequency.
+    #[test]
+    fn the_written_positions_are_what_serde_json_writes_of_the_catalog() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+        let text = std::fs::read_to_string(path).unwrap();
+        let lines: Vec<&str> = text.lines().take(3_000).collect();
+        let entries = parse_catalog(&lines.join("\n"), true);
+        let options = CatalogOptions {
+            model: Model::Sgp4,
+            opsmode: Opsmode::Afspc,
+            max_days_from_epoch: 3650.0,
+            cancel: Cancel::new(),
+        };
+        let catalog = Catalog::new(&entries, &options);
+        let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
+        let positions = catalog.positions(time, Earth::Wgs84).unwrap();
+        let records: Vec<_> = positions.iter().filter_map(|p| p.as_ref().ok().map(PositionRecord::Position)).collect();
+        assert_eq!(records.len(), 1_000);
+        let (written, serialized) = both_ways(&records, None);
+        assert_eq!(written, serialized);
+        let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let overhead = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();
+        let records: Vec<_> = overhead.sightings().map(PositionRecord::Sighting).collect();
+        assert_eq!(records.len(), 1_000);
+        for frequency_hz in [None, Some(437.8e6)] {
+            let (written, serialized) = both_ways(&records, frequency_hz);
+            assert_eq!(written, serialized, "{frequency_hz:?}");
+        }
+        assert_eq!(both_ways(&[], None).0, both_ways(&[], None).1);
+    }
+
+    /// Names that need escaping or have none, numbers that are not finite or
+    /// at the ends of the range, and every illumination state.
+    #[test]
+    fn the_written_positions_escape_names_and_write_what_is_not_finite_as_null() {
+        let position = |index: usize, name: Option<&str>, subpoint: Geodetic| CatalogPosition {
+            index,
+            name: name.map(str::to_owned),
+            norad_id: 100_000_000 + index as u64,
+            subpoint,
+        };
+        let here = Geodetic { lat_deg: -30.0346, lon_deg: -51.2177, alt_km: 1e-7 };
+        let nowhere = Geodetic { lat_deg: f64::NAN, lon_deg: f64::INFINITY, alt_km: f64::NEG_INFINITY };
+        let positions = [
+            position(0, Some("say \"hi\"\\ \u{1}\n\t\u{7f} é 🛰"), here),
+            position(1, None, nowhere),
+            position(usize::MAX, Some(""), Geodetic { lat_deg: -0.0, lon_deg: f64::MIN_POSITIVE, alt_km: 1e300 }),
+        ];
+        let look =
+            LookAngles { azimuth_deg: 359.999_999_999, elevation_deg: -0.0, range_km: 1e-300, range_rate_km_s: -7.5 };
+        let sightings: Vec<_> = positions
+            .iter()
+            .zip([1.0, 0.5, 0.0])
+            .map(|(position, sunlit_fraction)| CatalogSighting { position: position.clone(), look, sunlit_fraction })
+            .chain([CatalogSighting {
+                position: position(3, Some("LOST"), nowhere),
+                look: LookAngles {
+                    azimuth_deg: f64::NAN,
+                    elevation_deg: f64::NAN,
+                    range_km: f64::NAN,
+                    range_rate_km_s: f64::NAN,
+                },
+                sunlit_fraction: f64::NAN,
+            }])
+            .collect();
+        let records: Vec<_> = positions.iter().map(PositionRecord::Position).collect();
+        let (written, serialized) = both_ways(&records, None);
+        assert_eq!(written, serialized);
+        let records: Vec<_> = sightings.iter().map(PositionRecord::Sighting).collect();
+        for frequency_hz in [None, Some(1e9), Some(f64::MAX)] {
+            let (written, serialized) = both_ways(&records, frequency_hz);
+            assert_eq!(written, serialized, "{frequency_hz:?}");
+        }
+    }
 }

@@ -42,7 +42,7 @@ use crate::work::{Cancel, Work};
 /// Bytes of an answer handed to the connection at a time.
 pub const CHUNK_BYTES: usize = 64 * 1024;
 /// Bytes a JSON answer is encoded into before they go to its chunks.
-const ENCODE_BUFFER_BYTES: usize = 8 * 1024;
+pub const ENCODE_BUFFER_BYTES: usize = 8 * 1024;
 /// Chunks an answer may have waiting for its client.
 pub const CHANNEL_CHUNKS: usize = 4;
 /// Working memory every request is charged for besides its own estimate, bytes:
@@ -213,6 +213,12 @@ impl Encoded {
     /// `value` as GeoJSON (`application/geo+json`).
     pub fn geojson<T: Serialize + Send + 'static>(value: T) -> Self {
         Self::with(super::geojson::GEO_JSON, value)
+    }
+
+    /// GeoJSON that `encode` writes itself, for an answer whose serde tokens
+    /// would cost more than the work behind it.
+    pub fn geojson_written(encode: impl FnOnce(&mut dyn Write) -> std::io::Result<()> + Send + 'static) -> Self {
+        Self { head: Meta { content_type: super::geojson::GEO_JSON, disposition: None }, encode: Box::new(encode) }
     }
 
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
