@@ -105,11 +105,14 @@ fn request(tle: &str, rounds: usize) {
         times.sort_by(f64::total_cmp);
         times[times.len() / 2]
     };
-    let (plain, seen) = (median(&mut plain), median(&mut seen));
+    let (plain, seen) = ((median(&mut plain), plain[0]), (median(&mut seen), seen[0]));
     println!(
-        "median of {rounds}: positions {:.2} ms, with an observer {:.2} ms ({:.3}×)",
-        plain * 1e3,
-        seen * 1e3,
-        seen / plain
+        "median of {rounds}: positions {:.2} ms, with an observer {:.2} ms ({:.3}×); least: {:.2} ms, {:.2} ms ({:.3}×)",
+        plain.0 * 1e3,
+        seen.0 * 1e3,
+        seen.0 / plain.0,
+        plain.1 * 1e3,
+        seen.1 * 1e3,
+        seen.1 / plain.1
     );
 }

@@ -6,13 +6,14 @@ use std::io::Write;
 use axum::extract::State;
 use axum::response::Response;
 use geojson::JsonObject;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
-use super::compute::{ENCODE_BUFFER_BYTES, Encoded, LazySeq, Pool, compute};
+use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
 use super::error::{ApiError, ApiJson, InputError};
@@ -34,6 +35,7 @@ use crate::passes::Lighting;
 use crate::shadow::Illumination;
 use crate::sky::SunTrack;
 use crate::time::Instant;
+use crate::work::Cancel;
 
 /// Working memory per set of a catalog, bytes: its text, parsed set and propagator.
 const CATALOG_SET_BYTES: u64 = 4 * 1024;
@@ -180,9 +182,21 @@ pub async fn compute_positions(
         let entries = source.entries(job.limits())?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
+        // The JSON answer is held whole ([`features_json`]): each feature, and
+        // its name escaped, at most 6 bytes a character.
+        let answer_bytes: u64 = match request.format {
+            PositionsFormat::Json => entries
+                .iter()
+                .map(|entry| {
+                    let name = entry.result.as_ref().ok().and_then(|set| set.name()).map_or(0, str::len);
+                    FEATURE_JSON_BYTES + 6 * name as u64
+                })
+                .sum(),
+            PositionsFormat::Csv | PositionsFormat::Kml => 0,
+        };
         job.admit(
             catalog.positions_work(time),
-            catalog.len() as u64 * CATALOG_SET_BYTES,
+            catalog.len() as u64 * CATALOG_SET_BYTES + answer_bytes,
             source.pointer(),
             "split the catalog, or ask for a time nearer its epochs",
         )?;
@@ -209,8 +223,6 @@ pub async fn compute_positions(
                 csv::positions(out, columns, found.records(), &errors)
             }));
         }
-        // The features are made as the answer is written, each from its
-        // position where the catalog's propagation left it.
         let count = found.records().count();
         let frequency_hz = request.frequency_hz;
         let mut foreign = JsonObject::new();
@@ -223,7 +235,8 @@ pub async fn compute_positions(
                 kml::positions(out, &format!("positions at {time}"), time, &foreign, marks)
             }));
         }
-        Ok(Encoded::geojson_written(move |out| write_positions(out, found.records(), frequency_hz, &foreign)))
+        let pieces = features_json(found.places(), |place| found.record(place), frequency_hz, &job.cancel());
+        Ok(Encoded::geojson_written(move |out| write_positions(out, &pieces, &foreign)))
     })
     .await
 }
@@ -379,31 +392,59 @@ impl PositionFeature {
     }
 }
 
-/// Writes the FeatureCollection of `records` as serde_json writes a
-/// [`LazyFeatureCollection`](super::geojson::LazyFeatureCollection) of their [`PositionFeature`]s with `foreign`
-/// members, byte for byte, but with each feature's keys and punctuation
-/// copied as the constants they are: serde's key escaping and token writes
-/// cost the overhead answer, whose features have twice the fields, more
-/// than its look angles and sorting together.
-fn write_positions<'a>(
-    out: &mut dyn Write,
-    records: impl Iterator<Item = PositionRecord<'a>>,
+/// Features of a positions answer one catalog thread writes at a time:
+/// pieces of 25–50 KB, 64 for the whole catalog.
+const FEATURES_PER_PIECE: usize = 128;
+
+/// An upper bound on a position feature's JSON but for its name's: the keys,
+/// two integers and thirteen numbers of at most 24 characters come to 700.
+const FEATURE_JSON_BYTES: u64 = 1024;
+
+/// The JSON of the features of `record(0..places)` (those that have one), on
+/// the catalog's threads, each piece [`FEATURES_PER_PIECE`] places of the
+/// answer, each feature preceded by a comma; none once `cancel` is raised.
+///
+/// Each feature is what serde_json writes of its [`PositionFeature`] but
+/// with the keys and punctuation copied as the constants they are: serde's
+/// key escaping and token writes, on the one thread that writes the answer,
+/// cost the overhead answer (twice the fields) more than its look angles.
+fn features_json<'a>(
+    places: usize,
+    record: impl Fn(usize) -> Option<PositionRecord<'a>> + Sync,
     frequency_hz: Option<f64>,
-    foreign: &JsonObject,
-) -> std::io::Result<()> {
-    let mut json = Vec::with_capacity(2 * ENCODE_BUFFER_BYTES);
-    json.extend_from_slice(br#"{"type":"FeatureCollection","features":["#);
-    for (at, record) in records.enumerate() {
-        if at > 0 {
-            json.push(b',');
-        }
-        push_feature(&mut json, record, frequency_hz);
-        if json.len() >= ENCODE_BUFFER_BYTES {
-            out.write_all(&json)?;
-            json.clear();
-        }
+    cancel: &Cancel,
+) -> Vec<Vec<u8>> {
+    (0..places.div_ceil(FEATURES_PER_PIECE))
+        .into_par_iter()
+        .map(|piece| {
+            if cancel.is_cancelled() {
+                return Vec::new();
+            }
+            let mut json = Vec::with_capacity(FEATURES_PER_PIECE * 512);
+            for place in piece * FEATURES_PER_PIECE..places.min((piece + 1) * FEATURES_PER_PIECE) {
+                if let Some(record) = record(place) {
+                    json.push(b',');
+                    push_feature(&mut json, record, frequency_hz);
+                }
+            }
+            json
+        })
+        .collect()
+}
+
+/// Writes the FeatureCollection of the features in `pieces`
+/// ([`features_json`]) with `foreign` members, as serde_json writes a
+/// [`LazyFeatureCollection`](super::geojson::LazyFeatureCollection) of them.
+fn write_positions(out: &mut dyn Write, pieces: &[Vec<u8>], foreign: &JsonObject) -> std::io::Result<()> {
+    out.write_all(br#"{"type":"FeatureCollection","features":["#)?;
+    let mut pieces = pieces.iter().filter(|piece| !piece.is_empty());
+    if let Some(first) = pieces.next() {
+        out.write_all(&first[1..])?;
     }
-    json.push(b']');
+    for piece in pieces {
+        out.write_all(piece)?;
+    }
+    let mut json = vec![b']'];
     for (key, value) in foreign {
         json.push(b',');
         push_json(&mut json, key);
@@ -722,18 +763,24 @@ mod tests {
     use crate::elements::parse_catalog;
     use crate::frames::{Earth, LookAngles};
     use crate::propagate::{Model, Opsmode};
-    use crate::work::Cancel;
 
     /// The hand-written collection and serde_json's of the same features,
     /// with the same foreign members.
     fn both_ways(records: &[PositionRecord<'_>], frequency_hz: Option<f64>) -> (String, String) {
+        let places: Vec<_> = records.iter().copied().map(Some).collect();
+        with_failures(&places, frequency_hz)
+    }
+
+    /// [`both_ways`] of places some of which, failures, have no feature.
+    fn with_failures(places: &[Option<PositionRecord<'_>>], frequency_hz: Option<f64>) -> (String, String) {
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!("2023-07-05T12:00:00Z"));
-        foreign.insert("count".into(), json!(records.len()));
+        foreign.insert("count".into(), json!(places.len()));
         foreign.insert("errors".into(), json!([{"index": 7, "line": 22, "error": "decayed \"early\""}]));
+        let pieces = features_json(places.len(), |place| places[place], frequency_hz, &Cancel::new());
         let mut written = Vec::new();
-        write_positions(&mut written, records.iter().copied(), frequency_hz, &foreign).unwrap();
-        let features = records.iter().map(|&record| PositionFeature::new(record, frequency_hz));
+        write_positions(&mut written, &pieces, &foreign).unwrap();
+        let features = places.iter().flatten().map(|&record| PositionFeature::new(record, frequency_hz));
         let serialized = serde_json::to_string(&LazyFeatureCollection::new(features, foreign)).unwrap();
         (String::from_utf8(written).unwrap(), serialized)
     }
@@ -812,5 +859,29 @@ mod tests {
             let (written, serialized) = both_ways(&records, frequency_hz);
             assert_eq!(written, serialized, "{frequency_hz:?}");
         }
+        // Failed sets: a whole first piece of them, and some further on.
+        let places: Vec<_> = (0..3 * FEATURES_PER_PIECE)
+            .map(|place| (place >= FEATURES_PER_PIECE && place % 5 != 0).then(|| records[place % records.len()]))
+            .collect();
+        let (written, serialized) = with_failures(&places, Some(437.8e6));
+        assert_eq!(written, serialized);
+        assert!(written.contains(r#""features":[{"type":"Feature""#), "{}", &written[..200]);
+        let none = vec![None; 2 * FEATURES_PER_PIECE + 1];
+        assert_eq!(with_failures(&none, None).0, with_failures(&none, None).1);
+    }
+
+    /// Once the request is abandoned no feature is written.
+    #[test]
+    fn abandoned_positions_write_no_feature() {
+        let cancel = Cancel::new();
+        cancel.cancel();
+        let position = CatalogPosition {
+            index: 0,
+            name: None,
+            norad_id: 25544,
+            subpoint: Geodetic { lat_deg: 0.0, lon_deg: 0.0, alt_km: 400.0 },
+        };
+        let pieces = features_json(1_000, |_| Some(PositionRecord::Position(&position)), None, &cancel);
+        assert!(pieces.iter().all(Vec::is_empty));
     }
 }

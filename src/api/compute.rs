@@ -42,7 +42,7 @@ use crate::work::{Cancel, Work};
 /// Bytes of an answer handed to the connection at a time.
 pub const CHUNK_BYTES: usize = 64 * 1024;
 /// Bytes a JSON answer is encoded into before they go to its chunks.
-pub const ENCODE_BUFFER_BYTES: usize = 8 * 1024;
+const ENCODE_BUFFER_BYTES: usize = 8 * 1024;
 /// Chunks an answer may have waiting for its client.
 pub const CHANNEL_CHUNKS: usize = 4;
 /// Working memory every request is charged for besides its own estimate, bytes:
