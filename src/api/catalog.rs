@@ -182,8 +182,8 @@ pub async fn compute_positions(
         let entries = source.entries(job.limits())?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
-        // The JSON answer is held whole ([`features_json`]): each feature, and
-        // its name escaped, at most 6 bytes a character.
+        // The JSON answer is held whole (features_json): each feature, and
+        // its name escaped, at most six bytes for each of its bytes.
         let answer_bytes: u64 = match request.format {
             PositionsFormat::Json => entries
                 .iter()
