@@ -43,7 +43,7 @@ use satrack::ephemeris::{ephemeris, lighting, point, point_from_state};
 use satrack::frames::{Earth, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::passes::{Lighting, passes, track, track_times};
-use satrack::propagate::{Model, Opsmode, Propagator};
+use satrack::propagate::{Model, Propagator};
 use satrack::sky::SunTrack;
 use satrack::time::{Instant, time_grid};
 use satrack::work::Cancel;
@@ -188,12 +188,6 @@ fn catalog_entries() -> Vec<satrack::elements::CatalogEntry> {
     parse_catalog(&std::fs::read_to_string(path).unwrap(), true)
 }
 
-/// How the catalog benches propagate: SGP4 as AFSPC runs it, no span limit
-/// that the fixture's sets reach.
-fn catalog_options() -> CatalogOptions {
-    CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() }
-}
-
 /// Every pass of the real catalog over Porto Alegre at 0° for the day after it
 /// was fetched.
 fn catalog_passes_24h(c: &mut Criterion) {
@@ -201,7 +195,7 @@ fn catalog_passes_24h(c: &mut Criterion) {
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let stop = start.checked_add_seconds(86_400.0).unwrap();
-    let options = catalog_options();
+    let options = CatalogOptions::default();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_passes_24h");
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
@@ -222,7 +216,7 @@ fn catalog_passes_12h(c: &mut Criterion) {
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-04T21:00:00Z").unwrap();
     let stop = start.checked_add_seconds(43_200.0).unwrap();
-    let options = catalog_options();
+    let options = CatalogOptions::default();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_passes_12h");
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
@@ -249,7 +243,7 @@ fn catalog_overhead(c: &mut Criterion) {
     let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
-    let options = catalog_options();
+    let options = CatalogOptions::default();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_overhead");
     group.sample_size(20).measurement_time(std::time::Duration::from_secs(4));

@@ -18,9 +18,7 @@ use tower::ServiceExt;
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::parse_catalog;
 use satrack::frames::{Earth, Site};
-use satrack::propagate::{Model, Opsmode};
 use satrack::time::Instant;
-use satrack::work::Cancel;
 
 const TIME: &str = "2023-07-05T12:00:00Z";
 const PORTO_ALEGRE: (f64, f64, f64) = (-30.0346, -51.2177, 10.0);
@@ -49,13 +47,7 @@ fn time_of(mut run: impl FnMut()) -> f64 {
 
 fn library(tle: &str, rounds: usize) {
     let entries = parse_catalog(tle, true);
-    let options = CatalogOptions {
-        model: Model::Sgp4,
-        opsmode: Opsmode::Afspc,
-        max_days_from_epoch: 3650.0,
-        cancel: Cancel::new(),
-    };
-    let catalog = Catalog::new(&entries, &options);
+    let catalog = Catalog::new(&entries, &CatalogOptions::default());
     let (lat_deg, lon_deg, alt_m) = PORTO_ALEGRE;
     let site = Site::new(Earth::Wgs84, lat_deg, lon_deg, alt_m);
     let time = Instant::parse_rfc3339(TIME).expect("a time");

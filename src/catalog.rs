@@ -104,6 +104,14 @@ pub struct CatalogOptions {
     pub cancel: Cancel,
 }
 
+impl Default for CatalogOptions {
+    /// The service's defaults: SGP4 in AFSPC mode, up to ten years (3,650
+    /// days) from each epoch, with a token of its own.
+    fn default() -> Self {
+        Self { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() }
+    }
+}
+
 /// A catalog ready to propagate: each entry's set (borrowed) and propagator, or why it has
 /// none. Made once, it is estimated ([`Catalog::positions_work`],
 /// [`Catalog::passes_work`]) and then propagated without building anything again.
@@ -234,12 +242,11 @@ impl<'a> Catalog<'a> {
     /// # Example
     /// ```
     /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
-    /// use satrack::{propagate::{Model, Opsmode}, time::Instant, work::Cancel};
+    /// use satrack::time::Instant;
     /// let entries = parse_catalog("ISS (ZARYA)\n\
     ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
     ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
-    /// let options = CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() };
-    /// let catalog = Catalog::new(&entries, &options);
+    /// let catalog = Catalog::new(&entries, &CatalogOptions::default());
     /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     /// let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z")?;
     /// let all = catalog.overhead(time, Earth::Wgs84, &site, None)?;
@@ -298,12 +305,10 @@ impl<'a> Catalog<'a> {
     /// # Example
     /// ```
     /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
-    /// use satrack::{propagate::{Model, Opsmode}, work::Cancel};
     /// let entries = parse_catalog("ISS (ZARYA)\n\
     ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
     ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
-    /// let options = CatalogOptions { model: Model::Sgp4, opsmode: Opsmode::Afspc, max_days_from_epoch: 3650.0, cancel: Cancel::new() };
-    /// let catalog = Catalog::new(&entries, &options);
+    /// let catalog = Catalog::new(&entries, &CatalogOptions::default());
     /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     /// let start = entries[0].result.as_ref().unwrap().epoch;
     /// let stop = start.checked_add_seconds(86_400.0).unwrap();
@@ -463,7 +468,6 @@ pub struct CatalogPasses {
 mod tests {
     use super::*;
     use crate::elements::parse_catalog;
-    use crate::propagate::{Model, Opsmode};
 
     /// Equal elevations (the same set three times) keep catalog order, and
     /// elevations a hair apart inside one 1/360° band, or either side of a
@@ -475,13 +479,7 @@ mod tests {
         let gps = "1 41019U 15062A   23185.34937224 -.00000035  00000+0  00000+0 0  9999\n\
                    2 41019  56.1073  72.7422 0087088 221.4946 137.8968  2.00562186 56195\n";
         let entries = parse_catalog(&[gps, iss, gps, iss, iss].concat(), true);
-        let options = CatalogOptions {
-            model: Model::Sgp4,
-            opsmode: Opsmode::Afspc,
-            max_days_from_epoch: 3650.0,
-            cancel: Cancel::new(),
-        };
-        let catalog = Catalog::new(&entries, &options);
+        let catalog = Catalog::new(&entries, &CatalogOptions::default());
         let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
         let found = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();

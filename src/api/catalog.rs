@@ -762,7 +762,6 @@ mod tests {
     use crate::catalog::{CatalogOptions, CatalogSighting};
     use crate::elements::parse_catalog;
     use crate::frames::{Earth, LookAngles};
-    use crate::propagate::{Model, Opsmode};
 
     /// The hand-written collection and serde_json's of the same features,
     /// with the same foreign members.
@@ -793,13 +792,7 @@ mod tests {
         let text = std::fs::read_to_string(path).unwrap();
         let lines: Vec<&str> = text.lines().take(3_000).collect();
         let entries = parse_catalog(&lines.join("\n"), true);
-        let options = CatalogOptions {
-            model: Model::Sgp4,
-            opsmode: Opsmode::Afspc,
-            max_days_from_epoch: 3650.0,
-            cancel: Cancel::new(),
-        };
-        let catalog = Catalog::new(&entries, &options);
+        let catalog = Catalog::new(&entries, &CatalogOptions::default());
         let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
         let positions = catalog.positions(time, Earth::Wgs84).unwrap();
         let records: Vec<_> = positions.iter().filter_map(|p| p.as_ref().ok().map(PositionRecord::Position)).collect();
@@ -824,7 +817,7 @@ mod tests {
         let position = |index: usize, name: Option<&str>, subpoint: Geodetic| CatalogPosition {
             index,
             name: name.map(str::to_owned),
-            norad_id: 100_000_000 + index as u64,
+            norad_id: u64::MAX - index as u64,
             subpoint,
         };
         let here = Geodetic { lat_deg: -30.0346, lon_deg: -51.2177, alt_km: 1e-7 };
