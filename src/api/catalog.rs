@@ -396,8 +396,9 @@ impl PositionFeature {
 /// pieces of 25–50 KB, 64 for the whole catalog.
 const FEATURES_PER_PIECE: usize = 128;
 
-/// An upper bound on a position feature's JSON but for its name's: the keys,
-/// two integers and thirteen numbers of at most 24 characters come to 700.
+/// An upper bound on a position feature's JSON but for its name's: its keys,
+/// two integers of at most 20 characters and twelve numbers of at most 24
+/// come to 643 bytes.
 const FEATURE_JSON_BYTES: u64 = 1024;
 
 /// The JSON of the features of `record(0..places)` (those that have one), on
@@ -861,6 +862,33 @@ mod tests {
         assert!(written.contains(r#""features":[{"type":"Feature""#), "{}", &written[..200]);
         let none = vec![None; 2 * FEATURES_PER_PIECE + 1];
         assert_eq!(with_failures(&none, None).0, with_failures(&none, None).1);
+    }
+
+    /// The memory admitted for a feature holds the longest there is: every
+    /// number as long as an `f64` prints, the integers at their largest.
+    #[test]
+    fn the_longest_feature_is_within_its_bound() {
+        let longest = -1.234_567_890_123_456_7e-300;
+        assert_eq!(zmij::Buffer::new().format_finite(longest).len(), 24);
+        let seen = CatalogSighting {
+            position: CatalogPosition {
+                index: usize::MAX,
+                name: None,
+                norad_id: u64::MAX,
+                subpoint: Geodetic { lat_deg: longest, lon_deg: longest, alt_km: longest },
+            },
+            look: LookAngles {
+                azimuth_deg: longest,
+                elevation_deg: longest,
+                range_km: longest,
+                range_rate_km_s: longest,
+            },
+            sunlit_fraction: longest,
+        };
+        let mut json = vec![b','];
+        push_feature(&mut json, PositionRecord::Sighting(&seen), Some(longest));
+        assert!(json.len() as u64 <= FEATURE_JSON_BYTES, "{}", json.len());
+        assert!(json.len() > 600, "{}", String::from_utf8_lossy(&json));
     }
 
     /// Once the request is abandoned no feature is written.
