@@ -2,7 +2,8 @@
 //! whose speed drifts within a criterion run (the README's figures): the
 //! whole catalog's positions against what a station sees of it, as library
 //! calls (the best of `rounds` rounds of five) and as `POST /v1/positions`
-//! requests answered by the router in this process (the median of `rounds`).
+//! requests answered by the router in this process (the median and the
+//! least of `rounds`).
 //!
 //! `cargo run --release --example overhead_ratio -- library|request [rounds]`;
 //! `RAYON_NUM_THREADS=1` puts the library calls on one thread.
@@ -93,11 +94,12 @@ fn request(tle: &str, rounds: usize) {
         plain.push(answer(&positions));
         seen.push(answer(&overhead));
     }
-    let median = |times: &mut Vec<f64>| {
+    // The median and the least.
+    let summary = |mut times: Vec<f64>| {
         times.sort_by(f64::total_cmp);
-        times[times.len() / 2]
+        (times[times.len() / 2], times[0])
     };
-    let (plain, seen) = ((median(&mut plain), plain[0]), (median(&mut seen), seen[0]));
+    let (plain, seen) = (summary(plain), summary(seen));
     println!(
         "median of {rounds}: positions {:.2} ms, with an observer {:.2} ms ({:.3}×); least: {:.2} ms, {:.2} ms ({:.3}×)",
         plain.0 * 1e3,

@@ -27,9 +27,10 @@ use super::stations::{CheckedStation, Station, check_stations};
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::config::Limits;
 use crate::doppler::Doppler;
+use crate::elements::CatalogEntry;
 use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
-use crate::formats::illumination_name;
 use crate::formats::kml::{self, Mark};
+use crate::formats::{illumination_name, push_f64};
 use crate::frames::{Geodetic, Site};
 use crate::passes::Lighting;
 use crate::shadow::Illumination;
@@ -182,16 +183,9 @@ pub async fn compute_positions(
         let entries = source.entries(job.limits())?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
-        // The JSON answer is held whole (features_json): each feature, and
-        // its name escaped, at most six bytes for each of its bytes.
-        let answer_bytes: u64 = match request.format {
-            PositionsFormat::Json => entries
-                .iter()
-                .map(|entry| {
-                    let name = entry.result.as_ref().ok().and_then(|set| set.name()).map_or(0, str::len);
-                    FEATURE_JSON_BYTES + 6 * name as u64
-                })
-                .sum(),
+        // The JSON answer is held whole (features_json); the others stream.
+        let answer_bytes = match request.format {
+            PositionsFormat::Json => features_json_bytes(&entries),
             PositionsFormat::Csv | PositionsFormat::Kml => 0,
         };
         job.admit(
@@ -351,10 +345,7 @@ impl PositionFeature {
     /// The feature of a satellite where it is, or as a station sees it, with
     /// the Doppler of a link at `frequency_hz`.
     fn new(record: PositionRecord<'_>, frequency_hz: Option<f64>) -> Self {
-        let (position, seen) = match record {
-            PositionRecord::Position(position) => (position, None),
-            PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),
-        };
+        let (position, seen) = record.parts();
         let look = seen.map(|s| s.look);
         let Geodetic { lat_deg, lon_deg, alt_km } = position.subpoint;
         Self {
@@ -400,6 +391,13 @@ const FEATURES_PER_PIECE: usize = 128;
 /// two integers of at most 20 characters and twelve numbers of at most 24
 /// come to 643 bytes.
 const FEATURE_JSON_BYTES: u64 = 1024;
+
+/// At most the bytes [`features_json`] writes of `entries`: each feature's,
+/// and its name escaped, at most six bytes for each of its bytes.
+fn features_json_bytes(entries: &[CatalogEntry]) -> u64 {
+    let name_bytes = |entry: &CatalogEntry| entry.result.as_ref().ok().and_then(|set| set.name()).map_or(0, str::len);
+    entries.iter().map(|entry| FEATURE_JSON_BYTES + 6 * name_bytes(entry) as u64).sum()
+}
 
 /// The JSON of the features of `record(0..places)` (those that have one), on
 /// the catalog's threads, each piece [`FEATURES_PER_PIECE`] places of the
@@ -458,10 +456,7 @@ fn write_positions(out: &mut dyn Write, pieces: &[Vec<u8>], foreign: &JsonObject
 
 /// Appends what serde_json writes of `PositionFeature::new(record, frequency_hz)`.
 fn push_feature(json: &mut Vec<u8>, record: PositionRecord<'_>, frequency_hz: Option<f64>) {
-    let (position, seen) = match record {
-        PositionRecord::Position(position) => (position, None),
-        PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),
-    };
+    let (position, seen) = record.parts();
     let Geodetic { lat_deg, lon_deg, alt_km } = position.subpoint;
     json.extend_from_slice(br#"{"type":"Feature","geometry":{"type":"Point","coordinates":["#);
     push_number(json, lon_deg);
@@ -501,11 +496,11 @@ fn push_field(json: &mut Vec<u8>, key: &[u8], value: f64) {
     push_number(json, value);
 }
 
-/// Appends `value` as serde_json does: the shortest text that reads back as
-/// the same `f64` ([`zmij`]), `null` for one that is not finite.
+/// Appends `value` as serde_json does: [`push_f64`]'s text, `null` for a
+/// value that is not finite.
 fn push_number(json: &mut Vec<u8>, value: f64) {
     if value.is_finite() {
-        json.extend_from_slice(zmij::Buffer::new().format_finite(value).as_bytes());
+        push_f64(json, value);
     } else {
         json.extend_from_slice(b"null");
     }

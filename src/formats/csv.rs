@@ -419,6 +419,16 @@ pub enum PositionRecord<'a> {
     Sighting(&'a CatalogSighting),
 }
 
+impl<'a> PositionRecord<'a> {
+    /// Where the satellite is, and how the station sees it if it is a sighting.
+    pub fn parts(self) -> (&'a CatalogPosition, Option<&'a CatalogSighting>) {
+        match self {
+            PositionRecord::Position(position) => (position, None),
+            PositionRecord::Sighting(seen) => (&seen.position, Some(seen)),
+        }
+    }
+}
+
 /// Writes a catalog's positions, one record per satellite in the order
 /// given, then one per failed set.
 ///
@@ -447,10 +457,7 @@ pub fn positions<'a>(
     let width = header.len();
     let mut csv = CsvWriter::new(out, &header)?;
     for record in records {
-        let (position, seen) = match record {
-            PositionRecord::Position(p) => (p, None),
-            PositionRecord::Sighting(s) => (&s.position, Some(s)),
-        };
+        let (position, seen) = record.parts();
         csv.integer(position.index as u64);
         csv.text(position.name.as_deref().unwrap_or_default());
         csv.integer(position.norad_id);
