@@ -140,3 +140,41 @@ async fn the_station_limit_is_configurable_and_documented() {
     assert_eq!(document["x-satrack-limits"]["max_stations"], 64);
     assert_eq!(document["components"]["schemas"]["PassesRequest"]["properties"]["observers"]["maxItems"], 64);
 }
+
+/// The work bound counts stations: each station adds its own search to the
+/// Sun's, which they share, and four are refused, at `/observers`, by a bound
+/// one station fits.
+#[tokio::test]
+async fn the_work_bound_counts_stations() {
+    let answer = |max_work: u64, body: Value| async move {
+        let app = satrack::api::app(&Config { max_work, ..Config::default() });
+        let request = Request::post("/v1/passes")
+            .header(header::CONTENT_TYPE, "application/json")
+            .body(Body::from(body.to_string()))
+            .unwrap();
+        let response = app.oneshot(request).await.unwrap();
+        let status = response.status();
+        let body = response.into_body().collect().await.unwrap().to_bytes();
+        (status, serde_json::from_slice::<Value>(&body).unwrap_or(Value::Null))
+    };
+    let refused = |(status, problem): (StatusCode, Value), pointer: &str| {
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+        assert_eq!(problem["errors"][0]["pointer"], pointer, "{problem}");
+        let message = problem["errors"][0]["message"].as_str().unwrap().to_owned();
+        let needs = message.split("needs about ").nth(1).and_then(|rest| rest.split(' ').next());
+        (needs.and_then(|n| n.parse::<u64>().ok()).unwrap_or_else(|| panic!("{message}")), message)
+    };
+    let one = request(json!({"observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}}));
+    let two = request(json!({"observers": stations().as_array().unwrap()[..2]}));
+    let four = request(json!({"observers": stations()}));
+    let (single, _) = refused(answer(1, one.clone()).await, "/duration_s");
+    let (pair, _) = refused(answer(1, two).await, "/observers");
+    let (all, message) = refused(answer(1, four.clone()).await, "/observers");
+    let (station, sun) = (pair - single, 2 * single - pair);
+    assert!(station > 10 * sun, "a station's search {station}, the Sun's {sun}");
+    assert_eq!(all, 4 * station + sun, "{message}");
+    assert!(message.contains("fewer stations"), "{message}");
+    assert_eq!(answer(single, one).await.0, StatusCode::OK);
+    refused(answer(single, four.clone()).await, "/observers");
+    assert_eq!(answer(all, four).await.0, StatusCode::OK);
+}
