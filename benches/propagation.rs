@@ -360,8 +360,8 @@ fn catalog_parse(c: &mut Criterion) {
     group.bench_function("tle", |b| b.iter(|| black_box(parse_catalog(black_box(&tle), true))));
     for encoding in ["xml", "kvn", "csv", "json"] {
         let text = fixture(&format!("omm/active-2023-07-04.{encoding}.gz"));
-        let omm =
-            if encoding == "json" { serde_json::from_str(&text).unwrap() } else { serde_json::Value::String(text) };
+        // The JSON text of a request's `omm`: the array, or a string holding the text.
+        let omm = if encoding == "json" { text } else { serde_json::Value::String(text).to_string() };
         group.bench_function(format!("omm_{encoding}"), |b| {
             b.iter(|| black_box(parse_omm_catalog(black_box(&omm)).unwrap()))
         });

@@ -17,8 +17,9 @@ pub enum LogFormat {
 /// What to do instead of serving.
 #[derive(Debug, Clone, PartialEq, Eq, Subcommand)]
 pub enum Command {
-    /// Ask the server at --bind for GET /healthz; exit 0 when it answers 200 (for
-    /// container health checks: the image has no curl).
+    /// Ask the server at --admin-bind (or --bind without one) for GET /healthz;
+    /// exit 0 when it answers 200 (for container health checks: the image has
+    /// no curl).
     Healthcheck,
 }
 
@@ -128,17 +129,34 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
     pub body_read_timeout_s: u64,
 
-    /// Memory the bodies of the requests in progress may take, MiB: a body is
-    /// admitted with its declared length (or --max-body-bytes when it has none
-    /// or is compressed) before it is read, and held until its request is
-    /// answered, as its parsed text lives as long as the work; past it the
-    /// request gets 503 and Retry-After. The default takes four bodies of the
-    /// largest size at once, and any number of small ones; with
-    /// --memory-budget-mib it bounds what requests hold (64 + 256 MiB, under
-    /// the 512 MiB the Deployment allows, with the process's own).
+    /// Memory the bodies of the requests in progress may take, MiB: a body's
+    /// memory is reserved as it arrives (once inflated, never at its declared
+    /// length), then the request parsed from it is charged as the body's size
+    /// while both exist, and held until the request is answered and its work
+    /// has stopped; past it the request gets 503 and Retry-After. The default
+    /// takes two bodies of the largest size at once as they are parsed, four
+    /// once parsed, and any number of small ones; with --memory-budget-mib it
+    /// bounds what requests hold (64 + 256 MiB, under the 512 MiB the
+    /// Deployment allows, with the process's own).
     #[arg(long, env = "SATRACK_BODY_MEMORY_MIB", default_value_t = 64,
           value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
     pub body_memory_mib: u64,
+
+    /// Least rate a request body must arrive at once it has had a second,
+    /// bytes a second as sent (compressed or not): what has arrived t seconds
+    /// after the head must be at least this × (t − 1). Slower is cut with 408,
+    /// so that a few clients trickling bodies cannot hold the connections and
+    /// the body memory. 0 turns it off (--body-read-timeout-s still applies).
+    #[arg(long, env = "SATRACK_MIN_BODY_RATE_BYTES_S", default_value_t = Limits::DEFAULT.min_body_rate_bytes_s,
+          value_parser = clap::value_parser!(u64).range(0..=1 << 30))]
+    pub min_body_rate_bytes_s: u64,
+
+    /// Address and port of the admin listener, which serves GET /healthz and
+    /// GET /metrics (and nothing else) outside the public port's connection
+    /// limit and timeouts, for probes and scrapes (e.g. 0.0.0.0:8081). None
+    /// by default; the public port serves both either way.
+    #[arg(long, env = "SATRACK_ADMIN_BIND")]
+    pub admin_bind: Option<SocketAddr>,
 
     /// Time a keep-alive connection may wait for its next request, seconds; then
     /// it is closed. Above the 60 s idle timeout of common load balancers, so
@@ -201,6 +219,7 @@ impl Config {
             memory_budget_mib: self.memory_budget_mib,
             max_days_from_epoch: self.max_days_from_epoch,
             request_timeout_s: self.request_timeout_s,
+            min_body_rate_bytes_s: self.min_body_rate_bytes_s,
         }
     }
 }
@@ -228,6 +247,9 @@ pub struct Limits {
     pub max_days_from_epoch: u64,
     /// Time a request may compute before it is stopped and answered 503, seconds.
     pub request_timeout_s: u64,
+    /// Least rate of a request body after its first second, bytes a second
+    /// as sent (408 below it); 0 for none.
+    pub min_body_rate_bytes_s: u64,
 }
 
 impl Limits {
@@ -243,6 +265,7 @@ impl Limits {
         memory_budget_mib: 256,
         max_days_from_epoch: 3_650,
         request_timeout_s: 30,
+        min_body_rate_bytes_s: 65_536,
     };
 }
 
@@ -253,12 +276,15 @@ impl Config {
     /// # Errors
     /// A message naming the bad value.
     pub fn validate(&self) -> Result<(), String> {
-        if self.max_body_bytes > self.body_memory_mib.saturating_mul(1024 * 1024) {
+        if self.max_body_bytes.saturating_mul(2) > self.body_memory_mib.saturating_mul(1024 * 1024) {
             return Err(format!(
-                "--max-body-bytes {} is more than --body-memory-mib {} MiB holds: a body that large could never be \
-                 admitted",
+                "--max-body-bytes {} is more than half of what --body-memory-mib {} MiB holds: a body that large \
+                 and the request parsed from it could never be held at once",
                 self.max_body_bytes, self.body_memory_mib
             ));
+        }
+        if self.admin_bind.is_some_and(|admin| admin == self.bind) {
+            return Err(format!("--admin-bind {} is the address of --bind", self.bind));
         }
         if self.cors_origins.iter().any(|o| o == "*") && self.cors_origins.len() > 1 {
             return Err("--cors-origins: '*' allows every origin and cannot be combined with others".into());

@@ -12,7 +12,7 @@ use tracing_subscriber::EnvFilter;
 fn main() -> std::process::ExitCode {
     let config = Config::parse();
     if config.command == Some(Command::Healthcheck) {
-        return healthcheck(config.bind);
+        return healthcheck(config.admin_bind.unwrap_or(config.bind));
     }
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
     match config.log_format {
@@ -50,7 +50,40 @@ async fn run(config: Config) -> std::process::ExitCode {
     };
     tracing::info!("satrack listening on http://{}", config.bind);
     let settings = serve::Settings::new(&config);
-    serve::serve(listener, satrack::api::app(&config), settings, shutdown_signal()).await;
+    let (stop, stopped) = tokio::sync::watch::channel(false);
+    let stopping = move || {
+        let mut stopped = stopped.clone();
+        async move { drop(stopped.wait_for(|stopped| *stopped).await) }
+    };
+    // Probes and scrapes on a listener of their own: its connections and
+    // timeouts are not the public port's, so a flood there cannot fail them.
+    let admin = match config.admin_bind {
+        None => None,
+        Some(address) => match tokio::net::TcpListener::bind(address).await {
+            Ok(admin) => {
+                tracing::info!("admin (/healthz, /metrics) listening on http://{address}");
+                let settings = serve::Settings { max_connections: satrack::api::ADMIN_CONNECTIONS, ..settings };
+                Some(tokio::spawn(serve::serve(admin, satrack::api::admin_app(), settings, stopping())))
+            }
+            Err(error) => {
+                tracing::error!("cannot listen on {address}: {error}");
+                return std::process::ExitCode::FAILURE;
+            }
+        },
+    };
+    let public = serve::serve(listener, satrack::api::app(&config), settings, stopping());
+    tokio::pin!(public);
+    tokio::select! {
+        () = &mut public => {}
+        () = shutdown_signal() => {
+            let _ = stop.send(true);
+            public.await;
+        }
+    }
+    let _ = stop.send(true);
+    if let Some(admin) = admin {
+        let _ = admin.await;
+    }
     tracing::info!("shut down cleanly");
     std::process::ExitCode::SUCCESS
 }

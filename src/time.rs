@@ -164,6 +164,10 @@ pub enum TimeError {
 }
 
 impl Instant {
+    /// The last instant there is: 2262-04-11T23:47:16.854775807Z, `i64::MAX`
+    /// nanoseconds after 1970.
+    pub const MAX: Instant = Instant { unix_nanos: i64::MAX };
+
     /// The instant `unix_nanos` nanoseconds after 1970-01-01T00:00:00Z.
     pub const fn from_unix_nanos(unix_nanos: i64) -> Self {
         Self { unix_nanos }
@@ -351,10 +355,11 @@ pub enum GridError {
         stop: Instant,
     },
     /// The grid has more samples than allowed.
-    #[error("{count} samples requested; the limit is {max}")]
+    #[error("{} samples requested; the limit is {max}", sample_count_text(*count))]
     TooManySamples {
-        /// Samples the grid would have (saturated).
-        count: u64,
+        /// Samples the grid would have (infinite for a step too small for
+        /// the count to be a number).
+        count: f64,
         /// The limit.
         max: usize,
     },
@@ -385,17 +390,25 @@ pub fn time_grid(start: Instant, stop: Instant, step_s: f64, max_samples: usize)
     }
     let span_ns = (i128::from(stop.unix_nanos) - i128::from(start.unix_nanos)) as f64;
     let step_ns = step_s * 1e9;
-    // A stop within 1 ns of a grid point counts as on the grid.
-    let intervals = ((span_ns + 1.0) / step_ns).floor();
+    // A stop within 1 ns of a grid point counts as on the grid (within half
+    // a step, for a step under 2 ns: a grid of no length is one sample).
+    let intervals = ((span_ns + step_ns.min(2.0) / 2.0) / step_ns).floor();
     if intervals + 1.0 > max_samples as f64 {
-        return Err(GridError::TooManySamples {
-            count: (intervals + 1.0).min(u64::MAX as f64) as u64,
-            max: max_samples,
-        });
+        return Err(GridError::TooManySamples { count: intervals + 1.0, max: max_samples });
     }
     Ok((0..=intervals as u64)
         .map(|k| Instant::from_unix_nanos(start.unix_nanos + (k as f64 * step_ns).round() as i64))
         .collect())
+}
+
+/// A number of samples as an error gives it: whole up to 10^15, past that
+/// as a power of ten.
+fn sample_count_text(count: f64) -> String {
+    match count {
+        c if c < 1e15 => format!("{c:.0}"),
+        c if c.is_finite() => format!("about {c:.1e}"),
+        _ => "more than 1e308".to_owned(),
+    }
 }
 
 /// 0.1 ms in nanoseconds: the resolution pass times are solved to and printed at.
@@ -426,7 +439,7 @@ impl FromStr for Instant {
 /// Cuts user text to a length that is safe to echo in an error message.
 pub(crate) fn shorten(text: &str) -> String {
     const MAX: usize = 40;
-    if text.chars().count() <= MAX {
+    if text.chars().nth(MAX).is_none() {
         text.to_owned()
     } else {
         let head: String = text.chars().take(MAX).collect();

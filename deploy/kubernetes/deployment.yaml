@@ -28,7 +28,7 @@ spec:
         app.kubernetes.io/version: "0.1.0"
       annotations:
         prometheus.io/scrape: "true"
-        prometheus.io/port: "8080"
+        prometheus.io/port: "8081"
         prometheus.io/path: /metrics
     spec:
       # 5 s preStop pause + 30 s drain (SATRACK_DRAIN_TIMEOUT_S, which covers the
@@ -58,9 +58,17 @@ spec:
             - name: http
               containerPort: 8080
               protocol: TCP
+            # /healthz and /metrics only, outside the public port's connection
+            # limit and timeouts: a flood of half-sent requests on 8080 cannot
+            # fail the probes and have a healthy pod restarted.
+            - name: admin
+              containerPort: 8081
+              protocol: TCP
           env:
             - name: SATRACK_BIND
               value: "0.0.0.0:8080"
+            - name: SATRACK_ADMIN_BIND
+              value: "0.0.0.0:8081"
             - name: SATRACK_LOG_FORMAT
               value: json
             # Compute requests in flight per pod; more are answered at once with
@@ -93,11 +101,12 @@ spec:
               cpu: "2"
               memory: 512Mi
           # /healthz is outside the concurrency limit, so a pod busy shedding
-          # compute requests still answers its probes.
+          # compute requests still answers its probes; on the admin port, it is
+          # outside the public connection limit too.
           readinessProbe:
             httpGet:
               path: /healthz
-              port: http
+              port: admin
             initialDelaySeconds: 1
             periodSeconds: 5
             timeoutSeconds: 2
@@ -106,7 +115,7 @@ spec:
           livenessProbe:
             httpGet:
               path: /healthz
-              port: http
+              port: admin
             initialDelaySeconds: 5
             periodSeconds: 10
             timeoutSeconds: 3

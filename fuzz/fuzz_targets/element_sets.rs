@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use satrack::elements::{parse_catalog, parse_omm, parse_tle};
+use satrack::elements::{ReadLimits, parse_catalog, parse_omm, parse_tle, read_omm_catalog};
 use satrack::propagate::{Model, Propagator};
 
 fuzz_target!(|data: &[u8]| {
@@ -21,7 +21,8 @@ fuzz_target!(|data: &[u8]| {
         }
         let _ = parse_catalog(text, strict);
     }
-    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
-        let _ = parse_omm(&value);
-    }
+    // The OMM readers take the JSON text of `omm`, which the service has
+    // checked is JSON; they must not fail on any text all the same.
+    let _ = parse_omm(text);
+    let _ = read_omm_catalog(text, ReadLimits { max_sets: 64, ..ReadLimits::unbounded() });
 });

@@ -8,8 +8,9 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
-use super::error::{ApiError, ApiJson};
+use super::error::ApiError;
 use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request, state_at};
 use crate::attitude::{Target, attitude};
 use crate::time::Instant;

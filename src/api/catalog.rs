@@ -13,10 +13,11 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
 use super::ephemeris::IlluminationName;
-use super::error::{ApiError, ApiJson, InputError};
+use super::error::{ApiError, InputError};
 use super::format::{Format, file_stamp, offered_formats};
 use super::geojson::{FeatureCollectionType, FeatureType, Point, PointType};
 use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
@@ -180,7 +181,7 @@ pub async fn compute_positions(
     compute(&state, Pool::Catalog, move |job| {
         let CheckedPositions { time, site } = request.check()?;
         let source = request.catalog_source();
-        let entries = source.entries(job.limits())?;
+        let entries = source.entries(job)?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
         // The JSON answer is held whole (features_json); the others stream.
@@ -530,7 +531,7 @@ catalog_request! {
         /// at most max_stations (64 by default). The answer lists the passes
         /// over them all by AOS, each with its `station_id`, as separate
         /// single-station requests would give them.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::api::body::stations")]
         #[schema(min_items = 1)]
         pub observers: Option<Vec<Station>>,
         /// Start of the window, RFC 3339.
@@ -665,7 +666,7 @@ pub async fn compute_catalog_passes(
     compute(&state, Pool::Catalog, move |job| {
         let CheckedCatalogPasses { stations, start, stop } = request.check(job.limits())?;
         let source = request.catalog_source();
-        let entries = source.entries(job.limits())?;
+        let entries = source.entries(job)?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
         // Each station has its own search of every set, and its own passes.

@@ -2,15 +2,17 @@
 //! bounded memory.
 //!
 //! A compute request goes through these steps, in this order:
-//! 1. Its body has been read and parsed (by [`super::error::ApiJson`]) before it
-//!    asks for anything here, so a slow client holds no compute slot.
+//! 1. Its body has been read and parsed (by [`super::body::ApiJson`]) before it
+//!    asks for anything here, so a slow client holds no compute slot. The
+//!    body's memory is held by the work from then on, until it stops.
 //! 2. [`compute`] takes a compute slot (and for a catalog a catalog slot), or
 //!    answers 503 at once: nothing is queued.
 //! 3. The work runs on a blocking thread (catalogs on the catalog pool). Before
-//!    it propagates anything it calls [`Job::admit`] with its estimated cost
-//!    (see [`crate::work`]) and working memory: more than the budget is a 422
-//!    that says how to fit; memory the other requests in progress are holding
-//!    is a 503.
+//!    it parses a catalog or propagates anything it calls [`Job::admit`] with
+//!    its estimated cost (see [`crate::work`]) and working memory; the
+//!    admissions of one request add up. More than the budget is a 422 that
+//!    says how to fit; memory the other requests in progress are holding is a
+//!    503.
 //! 4. Every propagator it builds carries the job's [`Cancel`] token, raised
 //!    when the request's time runs out or its client goes away (the handler's
 //!    future is dropped); the work then stops within a fraction of a
@@ -115,6 +117,9 @@ pub struct Job {
     cancel: Cancel,
     limits: Limits,
     memory: Arc<Semaphore>,
+    /// What the admissions so far add up to: the work, and the memory held.
+    admitted: Work,
+    admitted_bytes: u64,
     reserved: Option<OwnedSemaphorePermit>,
 }
 
@@ -129,16 +134,20 @@ impl Job {
         self.cancel.clone()
     }
 
-    /// Admits `work` and `memory_bytes` of working memory (besides
-    /// [`BASE_MEMORY_BYTES`]), before any of the work is done; `pointer` names
-    /// the request's part that drives them. A later call admits the whole
-    /// request again, the work and memory of the first call included.
+    /// Admits `work` and `memory_bytes` of working memory more, before any of
+    /// that work is done; `pointer` names the request's part that drives them.
+    /// A request's admissions add up (the first one with
+    /// [`BASE_MEMORY_BYTES`] besides), so a step found to be needed once a
+    /// first part is done admits only what it adds, and what is held is held
+    /// until the work is over.
     ///
     /// # Errors
-    /// 422 when the work is over the budget or the memory over the whole memory
-    /// budget (`fit` says how to ask for less); 503 when the memory budget is
-    /// held by other requests now.
+    /// 422 when the work so far is over the budget or the memory over the
+    /// whole memory budget (`fit` says how to ask for less); 503 when the
+    /// memory budget is held by other requests now.
     pub fn admit(&mut self, work: Work, memory_bytes: u64, pointer: &str, fit: &str) -> Result<(), ApiError> {
+        let work = self.admitted + work;
+        let memory_bytes = self.admitted_bytes.saturating_add(memory_bytes);
         if work.propagations() > self.limits.max_work {
             return Err(ApiError::too_costly(
                 pointer,
@@ -162,17 +171,21 @@ impl Job {
                 ),
             ));
         }
-        let permits = u32::try_from(kib).unwrap_or(u32::MAX);
-        // A second admission (work found to be needed once a first part is
-        // done) replaces the first, which it includes: release that one first.
-        self.reserved = None;
-        let reserved = self.memory.clone().try_acquire_many_owned(permits).map_err(|_| {
-            ApiError::unavailable(
-                "the memory budget is in use by the requests in progress; retry shortly",
-                RETRY_AFTER_BUSY_S,
-            )
-        })?;
-        self.reserved = Some(reserved);
+        let held = self.reserved.as_ref().map_or(0, |permit| permit.num_permits() as u64);
+        let more = u32::try_from(kib.saturating_sub(held)).unwrap_or(u32::MAX);
+        if more > 0 {
+            let reserved = self.memory.clone().try_acquire_many_owned(more).map_err(|_| {
+                ApiError::unavailable(
+                    "the memory budget is in use by the requests in progress; retry shortly",
+                    RETRY_AFTER_BUSY_S,
+                )
+            })?;
+            match self.reserved.as_mut() {
+                Some(permit) => permit.merge(reserved),
+                None => self.reserved = Some(reserved),
+            }
+        }
+        (self.admitted, self.admitted_bytes) = (work, memory_bytes);
         Ok(())
     }
 }
@@ -301,10 +314,20 @@ pub async fn compute(
     let handle = tokio::runtime::Handle::current();
     let limits = state.limits;
     let token = cancel.clone();
+    // The request's body memory (its parsed text) lives as long as the work.
+    let body_memory = super::body::BodyMemory::current();
     tokio::task::spawn_blocking(move || {
+        let _body_memory = body_memory;
         let mut held = vec![slot];
         held.extend(catalog_slot);
-        let mut job = Job { cancel: token.clone(), limits, memory: runner.memory.clone(), reserved: None };
+        let mut job = Job {
+            cancel: token.clone(),
+            limits,
+            memory: runner.memory.clone(),
+            admitted: Work::default(),
+            admitted_bytes: 0,
+            reserved: None,
+        };
         let run = AssertUnwindSafe(|| match pool {
             Pool::Own => work(&mut job),
             Pool::Catalog => runner.catalog_pool.install(|| work(&mut job)),
@@ -502,5 +525,37 @@ where
             Some(iter) => serializer.collect_seq(iter),
             None => Err(serde::ser::Error::custom("a lazy sequence is written once")),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn job(budget_mib: u64) -> Job {
+        let limits = Limits { memory_budget_mib: budget_mib, max_work: 1_000, ..crate::config::Limits::DEFAULT };
+        let memory = Arc::new(Semaphore::new(usize::try_from(budget_mib * 1024).unwrap()));
+        Job { cancel: Cancel::new(), limits, memory, admitted: Work::default(), admitted_bytes: 0, reserved: None }
+    }
+
+    /// A step admitted after a first (a split track's Sun, a pass's tables)
+    /// adds to what is held: the first reservation is never given up.
+    #[test]
+    fn admissions_add_up_and_keep_what_was_held() {
+        let mut job = job(16);
+        let free = |job: &Job| job.memory.available_permits() as u64;
+        job.admit(Work::evaluations(600), 4 << 20, "", "").unwrap();
+        let first = 16 * 1024 - free(&job);
+        assert_eq!(first, ((4 << 20) + BASE_MEMORY_BYTES).div_ceil(1024));
+        job.admit(Work::evaluations(300), 0, "", "").unwrap();
+        assert_eq!(16 * 1024 - free(&job), first, "a later admission of no memory keeps the first's");
+        job.admit(Work::default(), 1 << 20, "", "").unwrap();
+        assert_eq!(16 * 1024 - free(&job), first + 1024);
+        // The work adds up too: 600 + 300 + 200 is past the 1,000 allowed.
+        let refused = job.admit(Work::evaluations(200), 0, "", "fit");
+        assert!(refused.is_err());
+        // And so does the memory: 5 MiB held, 12 more is past the 16.
+        assert!(job.admit(Work::default(), 12 << 20, "", "").is_err());
+        drop(job);
     }
 }

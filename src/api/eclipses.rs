@@ -8,8 +8,9 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
-use super::error::{ApiError, ApiJson};
+use super::error::ApiError;
 use super::source::{HasOrbitSource, ISS_2023, Window, orbit_request};
 use crate::config::Limits;
 use crate::eclipse::{Eclipse, eclipses};

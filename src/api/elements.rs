@@ -7,8 +7,9 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
-use super::error::{ApiError, ApiJson};
+use super::error::ApiError;
 use super::source::{HasOrbitSource, ISS_2008, orbit_request};
 use crate::elements::ElementSet;
 use crate::work::Work;

@@ -7,9 +7,10 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, LazySeq, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
-use super::error::{ApiError, ApiJson, InputError};
+use super::error::{ApiError, InputError};
 use super::format::{Format, now, offered_formats};
 use super::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
@@ -46,7 +47,7 @@ orbit_request! {
         #[schema(exclusive_minimum = 0.0)]
         pub step_s: Option<f64>,
         /// Explicit times (RFC 3339), in any order, instead of a grid.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::api::body::times")]
         pub times: Option<Vec<String>>,
         /// A ground observer: adds azimuth, elevation, range and range rate.
         #[serde(default)]
@@ -235,7 +236,7 @@ struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
 /// its TEME state.
 const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
 /// Working memory per node of the Sun's track, bytes.
-const SUN_NODE_BYTES: u64 = 24;
+pub(crate) const SUN_NODE_BYTES: u64 = 24;
 
 /// An [`EphemerisRequest`] whose fields are checked.
 struct CheckedEphemeris {

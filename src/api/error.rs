@@ -1,16 +1,13 @@
-//! RFC 9457 problem documents: the one error type of the HTTP layer, the JSON
-//! extractor whose rejections use it, and the middleware that makes every other
-//! non-2xx response (the framework's own) a problem document too.
+//! RFC 9457 problem documents: the one error type of the HTTP layer, the
+//! problems of a body that does not deserialize, and the middleware that makes
+//! every other non-2xx response (the framework's own) a problem document too.
 
-use std::time::Duration;
-
-use axum::body::{Body, Bytes};
-use axum::extract::{FromRequest, Request, State};
+use axum::body::Body;
+use axum::extract::Request;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
-use serde::de::DeserializeOwned;
 use utoipa::ToSchema;
 
 use crate::elements::{ElementsError, closest_name};
@@ -271,6 +268,14 @@ impl ApiError {
         )
     }
 
+    /// 415: the body is compressed in a way this server does not read.
+    pub fn unsupported_encoding() -> Self {
+        Self::new(
+            ProblemKind::UnsupportedMediaType,
+            "send the request body as it is or gzipped (Content-Encoding: gzip); no other encoding is read",
+        )
+    }
+
     /// 413: the body is, or is declared to be, larger than this server accepts.
     pub fn too_large() -> Self {
         Self::status(
@@ -329,63 +334,20 @@ impl IntoResponse for ApiError {
     }
 }
 
-/// `axum::Json` with problem-document rejections: 415 for another content type,
-/// 413 past the body limit, 400 for malformed JSON (with its line and column),
-/// 422 for JSON of the wrong shape (with a JSON pointer to the value).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ApiJson<T>(pub T);
-
-impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for ApiJson<T> {
-    type Rejection = ApiError;
-
-    async fn from_request(request: Request, state: &S) -> Result<Self, Self::Rejection> {
-        let json_content = request
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .and_then(|value| value.to_str().ok())
-            .and_then(|value| value.split(';').next())
-            .map(|essence| {
-                let essence = essence.trim().to_ascii_lowercase();
-                essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
-            })
-            .unwrap_or(false);
-        if !json_content {
-            return Err(ApiError::unsupported_media_type());
+/// The answer to a body that does not deserialize into its request: 422
+/// for JSON of the wrong shape or a number no float holds (with a JSON
+/// pointer to the value), 400 for JSON that does not parse.
+pub(super) fn deserialization_error(error: serde_path_to_error::Error<serde_json::Error>) -> ApiError {
+    let pointer = pointer(error.path());
+    let inner = error.into_inner();
+    match inner.classify() {
+        serde_json::error::Category::Data => ApiError::invalid(shape_error(pointer, &inner)),
+        // JSON numbers have no range (RFC 8259 §6): 1e400 is valid JSON
+        // whose value no 64-bit float holds, a value error.
+        _ if inner.to_string().starts_with("number out of range") => {
+            ApiError::invalid(InputError::at(pointer, "this number is too large for a 64-bit float (it is not finite)"))
         }
-        let read_timeout = request.extensions().get::<BodyBounds>().map(|bounds| bounds.read_timeout);
-        let read = Bytes::from_request(request, state);
-        // Bounded in time as a whole, not per chunk: a body trickling in a byte at a
-        // time must not hold the request (and what it holds) open indefinitely.
-        let read = match read_timeout {
-            Some(limit) => tokio::time::timeout(limit, read).await.map_err(|_| {
-                ApiError::request_timeout(format!("the request body did not arrive within {} s", limit.as_secs()))
-            })?,
-            None => read.await,
-        };
-        let bytes = read.map_err(|rejection| {
-            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                ApiError::too_large()
-            } else {
-                ApiError::malformed(rejection.body_text())
-            }
-        })?;
-        let mut deserializer = serde_json::Deserializer::from_slice(&bytes);
-        let value: T = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
-            let pointer = pointer(error.path());
-            let inner = error.into_inner();
-            match inner.classify() {
-                serde_json::error::Category::Data => ApiError::invalid(shape_error(pointer, &inner)),
-                // JSON numbers have no range (RFC 8259 §6): 1e400 is valid JSON
-                // whose value no 64-bit float holds, a value error.
-                _ if inner.to_string().starts_with("number out of range") => ApiError::invalid(InputError::at(
-                    pointer,
-                    "this number is too large for a 64-bit float (it is not finite)",
-                )),
-                _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),
-            }
-        })?;
-        deserializer.end().map_err(|error| ApiError::malformed(format!("the body is not valid JSON: {error}")))?;
-        Ok(ApiJson(value))
+        _ => ApiError::malformed(format!("the body is not valid JSON: {inner}")),
     }
 }
 
@@ -464,71 +426,6 @@ fn pointer(path: &serde_path_to_error::Path) -> String {
         })
         .map(|token| format!("/{token}"))
         .collect()
-}
-
-/// Longest request target (path and query) accepted, bytes; longer is 414.
-pub const MAX_URI_BYTES: usize = 8 * 1024;
-
-/// The body limits of a server, checked and admitted on the request head by
-/// [`request_bounds`] and applied to the body by [`ApiJson`].
-#[derive(Debug, Clone)]
-pub struct BodyBounds {
-    /// Largest body, bytes.
-    pub max_bytes: u64,
-    /// Time the whole body may take to arrive.
-    pub read_timeout: Duration,
-    /// The memory of the bodies of the requests in progress, one permit per KiB.
-    pub memory: std::sync::Arc<tokio::sync::Semaphore>,
-}
-
-/// Answers from the request head alone what needs no body: 414 for a target
-/// longer than [`MAX_URI_BYTES`], and 413 for a declared `Content-Length` past
-/// the body limit. The latter comes before anything reads the body, so a client
-/// that sent `Expect: 100-continue` gets the 413 and never a `100 Continue`.
-///
-/// Then admits the body's memory before it is read, or answers 503: its
-/// declared length, or the body limit when it has none or is compressed (it
-/// may grow that much as it is decompressed). The memory is held until the
-/// request is answered, since its parsed text (a catalog, an OMM document)
-/// lives as long as the work.
-pub async fn request_bounds(State(bounds): State<BodyBounds>, mut request: Request, next: Next) -> Response {
-    let target = request.uri().path_and_query().map_or(0, |target| target.as_str().len());
-    if target > MAX_URI_BYTES {
-        return ApiError::status(
-            StatusCode::URI_TOO_LONG,
-            format!("the request target is {target} bytes; at most {MAX_URI_BYTES} are accepted"),
-        )
-        .into_response();
-    }
-    let headers = request.headers();
-    let declared = headers.get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
-    if declared.is_some_and(|length| length > bounds.max_bytes) {
-        // The body stays unread, so the connection cannot carry another request.
-        let mut response = ApiError::too_large().into_response();
-        response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
-        return response;
-    }
-    let has_body = declared.is_some_and(|length| length > 0) || headers.contains_key(header::TRANSFER_ENCODING);
-    let admitted = match declared {
-        _ if !has_body => None,
-        Some(length) if !headers.contains_key(header::CONTENT_ENCODING) => Some(length),
-        _ => Some(bounds.max_bytes),
-    };
-    let _admitted = match admitted {
-        Some(bytes) => {
-            let kib = u32::try_from(bytes.div_ceil(1024).max(1)).unwrap_or(u32::MAX);
-            match bounds.memory.clone().try_acquire_many_owned(kib) {
-                Ok(permit) => Some(permit),
-                Err(_) => {
-                    return ApiError::unavailable("too many request bodies are in memory at once; retry shortly", 2)
-                        .into_response();
-                }
-            }
-        }
-        None => None,
-    };
-    request.extensions_mut().insert(bounds);
-    next.run(request).await
 }
 
 /// Makes every error response a problem document (the framework's 404, 405, 413

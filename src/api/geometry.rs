@@ -11,9 +11,10 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
 use super::attitude::LatLon;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
 use super::ephemeris::IlluminationName;
-use super::error::{ApiError, ApiJson, InputError};
+use super::error::{ApiError, InputError};
 use super::format::{Format, offered_formats};
 use super::geojson::{
     Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, MultiLineString, Point, Pole, area_geometry,
@@ -147,9 +148,11 @@ pub async fn compute_ground_track(
             "ask for a shorter track, a longer step, or a start nearer the epoch",
         )?;
         let samples: Vec<(TrackSample, Option<f64>)> = if request.split_by_illumination {
+            // Besides the samples admitted above, which stay admitted.
+            let sun_nodes = SunTrack::node_count(start, stop);
             job.admit(
-                Work::evaluations(SunTrack::node_count(start, stop)),
-                0,
+                Work::evaluations(sun_nodes),
+                sun_nodes * super::ephemeris::SUN_NODE_BYTES,
                 "/duration_s",
                 "ask for a shorter track",
             )?;

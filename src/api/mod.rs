@@ -6,6 +6,7 @@
 //! the OpenAPI document are put in place.
 
 pub mod attitude;
+pub mod body;
 pub mod catalog;
 pub mod compression;
 pub mod compute;
@@ -37,7 +38,6 @@ use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::IntoResponse;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
-use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
@@ -89,28 +89,26 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
     )
 }
 
-/// The layers every route gets: body limits (size, declared size, read time,
-/// memory), gzip request bodies, panic catching (500), CORS, request tracing, metrics, compression, and
-/// problem documents for every error response.
+/// The layers every route gets: body limits (size, declared size, read time
+/// and rate, memory; gzip bodies are read by [`body::ApiJson`]), panic
+/// catching (500), CORS, request tracing, metrics, compression, and problem
+/// documents for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
-    let bounds = error::BodyBounds {
+    let bounds = body::BodyBounds {
         max_bytes: config.max_body_bytes,
         read_timeout: Duration::from_secs(config.body_read_timeout_s),
+        min_rate_bytes_s: config.min_body_rate_bytes_s,
         memory: Arc::new(tokio::sync::Semaphore::new(
             usize::try_from(config.body_memory_mib * 1024)
                 .unwrap_or(usize::MAX)
                 .min(tokio::sync::Semaphore::MAX_PERMITS),
         )),
+        limits: config.limits(),
     };
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
         .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()))
-        // Inside the bounds, which admit a compressed body at the body limit;
-        // the limit then applies to the decompressed bytes, so a body that
-        // inflates past it (a decompression bomb) is a 413 once it gets there.
-        // Another Content-Encoding is a 415.
-        .layer(RequestDecompressionLayer::new())
-        .layer(axum::middleware::from_fn_with_state(bounds, error::request_bounds));
+        .layer(axum::middleware::from_fn_with_state(bounds, body::request_bounds));
     let router = match cors(&config.cors_origins) {
         Some(cors) => router.layer(cors),
         None => router,
@@ -125,6 +123,27 @@ pub fn finish(router: Router, config: &Config) -> Router {
         // Inside the problem documents: the 406 it gives a client that refuses
         // every encoding (identity included) becomes one.
         .layer(compression::layer())
+        .layer(axum::middleware::from_fn(error::problem_responses))
+}
+
+/// Connections the admin listener serves at once: probes and scrapes, a few
+/// at a time.
+pub const ADMIN_CONNECTIONS: usize = 64;
+
+/// The admin listener's service (`--admin-bind`): `GET /healthz` and
+/// `GET /metrics`, and a 404 problem for anything else. It has no body to
+/// read and no work to do, so none of the compute layers.
+pub fn admin_app() -> Router {
+    metrics::install();
+    Router::new()
+        .route("/healthz", axum::routing::get(system::get_health))
+        .route("/metrics", axum::routing::get(metrics::get_metrics))
+        .fallback(|uri: axum::http::Uri| async move {
+            ApiError::status(
+                StatusCode::NOT_FOUND,
+                format!("the admin port serves /healthz and /metrics, not {}", uri.path()),
+            )
+        })
         .layer(axum::middleware::from_fn(error::problem_responses))
 }
 

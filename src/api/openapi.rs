@@ -59,14 +59,17 @@ fn shared_responses(responses: &mut serde_json::Map<String, Value>, compute: boo
                 "A request that is not HTTP/1.1"
             },
         ),
-        ("408", "Headers or body sent too slowly"),
+        (
+            "408",
+            "Headers or body sent too slowly (a body slower than min_body_rate_bytes_s after its first second, or not whole in time)",
+        ),
         ("413", "Request body larger than max_body_bytes (also when only declared so)"),
         ("414", "Request target longer than 8 KiB"),
         ("431", "Request head larger than 32 KiB"),
         ("500", "Server bug (logged)"),
     ];
     if compute {
-        shared.push(("415", "Content-Type is not application/json"));
+        shared.push(("415", "Content-Type is not application/json, or Content-Encoding is neither gzip nor identity"));
         shared.push(("422", "Values that cannot be used, with JSON pointers (and TLE line and columns)"));
     }
     for (status, description) in shared {

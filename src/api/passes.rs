@@ -8,10 +8,11 @@ use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
 use super::doppler::{DopplerDto, check_frequency};
+use super::error::ApiError;
 use super::error::InputError;
-use super::error::{ApiError, ApiJson};
 use super::format::{Format, now, offered_formats};
 use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
 use super::stations::{CheckedStation, Station, check_stations};
@@ -45,7 +46,7 @@ orbit_request! {
         /// max_stations (64 by default). The answer lists the passes of them
         /// all by AOS, each with its `station_id`, as separate single-station
         /// requests would give them.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::api::body::stations")]
         #[schema(min_items = 1)]
         pub observers: Option<Vec<Station>>,
         /// Start of the window (RFC 3339); the element set's epoch when absent.
@@ -516,7 +517,7 @@ pub async fn compute_passes(
         // Stable: a tie keeps the stations' order.
         found.sort_by_key(|(_, pass)| pass.aos);
         let tracks = match request.track_step_s {
-            Some(step_s) => Some(tracks(job, &propagator, stations, &found, step_s, search, search_bytes)?),
+            Some(step_s) => Some(tracks(job, &propagator, stations, &found, step_s)?),
             None => None,
         };
         if request.format != PassesFormat::Json {
@@ -583,8 +584,8 @@ pub(crate) fn pass_schedule(
 
 /// The tracking tables of the passes `found` (each with its station's index),
 /// once their samples are counted against the sample limit and their work and
-/// memory admitted with the search's (`search`, `search_bytes`): none of the
-/// tables' work is done before.
+/// memory admitted besides the search's: none of the tables' work is done
+/// before.
 ///
 /// Each table runs from the pass's AOS to its LOS as the answer gives them, to
 /// 0.1 ms, so that its ends are the pass's own times.
@@ -598,8 +599,6 @@ fn tracks(
     stations: &[CheckedStation],
     found: &[(usize, Pass)],
     step_s: f64,
-    search: Work,
-    search_bytes: u64,
 ) -> Result<Vec<Track>, ApiError> {
     let ends = |pass: &Pass| (pass.aos.rounded_to_tenth_millis(), pass.los.rounded_to_tenth_millis());
     let samples = found.iter().fold(0u64, |sum, (_, pass)| {
@@ -621,7 +620,7 @@ fn tracks(
             track_work(propagator, aos, los, step_s)
         })
         .sum();
-    job.admit(search + work, search_bytes + samples * TRACK_SAMPLE_BYTES, "/track_step_s", fit)?;
+    job.admit(work, samples * TRACK_SAMPLE_BYTES, "/track_step_s", fit)?;
     found
         .iter()
         .map(|(k, pass)| {

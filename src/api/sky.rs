@@ -11,8 +11,9 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 
 use super::AppState;
 use super::attitude::LatLon;
+use super::body::ApiJson;
 use super::compute::{Encoded, Pool, compute};
-use super::error::{ApiError, ApiJson, InputError};
+use super::error::{ApiError, InputError};
 use super::geojson::{
     Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, Pole, area_geometry, properties,
 };

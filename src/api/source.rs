@@ -7,8 +7,10 @@ use utoipa::ToSchema;
 use super::compute::Job;
 use super::error::{ApiError, InputError};
 use crate::catalog::CatalogOptions;
-use crate::config::Limits;
-use crate::elements::{CatalogEntry, ElementSet, parse_catalog, parse_omm, parse_omm_catalog, parse_tle};
+use crate::elements::{
+    CatalogEntry, CatalogError, ElementSet, ReadLimits, parse_memory_bytes, parse_omm, parse_tle, parse_work,
+    read_catalog, read_omm_catalog,
+};
 use crate::frames::Earth;
 use crate::propagate::{Model, Opsmode, Propagator, StateVector};
 use crate::time::Instant;
@@ -122,9 +124,9 @@ macro_rules! orbit_request {
             /// read are accepted (CelesTrak and Space-Track add keys over time) unless one
             /// looks like a misspelling of a key it reads. A key given twice is refused.
             /// MEAN_ELEMENT_THEORY, where given, must be SGP4.
-            #[serde(default, deserialize_with = "crate::api::source::unique_keys")]
+            #[serde(default)]
             #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<serde_json::Value>,
+            pub omm: Option<Box<serde_json::value::RawValue>>,
             /// The propagation model.
             #[serde(default)]
             pub model: $crate::api::source::ModelName,
@@ -146,7 +148,7 @@ macro_rules! orbit_request {
             fn source(&self) -> $crate::api::source::SourceRef<'_> {
                 $crate::api::source::SourceRef {
                     tle: self.tle.as_deref(),
-                    omm: self.omm.as_ref(),
+                    omm: self.omm.as_deref(),
                     model: self.model,
                     strict: self.strict,
                     opsmode: self.opsmode,
@@ -175,9 +177,9 @@ macro_rules! catalog_request {
             /// CCSDS_OMM_VERS), CCSDS OMM XML (an `<ndm>` of `<omm>`s, or one `<omm>`) or
             /// CelesTrak's OMM CSV, told apart from the text. A document that cannot be
             /// read is refused; a record whose values are wrong is listed in `errors`.
-            #[serde(default, deserialize_with = "crate::api::source::unique_keys")]
+            #[serde(default)]
             #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<serde_json::Value>,
+            pub omm: Option<Box<serde_json::value::RawValue>>,
             /// The propagation model.
             #[serde(default)]
             pub model: $crate::api::source::ModelName,
@@ -195,7 +197,7 @@ macro_rules! catalog_request {
             fn catalog_source(&self) -> $crate::api::source::CatalogRef<'_> {
                 $crate::api::source::CatalogRef {
                     tle: self.tle.as_deref(),
-                    omm: self.omm.as_ref(),
+                    omm: self.omm.as_deref(),
                     model: self.model,
                     strict: self.strict,
                     opsmode: self.opsmode,
@@ -211,8 +213,8 @@ pub(crate) use catalog_request;
 pub struct SourceRef<'a> {
     /// TLE text.
     pub tle: Option<&'a str>,
-    /// OMM object.
-    pub omm: Option<&'a serde_json::Value>,
+    /// OMM, as the JSON text of the request's `omm`.
+    pub omm: Option<&'a serde_json::value::RawValue>,
     /// Model.
     pub model: ModelName,
     /// Strict TLE parsing.
@@ -235,7 +237,7 @@ impl SourceRef<'_> {
     pub fn element_set(&self) -> Result<ElementSet, ApiError> {
         match (self.tle, self.omm) {
             (Some(tle), None) => parse_tle(tle, self.strict).map_err(|e| ApiError::element_set("/tle", &e)),
-            (None, Some(omm)) => one_omm(omm),
+            (None, Some(omm)) => one_omm(omm.get()),
             (Some(_), Some(_)) => {
                 Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both")))
             }
@@ -354,27 +356,50 @@ pub fn omm_record_schema() -> serde_json::Value {
     })
 }
 
-/// The one record of an `omm` that must hold one element set.
+/// The one record of an `omm` that must hold one element set, from its JSON
+/// text.
 ///
 /// # Errors
 /// 422 naming the record's key (`/omm/KEY`, `/omm/0/KEY` in an array, `/omm`
 /// with the line in text), or `/omm` when there is not exactly one record.
-fn one_omm(omm: &serde_json::Value) -> Result<ElementSet, ApiError> {
-    if omm.is_object() {
+fn one_omm(omm: &str) -> Result<ElementSet, ApiError> {
+    if omm.starts_with('{') {
         return parse_omm(omm).map_err(|e| ApiError::element_set("/omm", &e));
     }
-    let mut entries = parse_omm_catalog(omm).map_err(|e| ApiError::element_set("/omm", &e))?;
-    if entries.len() != 1 {
-        return Err(ApiError::invalid(InputError::at(
+    let wrong_count = |count: String| {
+        ApiError::invalid(InputError::at(
             "/omm",
             format!(
-                "{} OMM records; this operation takes one element set (send catalogs to /v1/positions or \
-                 /v1/catalog-passes)",
-                entries.len()
+                "{count} OMM records; this operation takes one element set (send catalogs to /v1/positions or \
+                 /v1/catalog-passes)"
             ),
-        )));
+        ))
+    };
+    // Two are enough to tell one from many: the rest are never read.
+    let limits = ReadLimits { max_sets: 2, ..ReadLimits::unbounded() };
+    let mut entries = match read_omm_catalog(omm, limits) {
+        Ok(entries) => entries,
+        Err(CatalogError::TooManySets { limit }) => return Err(wrong_count(format!("more than {limit}"))),
+        Err(error) => return Err(catalog_error("/omm", &error)),
+    };
+    if entries.len() != 1 {
+        return Err(wrong_count(entries.len().to_string()));
     }
-    entries.remove(0).result.map_err(|e| ApiError::element_set(if omm.is_array() { "/omm/0" } else { "/omm" }, &e))
+    let pointer = if omm.starts_with('[') { "/omm/0" } else { "/omm" };
+    entries.remove(0).result.map_err(|e| ApiError::element_set(pointer, &e))
+}
+
+/// The answer to a catalog that was not read, at `pointer`.
+fn catalog_error(pointer: &str, error: &CatalogError) -> ApiError {
+    match error {
+        CatalogError::Unreadable(error) => ApiError::element_set(pointer, error),
+        CatalogError::TooManySets { limit } => ApiError::invalid(InputError::at(
+            pointer,
+            format!("more than {limit} element sets; the limit is {limit}: split the catalog"),
+        )),
+        // Whoever compute() answers (on a timeout) gets its own 503.
+        CatalogError::Cancelled => ApiError::unavailable(error.to_string(), 1),
+    }
 }
 
 /// The catalog fields of a request.
@@ -382,8 +407,8 @@ fn one_omm(omm: &serde_json::Value) -> Result<ElementSet, ApiError> {
 pub struct CatalogRef<'a> {
     /// The catalog as TLE text.
     pub tle: Option<&'a str>,
-    /// The catalog as OMM.
-    pub omm: Option<&'a serde_json::Value>,
+    /// The catalog as OMM, as the JSON text of the request's `omm`.
+    pub omm: Option<&'a serde_json::value::RawValue>,
     /// Model.
     pub model: ModelName,
     /// Strict TLE parsing.
@@ -399,16 +424,28 @@ pub trait HasCatalogSource {
 }
 
 impl CatalogRef<'_> {
-    /// The sets of the catalog, within the limit on their number.
+    /// The sets of the catalog, within the limit on their number, read in the
+    /// job: the parse's work and memory ([`parse_work`],
+    /// [`parse_memory_bytes`], from the text's length) are admitted before it
+    /// starts, and stay admitted with the entries; it stops at the set past
+    /// `max_catalog_sets`, and when the job is cancelled.
     ///
     /// # Errors
     /// 422 when not exactly one of `tle` and `omm` is given, when `omm` cannot
     /// be read, or at the source when there are no sets or more than
-    /// `max_catalog_sets`.
-    pub fn entries(&self, limits: &Limits) -> Result<Vec<CatalogEntry>, ApiError> {
-        let entries = match (self.tle, self.omm) {
-            (Some(tle), None) => parse_catalog(tle, self.strict),
-            (None, Some(omm)) => parse_omm_catalog(omm).map_err(|e| ApiError::element_set("/omm", &e))?,
+    /// `max_catalog_sets`; as [`Job::admit`].
+    pub fn entries(&self, job: &mut Job) -> Result<Vec<CatalogEntry>, ApiError> {
+        let text_len = match (self.tle, self.omm) {
+            (Some(tle), None) => tle.len(),
+            (None, Some(omm)) => omm.get().len(),
+            _ => 0,
+        };
+        let max_sets = usize::try_from(job.limits().max_catalog_sets).unwrap_or(usize::MAX);
+        job.admit(parse_work(text_len), parse_memory_bytes(text_len, max_sets), self.pointer(), "split the catalog")?;
+        let limits = ReadLimits { max_sets, cancel: job.cancel() };
+        let read = match (self.tle, self.omm) {
+            (Some(tle), None) => read_catalog(tle, self.strict, limits),
+            (None, Some(omm)) => read_omm_catalog(omm.get(), limits),
             (Some(_), Some(_)) => {
                 return Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both")));
             }
@@ -419,7 +456,14 @@ impl CatalogRef<'_> {
                 )));
             }
         };
-        count_within(entries.len(), limits.max_catalog_sets, self.pointer(), "element sets", "no element sets found")?;
+        let entries = read.map_err(|error| catalog_error(self.pointer(), &error))?;
+        count_within(
+            entries.len(),
+            job.limits().max_catalog_sets,
+            self.pointer(),
+            "element sets",
+            "no element sets found",
+        )?;
         Ok(entries)
     }
 
@@ -481,7 +525,16 @@ pub fn state_at(job: &mut Job, propagator: &Propagator, time: Instant, extra: Wo
 /// # Errors
 /// 422 at `/duration_s` when the end lies past the last representable time.
 pub fn stop_after(start: Instant, duration_s: f64) -> Result<Instant, ApiError> {
-    start.checked_add_seconds(duration_s).ok_or_else(|| ApiError::invalid(InputError::at("/duration_s", "too long")))
+    start.checked_add_seconds(duration_s).ok_or_else(|| {
+        ApiError::invalid(InputError::at(
+            "/duration_s",
+            format!(
+                "{start} + {duration_s} s lies past {}, the last time this service represents (nanoseconds \
+                 since 1970 in 64 bits)",
+                Instant::MAX
+            ),
+        ))
+    })
 }
 
 /// A search window, `start` and `duration_s`, checked against its limit in days.
@@ -609,84 +662,5 @@ impl Observer {
             }
         }
         Ok(())
-    }
-}
-
-/// Reads an optional JSON value as `serde_json::Value` does, but refuses an object
-/// holding a key twice: `Value` keeps the last one silently, so
-/// `{"MEAN_MOTION": 15.5, "MEAN_MOTION": 1e-300}` would be read as the second.
-///
-/// # Errors
-/// `duplicate key `KEY``, at the object holding it (the extractor appends the key).
-pub(crate) fn unique_keys<'de, D: serde::Deserializer<'de>>(
-    deserializer: D,
-) -> Result<Option<serde_json::Value>, D::Error> {
-    Ok(Option::<UniqueKeys>::deserialize(deserializer)?.map(|value| value.0))
-}
-
-/// A JSON value whose objects have distinct keys, at any depth.
-struct UniqueKeys(serde_json::Value);
-
-impl<'de> Deserialize<'de> for UniqueKeys {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_any(UniqueKeysVisitor).map(UniqueKeys)
-    }
-}
-
-struct UniqueKeysVisitor;
-
-impl<'de> serde::de::Visitor<'de> for UniqueKeysVisitor {
-    type Value = serde_json::Value;
-
-    fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
-        formatter.write_str("a JSON value")
-    }
-
-    fn visit_bool<E>(self, value: bool) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_i64<E>(self, value: i64) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_u64<E>(self, value: u64) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_f64<E>(self, value: f64) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_str<E>(self, value: &str) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_string<E>(self, value: String) -> Result<Self::Value, E> {
-        Ok(value.into())
-    }
-
-    fn visit_unit<E>(self) -> Result<Self::Value, E> {
-        Ok(serde_json::Value::Null)
-    }
-
-    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-        let mut items = Vec::new();
-        while let Some(UniqueKeys(item)) = seq.next_element()? {
-            items.push(item);
-        }
-        Ok(serde_json::Value::Array(items))
-    }
-
-    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
-        let mut object = serde_json::Map::new();
-        while let Some(key) = map.next_key::<String>()? {
-            if object.contains_key(&key) {
-                return Err(serde::de::Error::custom(format_args!("duplicate key `{key}`")));
-            }
-            let UniqueKeys(value) = map.next_value()?;
-            object.insert(key, value);
-        }
-        Ok(serde_json::Value::Object(object))
     }
 }

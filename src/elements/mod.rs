@@ -15,16 +15,21 @@
 //! fields and ignores checksums, for hand-written sets such as the thesis' own.
 //! Both apply the same value checks: ranges, finiteness, matching catalog numbers.
 
+mod limits;
 mod omm;
 mod omm_text;
 mod tle;
 
 use std::fmt;
 
+pub use limits::{
+    CatalogError, ENTRY_BYTES, MIN_ENTRY_TEXT_BYTES, ReadLimits, TEXT_BYTES_PER_PROPAGATION, parse_memory_bytes,
+    parse_work,
+};
 pub use omm::parse_omm;
-pub use omm_text::parse_omm_catalog;
+pub use omm_text::{MAX_XML_DEPTH, parse_omm_catalog, read_omm_catalog};
 pub use tle::strict::checksum as tle_checksum;
-pub use tle::{CatalogEntry, parse_catalog, parse_tle};
+pub use tle::{CatalogEntry, parse_catalog, parse_tle, read_catalog};
 
 use crate::constants::{EARTH_RADIUS_KM, MU_KM3_S2};
 use crate::time::Instant;

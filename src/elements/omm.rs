@@ -10,12 +10,13 @@
 //! case) of a key this parser reads that the object lacks is refused instead, as
 //! a misspelling: `MEAN_MOTION_DOTT` would otherwise leave ṅ at its default 0.
 
-use serde_json::{Map, Value};
+use std::borrow::Cow;
 
 use super::{ElementSet, ElementsError, Place, check_values};
+use crate::time::shorten;
 
 /// Every key [`parse_omm`] reads.
-const KEYS: [&str; 21] = [
+pub(super) const KEYS: [&str; 21] = [
     "CENTER_NAME",
     "REF_FRAME",
     "TIME_SYSTEM",
@@ -87,47 +88,247 @@ const UNREAD_CCSDS_KEYS: [&str; 5] = ["CCSDS_OMM_VERS", "CREATION_DATE", "ORIGIN
 /// A value as a record holds it: JSON, or text from KVN, XML or CSV.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Raw<'a> {
-    /// A JSON value other than null.
-    Json(&'a Value),
-    /// Text, trimmed.
+    /// A JSON number, as written.
+    Number(&'a str),
+    /// A JSON string's text, or a text value (trimmed as it was read).
     Text(&'a str),
+    /// Another JSON value (true, an array, an object), as written.
+    Other(&'a str),
 }
 
-/// The keys and values of one OMM record, whatever its encoding.
+/// The values of one OMM record, whatever its encoding.
 pub(super) trait Fields {
     /// The value of `key`; `None` when the record lacks it (or it is JSON null).
     fn value(&self, key: &str) -> Option<Raw<'_>>;
-    /// Every key of the record.
-    fn keys(&self) -> impl Iterator<Item = &str>;
+    /// The record's unknown keys that may be misspellings.
+    fn near_misses(&self) -> &NearMisses<'_>;
 }
 
-impl Fields for Map<String, Value> {
-    fn value(&self, key: &str) -> Option<Raw<'_>> {
-        self.get(key).filter(|value| !value.is_null()).map(Raw::Json)
-    }
+/// The longest key [`parse_omm`] reads, in characters.
+const LONGEST_KEY: usize = 19;
 
-    fn keys(&self) -> impl Iterator<Item = &str> {
-        Map::keys(self).map(String::as_str)
+/// The unknown keys of a record that are within [`MISSPELLING_EDITS`] of a
+/// key this parser reads, kept as they come: for each read key, the first
+/// unknown key near it, in the record's order, and where it stands. That is
+/// all the misspelling check needs once the record is read (which read keys it
+/// lacks), so a record of a million unknown keys holds at most [`KEY_COUNT`]
+/// of them, and each costs a comparison of at most 21 characters with the keys
+/// of a length near its own (a longer key is no near miss of any).
+#[derive(Debug)]
+pub(super) struct NearMisses<'a> {
+    first: [Option<(u32, Cow<'a, str>, Option<usize>)>; KEY_COUNT],
+    seen: u32,
+}
+
+impl Default for NearMisses<'_> {
+    fn default() -> Self {
+        Self { first: [const { None }; KEY_COUNT], seen: 0 }
     }
 }
 
-/// The first unknown key that looks like a misspelling of a key the object lacks.
-fn misspelt_key(object: &impl Fields) -> Result<(), ElementsError> {
-    for key in object.keys().filter(|key| !KEYS.contains(key) && !UNREAD_CCSDS_KEYS.contains(key)) {
-        let absent = KEYS.iter().copied().filter(|known| object.value(known).is_none());
-        if let Some((known, edits)) = super::closest_name(key, absent)
-            && edits <= MISSPELLING_EDITS
-        {
-            return Err(error(
-                key,
-                "a key this parser does not read",
-                format!(
-                    "{known}, which the object lacks (unknown keys are ignored, but this looks like a misspelling)"
-                ),
-            ));
+impl<'a> NearMisses<'a> {
+    /// Notes an unknown `key` standing at `place`.
+    pub(super) fn note(&mut self, key: Cow<'a, str>, place: Option<usize>) {
+        if UNREAD_CCSDS_KEYS.contains(&key.as_ref()) {
+            return;
+        }
+        let mut folded = ['\0'; LONGEST_KEY + MISSPELLING_EDITS];
+        let mut length = 0;
+        for c in key.chars() {
+            if length == folded.len() {
+                return;
+            }
+            folded[length] = c.to_ascii_uppercase();
+            length += 1;
+        }
+        let order = self.seen;
+        self.seen = self.seen.saturating_add(1);
+        for (slot, known) in self.first.iter_mut().zip(KEYS) {
+            if slot.is_none() && within_edits(&folded[..length], known.as_bytes(), MISSPELLING_EDITS) {
+                *slot = Some((order, key.clone(), place));
+            }
         }
     }
-    Ok(())
+
+    /// Where the unknown `key` stands, if it was noted.
+    pub(super) fn place_of(&self, key: &str) -> Option<usize> {
+        self.first.iter().flatten().find(|(_, noted, _)| noted == key).and_then(|(.., place)| *place)
+    }
+
+    /// The first noted key near a read key the record lacks, as an error.
+    fn check(&self, object: &impl Fields) -> Result<(), ElementsError> {
+        let absent = |index: usize| object.value(KEYS[index]).is_none();
+        let first = self
+            .first
+            .iter()
+            .enumerate()
+            .filter_map(|(index, noted)| noted.as_ref().filter(|_| absent(index)))
+            .min_by_key(|(order, ..)| *order);
+        let Some((_, key, _)) = first else {
+            return Ok(());
+        };
+        let lacking = KEYS.iter().enumerate().filter(|&(index, _)| absent(index)).map(|(_, known)| *known);
+        let known = super::closest_name(key, lacking).map_or("", |(known, _)| known);
+        Err(error(
+            key,
+            "a key this parser does not read",
+            format!("{known}, which the object lacks (unknown keys are ignored, but this looks like a misspelling)"),
+        ))
+    }
+}
+
+/// Whether the upper-cased `word` is within `edits` insertions, deletions and
+/// substitutions of `known` (upper-case ASCII): Levenshtein's distance by rows,
+/// given up once a whole row is past `edits`.
+fn within_edits(word: &[char], known: &[u8], edits: usize) -> bool {
+    if word.len().abs_diff(known.len()) > edits {
+        return false;
+    }
+    let mut previous = [0usize; LONGEST_KEY + MISSPELLING_EDITS + 1];
+    let mut current = [0usize; LONGEST_KEY + MISSPELLING_EDITS + 1];
+    for (j, cell) in previous.iter_mut().enumerate().take(known.len() + 1) {
+        *cell = j;
+    }
+    for (i, &c) in word.iter().enumerate() {
+        current[0] = i + 1;
+        let mut least = current[0];
+        for (j, &k) in known.iter().enumerate() {
+            let substitution = previous[j] + usize::from(c != char::from(k));
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+            least = least.min(current[j + 1]);
+        }
+        if least > edits {
+            return false;
+        }
+        std::mem::swap(&mut previous, &mut current);
+    }
+    previous[known.len()] <= edits
+}
+
+/// A value of a key [`parse_omm`] reads, in a JSON object.
+#[derive(Debug)]
+enum JsonValue<'a> {
+    Number(&'a str),
+    /// A string, borrowed from the text unless it had escapes.
+    Text(Cow<'a, str>),
+    Other(&'a str),
+}
+
+/// One OMM JSON object as read from its text: the values of the keys this
+/// parser reads, as they are written (strings decoded), and the unknown keys
+/// that may be misspellings; the other values are skipped unread.
+#[derive(Debug)]
+pub(super) struct JsonRecord<'a> {
+    values: [Option<JsonValue<'a>>; KEY_COUNT],
+    /// The keys given (null or not), a bit each.
+    given: u32,
+    /// The first key given twice.
+    twice: Option<usize>,
+    near: NearMisses<'a>,
+}
+
+impl Fields for JsonRecord<'_> {
+    fn value(&self, key: &str) -> Option<Raw<'_>> {
+        self.values[key_index(key)?].as_ref().map(|value| match value {
+            JsonValue::Number(text) => Raw::Number(text),
+            JsonValue::Text(text) => Raw::Text(text),
+            JsonValue::Other(text) => Raw::Other(text),
+        })
+    }
+
+    fn near_misses(&self) -> &NearMisses<'_> {
+        &self.near
+    }
+}
+
+/// A JSON string borrowed from the text where it has no escapes.
+struct JsonText<'a>(Cow<'a, str>);
+
+impl<'de> serde::Deserialize<'de> for JsonText<'de> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Text;
+        impl<'de> serde::de::Visitor<'de> for Text {
+            type Value = JsonText<'de>;
+            fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+                formatter.write_str("a string")
+            }
+            fn visit_borrowed_str<E>(self, text: &'de str) -> Result<Self::Value, E> {
+                Ok(JsonText(Cow::Borrowed(text)))
+            }
+            fn visit_str<E>(self, text: &str) -> Result<Self::Value, E> {
+                Ok(JsonText(Cow::Owned(text.to_owned())))
+            }
+        }
+        deserializer.deserialize_str(Text)
+    }
+}
+
+impl<'a> JsonRecord<'a> {
+    /// Reads the JSON object `text`.
+    ///
+    /// # Errors
+    /// An `omm` error when `text` is not a JSON object.
+    pub(super) fn read(text: &'a str) -> Result<Self, ElementsError> {
+        let not_an_object = |found: String| error("omm", found, "a CelesTrak OMM JSON object");
+        if !text.trim_start().starts_with('{') {
+            return Err(not_an_object(shorten(text.trim())));
+        }
+        let not_json =
+            |e: serde_json::Error| not_an_object(format!("JSON that does not parse ({})", shorten(&e.to_string())));
+        let mut deserializer = serde_json::Deserializer::from_str(text);
+        let record = serde::Deserializer::deserialize_map(&mut deserializer, JsonRecordVisitor).map_err(not_json)?;
+        deserializer.end().map_err(not_json)?;
+        Ok(record)
+    }
+
+    /// The first key given twice, as an error.
+    pub(super) fn check_twice(&self) -> Result<(), ElementsError> {
+        match self.twice {
+            Some(index) => Err(error(KEYS[index], "the key a second time in one object", "each key once")),
+            None => Ok(()),
+        }
+    }
+}
+
+struct JsonRecordVisitor;
+
+impl<'de> serde::de::Visitor<'de> for JsonRecordVisitor {
+    type Value = JsonRecord<'de>;
+
+    fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+        formatter.write_str("a CelesTrak OMM JSON object")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        use serde::de::IgnoredAny;
+        use serde_json::value::RawValue;
+        let mut record =
+            JsonRecord { values: [const { None }; KEY_COUNT], given: 0, twice: None, near: NearMisses::default() };
+        while let Some(JsonText(key)) = map.next_key::<JsonText<'de>>()? {
+            let Some(index) = key_index(&key) else {
+                record.near.note(key, None);
+                map.next_value::<IgnoredAny>()?;
+                continue;
+            };
+            if record.given & (1 << index) != 0 {
+                record.twice.get_or_insert(index);
+                map.next_value::<IgnoredAny>()?;
+                continue;
+            }
+            record.given |= 1 << index;
+            let raw: &'de RawValue = map.next_value()?;
+            let text = raw.get();
+            record.values[index] = match text.as_bytes().first() {
+                Some(b'n') => None,
+                Some(b'"') => Some(JsonValue::Text(
+                    serde_json::from_str::<JsonText<'de>>(text).map_err(serde::de::Error::custom)?.0,
+                )),
+                Some(b'-' | b'0'..=b'9') => Some(JsonValue::Number(text)),
+                _ => Some(JsonValue::Other(text)),
+            };
+        }
+        Ok(record)
+    }
 }
 
 /// Earliest and latest epoch years accepted from OMM (TLE years cover 1957–2056).
@@ -139,8 +340,8 @@ fn error(key: &str, found: impl Into<String>, expected: impl Into<String>) -> El
 
 fn describe(value: Raw<'_>) -> String {
     match value {
-        Raw::Json(value) => crate::time::shorten(&value.to_string()),
-        Raw::Text(text) => format!("{:?}", crate::time::shorten(text)),
+        Raw::Number(text) | Raw::Other(text) => shorten(text),
+        Raw::Text(text) => format!("{:?}", shorten(text)),
     }
 }
 
@@ -155,13 +356,12 @@ fn trim(text: &str) -> &str {
     }
 }
 
-/// The text of a JSON string, trimmed, or of a text value (trimmed as it
-/// was read).
+/// The text of a JSON string or a text value, trimmed (which costs nothing
+/// for a text value, trimmed as it was read).
 fn as_text(value: Raw<'_>) -> Option<&str> {
     match value {
-        Raw::Json(Value::String(s)) => Some(trim(s)),
-        Raw::Text(s) => Some(s),
-        Raw::Json(_) => None,
+        Raw::Text(s) => Some(trim(s)),
+        Raw::Number(_) | Raw::Other(_) => None,
     }
 }
 
@@ -170,8 +370,9 @@ fn number(object: &impl Fields, key: &str, default: Option<f64>) -> Result<f64, 
     let Some(value) = object.value(key) else {
         return default.ok_or_else(|| error(key, "nothing", format!("{expected}: {key} is required")));
     };
+    // A JSON number's text is one Rust reads as it is, correctly rounded.
     let parsed = match value {
-        Raw::Json(Value::Number(n)) => n.as_f64(),
+        Raw::Number(n) => n.parse::<f64>().ok(),
         other => as_text(other).and_then(|s| s.parse::<f64>().ok()),
     };
     parsed.filter(|v| v.is_finite()).ok_or_else(|| error(key, describe(value), expected))
@@ -183,7 +384,7 @@ fn integer(object: &impl Fields, key: &str, default: Option<u64>, max: u64) -> R
         return default.ok_or_else(|| error(key, "nothing", format!("{}: {key} is required", expected())));
     };
     let parsed = match value {
-        Raw::Json(Value::Number(n)) => n.as_u64(),
+        Raw::Number(n) => n.parse::<u64>().ok(),
         other => as_text(other).and_then(|s| s.parse::<u64>().ok()),
     };
     parsed.filter(|v| *v <= max).ok_or_else(|| error(key, describe(value), expected()))
@@ -222,15 +423,15 @@ fn text<'a>(object: &'a impl Fields, key: &str) -> Result<Option<&'a str>, Eleme
 ///     "ARG_OF_PERICENTER": 130.536, "MEAN_ANOMALY": 325.0288, "NORAD_CAT_ID": 25544,
 ///     "BSTAR": -1.1606e-5, "MEAN_MOTION_DOT": -2.182e-5, "MEAN_MOTION_DDOT": 0
 /// });
-/// let set = satrack::elements::parse_omm(&omm)?;
+/// let set = satrack::elements::parse_omm(&omm.to_string())?;
 /// assert_eq!(set.norad_id(), 25544);
 /// assert_eq!(set.epoch_year, 2008);
 /// # Ok::<(), satrack::elements::ElementsError>(())
 /// ```
-pub fn parse_omm(value: &Value) -> Result<ElementSet, ElementsError> {
-    let object =
-        value.as_object().ok_or_else(|| error("omm", describe(Raw::Json(value)), "a CelesTrak OMM JSON object"))?;
-    parse_fields(object)
+pub fn parse_omm(json: &str) -> Result<ElementSet, ElementsError> {
+    let record = JsonRecord::read(json)?;
+    record.check_twice()?;
+    parse_fields(&record)
 }
 
 /// The metadata values SGP4 elements must have, where a record gives them:
@@ -250,12 +451,12 @@ const METADATA: [(&str, &str, &str); 4] = [
 /// Parses one OMM record whose values are JSON numbers or strings, keyed as
 /// CelesTrak and CCSDS name them (what every encoding is read into).
 pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsError> {
-    misspelt_key(object)?;
+    object.near_misses().check(object)?;
     for (key, wanted, expected) in METADATA {
         if let Some(found) = text(object, key)?
             && !trim(found).eq_ignore_ascii_case(wanted)
         {
-            return Err(error(key, format!("{:?}", crate::time::shorten(found)), expected));
+            return Err(error(key, format!("{:?}", shorten(found)), expected));
         }
     }
     let epoch_text = text(object, "EPOCH")?.ok_or_else(|| {
@@ -271,7 +472,7 @@ pub(super) fn parse_fields(object: &impl Fields) -> Result<ElementSet, ElementsE
         .ok_or_else(|| {
             error(
                 "EPOCH",
-                format!("{:?}", crate::time::shorten(epoch_text)),
+                format!("{:?}", shorten(epoch_text)),
                 format!(
                     "a UTC date-time such as 2023-07-04T11:36:21.893472 in the years {}-{} (a 60th second only \
                  where UTC had a leap second)",
@@ -482,11 +683,11 @@ mod tests {
             "RA_OF_ASC_NODE": "239.6867", "ARG_OF_PERICENTER": "94.6274", "MEAN_ANOMALY": "310.4783",
             "NORAD_CAT_ID": " 25544", "BSTAR": "-0.0021640", "MEAN_MOTION_DOT": "-0.00120065", "MEAN_MOTION_DDOT": "0"
         });
-        let padded = parse_omm(&object).unwrap();
+        let padded = parse_omm(&object.to_string()).unwrap();
         object["MEAN_MOTION"] = serde_json::json!(15.49533251);
         object["ECCENTRICITY"] = serde_json::json!(0.0000584);
         object["NORAD_CAT_ID"] = serde_json::json!(25544);
-        let plain = parse_omm(&object).unwrap();
+        let plain = parse_omm(&object.to_string()).unwrap();
         assert_eq!(padded.norad_id(), 25544);
         assert_eq!(format!("{padded:?}"), format!("{plain:?}"));
     }

@@ -11,11 +11,12 @@
 
 use std::borrow::Cow;
 
-use serde_json::Value;
-
 mod xml;
 
-use super::omm::{Fields, KEY_COUNT, Raw, key_index, parse_fields};
+pub use xml::MAX_XML_DEPTH;
+
+use super::limits::{CatalogError, Collector, ReadLimits};
+use super::omm::{Fields, JsonRecord, KEY_COUNT, KEYS, NearMisses, Raw, key_index, parse_fields};
 use super::{CatalogEntry, ElementsError};
 use crate::time::shorten;
 
@@ -23,10 +24,11 @@ use crate::time::shorten;
 const ENCODINGS: &str = "CCSDS OMM KVN (KEY = value lines), CCSDS OMM XML (an <ndm> or <omm> root) or CelesTrak's \
                          OMM CSV (a header row of OMM keys)";
 
-/// One record as read from its text: where it starts and its keys, each with
-/// its value (trimmed) and where it is, borrowed from the text where they can
-/// be. The keys SGP4 needs are indexed as they come, which finds them, and a
-/// key given twice, without comparing every key with every other.
+/// One record as read from its text: where it starts, and the values of the
+/// keys SGP4 needs, each with where it is, borrowed from the text where they
+/// can be. Keys this parser does not read are kept only as long as they may be
+/// misspellings ([`NearMisses`]), so a record of any number of keys takes the
+/// same memory.
 ///
 /// A place is a line number in KVN and CSV; in XML it is a byte offset, made a
 /// line only for the record's entry and its error, so that the lines of the
@@ -34,63 +36,67 @@ const ENCODINGS: &str = "CCSDS OMM KVN (KEY = value lines), CCSDS OMM XML (an <n
 #[derive(Debug)]
 struct Record<'a> {
     line: Option<usize>,
-    fields: Vec<(Cow<'a, str>, Cow<'a, str>, Option<usize>)>,
-    slots: [Option<usize>; KEY_COUNT],
-    twice: Option<usize>,
+    values: [Option<(Cow<'a, str>, Option<usize>)>; KEY_COUNT],
+    /// The first key given a second time, and where.
+    twice: Option<(usize, Option<usize>)>,
+    near: NearMisses<'a>,
+    empty: bool,
 }
 
 impl Fields for Record<'_> {
     fn value(&self, key: &str) -> Option<Raw<'_>> {
-        let field = self.slots[key_index(key)?]?;
-        Some(Raw::Text(&self.fields[field].1))
+        self.values[key_index(key)?].as_ref().map(|(value, _)| Raw::Text(value))
     }
 
-    fn keys(&self) -> impl Iterator<Item = &str> {
-        self.fields.iter().map(|(key, ..)| key.as_ref())
+    fn near_misses(&self) -> &NearMisses<'_> {
+        &self.near
     }
 }
 
 impl<'a> Record<'a> {
     fn new(line: Option<usize>) -> Self {
-        Self { line, fields: Vec::with_capacity(32), slots: [None; KEY_COUNT], twice: None }
+        Self { line, values: [const { None }; KEY_COUNT], twice: None, near: NearMisses::default(), empty: true }
     }
 
-    fn push(&mut self, key: Cow<'a, str>, value: Cow<'a, str>, line: Option<usize>) {
-        if let Some(slot) = key_index(&key) {
-            match self.slots[slot] {
-                Some(_) => _ = self.twice.get_or_insert(self.fields.len()),
-                None => self.slots[slot] = Some(self.fields.len()),
-            }
+    fn push(&mut self, key: Cow<'a, str>, value: Cow<'a, str>, place: Option<usize>) {
+        self.empty = false;
+        match key_index(&key) {
+            Some(slot) if self.values[slot].is_some() => _ = self.twice.get_or_insert((slot, place)),
+            Some(slot) => self.values[slot] = Some((value, place)),
+            None => self.near.note(key, place),
         }
-        self.fields.push((key, value, line));
     }
 
     fn is_empty(&self) -> bool {
-        self.fields.is_empty()
+        self.empty
     }
 
     fn clear(&mut self) {
-        self.line = None;
-        self.fields.clear();
-        self.slots = [None; KEY_COUNT];
-        self.twice = None;
+        *self = Self::new(None);
+    }
+
+    /// Where the key `field` stands, if the record has it.
+    fn place_of(&self, field: &str) -> Option<usize> {
+        match key_index(field) {
+            Some(slot) => self.values[slot].as_ref().and_then(|(_, place)| *place),
+            None => self.near.place_of(field),
+        }
     }
 
     /// The element set of the record that is `index`-th in its catalog.
     /// `line_of` turns a place into its line.
     fn entry(&self, index: usize, line_of: &mut impl FnMut(usize) -> usize) -> CatalogEntry {
         let first_line = self.line.map(&mut *line_of);
-        let result = match self.twice.map(|field| &self.fields[field]) {
-            Some((key, _, place)) => Err(ElementsError::new(
+        let result = match self.twice {
+            Some((slot, place)) => Err(ElementsError::new(
                 place.map(&mut *line_of),
                 None,
-                key.as_ref(),
+                KEYS[slot],
                 "the key a second time in one record",
                 "each key once (a record of many OMMs starts at CCSDS_OMM_VERS in KVN, or at <omm> in XML)",
             )),
             None => parse_fields(self).map_err(|mut error| {
-                let place = self.fields.iter().find(|(key, ..)| *key == error.field).and_then(|(.., place)| *place);
-                error.line = place.map(&mut *line_of).or(first_line);
+                error.line = self.place_of(&error.field).map(&mut *line_of).or(first_line);
                 error
             }),
         };
@@ -105,20 +111,26 @@ impl<'a> Record<'a> {
     }
 }
 
-/// The entries of a catalog, numbered as its records are read.
-#[derive(Debug, Default)]
-struct Entries(Vec<CatalogEntry>);
+/// The entries of a catalog, numbered as its records are read, within the
+/// read's limits.
+type Entries = Collector;
 
-impl Entries {
+impl Collector {
     /// Adds the entry of a record whose places are lines.
-    fn push(&mut self, record: &Record<'_>) {
-        self.push_placed(record, &mut |line| line);
+    fn push_record(&mut self, record: &Record<'_>) -> Result<(), CatalogError> {
+        self.push_placed(record, &mut |line| line)
     }
 
     /// Adds the entry of a record whose places `line_of` turns into lines.
-    fn push_placed(&mut self, record: &Record<'_>, line_of: &mut impl FnMut(usize) -> usize) {
-        let entry = record.entry(self.0.len(), line_of);
-        self.0.push(entry);
+    fn push_placed(
+        &mut self,
+        record: &Record<'_>,
+        line_of: &mut impl FnMut(usize) -> usize,
+    ) -> Result<(), CatalogError> {
+        self.room()?;
+        let entry = record.entry(self.next_index(), line_of);
+        self.push(entry);
+        Ok(())
     }
 }
 
@@ -127,9 +139,10 @@ fn unreadable(line: Option<usize>, found: impl Into<String>, expected: impl Into
     ElementsError::new(line, None, "omm", found, expected)
 }
 
-/// Parses the OMM records of `omm`: a CelesTrak OMM JSON object (one record), a
-/// JSON array of them, or a string of KVN, XML or CSV, told apart by its first
-/// non-blank character and line (`<`: XML; a line with `=`: KVN; with `,`: CSV).
+/// Parses the OMM records of `omm`, the JSON text of a CelesTrak OMM JSON
+/// object (one record), a JSON array of them, or a JSON string holding KVN,
+/// XML or CSV, told apart by its first non-blank character and line (`<`:
+/// XML; a line with `=`: KVN; with `,`: CSV).
 ///
 /// Each record becomes a [`CatalogEntry`] in document order, with the line it
 /// starts on for text; a record whose values are refused is an entry whose
@@ -137,9 +150,10 @@ fn unreadable(line: Option<usize>, found: impl Into<String>, expected: impl Into
 ///
 /// # Errors
 /// An [`ElementsError`] whose `field` is `omm` when the document cannot be
-/// read: an unknown encoding, a KVN line without `=`, XML that is not
-/// well-formed or whose root is neither `<ndm>` nor `<omm>`, a CSV row whose
-/// number of columns differs from the header's.
+/// read: JSON that is none of those, an unknown encoding, a KVN line without
+/// `=`, XML that is not well-formed, nested deeper than [`MAX_XML_DEPTH`] or
+/// whose root is neither `<ndm>` nor `<omm>`, a CSV row whose number of
+/// columns differs from the header's.
 ///
 /// # Example
 /// ```
@@ -149,39 +163,118 @@ fn unreadable(line: Option<usize>, found: impl Into<String>, expected: impl Into
 ///     ECCENTRICITY = 0.0006703\nINCLINATION = 51.6416 [deg]\nRA_OF_ASC_NODE = 247.4627 [deg]\n\
 ///     ARG_OF_PERICENTER = 130.536 [deg]\nMEAN_ANOMALY = 325.0288 [deg]\nNORAD_CAT_ID = 25544\n\
 ///     BSTAR = -1.1606e-5 [1/ER]\n";
-/// let entries = satrack::elements::parse_omm_catalog(&serde_json::json!(kvn))?;
+/// let entries = satrack::elements::parse_omm_catalog(&serde_json::json!(kvn).to_string())?;
 /// assert_eq!(entries.len(), 1);
 /// assert_eq!(entries[0].result.as_ref().unwrap().norad_id(), 25544);
 /// # Ok::<(), satrack::elements::ElementsError>(())
 /// ```
-pub fn parse_omm_catalog(omm: &Value) -> Result<Vec<CatalogEntry>, ElementsError> {
-    let json_entry = |index: usize, value: &Value, record: Option<u32>| CatalogEntry {
+pub fn parse_omm_catalog(omm: &str) -> Result<Vec<CatalogEntry>, ElementsError> {
+    read_omm_catalog(omm, ReadLimits::unbounded()).map_err(|error| match error {
+        CatalogError::Unreadable(error) => error,
+        // Neither happens without limits or a token.
+        other => unreadable(None, other.to_string(), "a catalog"),
+    })
+}
+
+/// [`parse_omm_catalog`] within `limits`: at most `max_sets` records, the
+/// token looked at as the records, lines and tags are read.
+///
+/// # Errors
+/// [`CatalogError::Unreadable`] as [`parse_omm_catalog`];
+/// [`CatalogError::TooManySets`] at the first record past the limit, before
+/// it is parsed; [`CatalogError::Cancelled`] once the token is raised.
+///
+/// # Example
+/// ```
+/// use satrack::elements::{CatalogError, ReadLimits, read_omm_catalog};
+/// let zeros = format!("[{}0]", "0,".repeat(1_000_000));
+/// let limits = ReadLimits { max_sets: 20_000, ..ReadLimits::unbounded() };
+/// assert_eq!(read_omm_catalog(&zeros, limits), Err(CatalogError::TooManySets { limit: 20_000 }));
+/// ```
+pub fn read_omm_catalog(omm: &str, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {
+    let mut entries = Collector::new(limits);
+    match omm.trim_start().as_bytes().first() {
+        Some(b'{') => {
+            entries.room()?;
+            entries.push(json_entry(0, omm, None));
+        }
+        Some(b'[') => read_json_array(omm, &mut entries)?,
+        Some(b'"') => {
+            let text: String =
+                serde_json::from_str(omm).map_err(|e| unreadable(None, shorten(&e.to_string()), "a JSON string"))?;
+            read_text(&text, &mut entries)?;
+        }
+        _ => {
+            return Err(CatalogError::Unreadable(unreadable(
+                None,
+                shorten(omm.trim()),
+                "a CelesTrak OMM JSON object, an array of them, or a string holding a catalog in CCSDS OMM KVN, \
+                 XML or CSV",
+            )));
+        }
+    }
+    Ok(entries.finish())
+}
+
+/// The entry of the JSON object `text`, the `index`-th of its catalog
+/// (`record` is set in an array).
+fn json_entry(index: usize, text: &str, record: Option<u32>) -> CatalogEntry {
+    let result = JsonRecord::read(text).and_then(|object| {
+        object.check_twice()?;
+        parse_fields(&object)
+    });
+    CatalogEntry {
         index,
         first_line: None,
-        result: super::parse_omm(value).map_err(|mut error| {
+        result: result.map_err(|mut error| {
             error.record = record;
             error
         }),
-    };
-    match omm {
-        Value::Object(_) => Ok(vec![json_entry(0, omm, None)]),
-        Value::Array(items) => Ok(items
-            .iter()
-            .enumerate()
-            .map(|(index, item)| json_entry(index, item, u32::try_from(index).ok()))
-            .collect()),
-        Value::String(text) => read_text(text).map(|entries| entries.0),
-        other => Err(unreadable(
-            None,
-            shorten(&other.to_string()),
-            "a CelesTrak OMM JSON object, an array of them, or a string holding a catalog in CCSDS OMM KVN, XML or \
-             CSV",
-        )),
+    }
+}
+
+/// The entries of a JSON array, one item at a time: each is delimited
+/// (unread) before it is read as a record, and the one past the limit is
+/// never read.
+fn read_json_array(text: &str, entries: &mut Collector) -> Result<(), CatalogError> {
+    use serde::de::{Error as _, SeqAccess, Visitor};
+    use serde_json::value::RawValue;
+
+    struct Items<'c> {
+        entries: &'c mut Collector,
+        stop: Option<CatalogError>,
+    }
+    impl<'de> Visitor<'de> for &mut Items<'_> {
+        type Value = ();
+        fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+            formatter.write_str("a JSON array")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut items: A) -> Result<(), A::Error> {
+            while let Some(item) = items.next_element::<&'de RawValue>()? {
+                if let Err(stop) = self.entries.room() {
+                    self.stop = Some(stop);
+                    return Err(A::Error::custom("stopped"));
+                }
+                let index = self.entries.next_index();
+                self.entries.push(json_entry(index, item.get(), u32::try_from(index).ok()));
+            }
+            Ok(())
+        }
+    }
+    let mut items = Items { entries, stop: None };
+    let mut deserializer = serde_json::Deserializer::from_str(text);
+    let read = serde::Deserializer::deserialize_seq(&mut deserializer, &mut items).and_then(|()| deserializer.end());
+    match (items.stop, read) {
+        (Some(stop), _) => Err(stop),
+        (None, Ok(())) => Ok(()),
+        (None, Err(e)) => {
+            Err(unreadable(None, shorten(&e.to_string()), "a JSON array of CelesTrak OMM objects").into())
+        }
     }
 }
 
 /// The entries of a KVN, XML or CSV text.
-fn read_text(text: &str) -> Result<Entries, ElementsError> {
+fn read_text(text: &str, entries: &mut Entries) -> Result<(), CatalogError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let first = text
         .lines()
@@ -189,22 +282,23 @@ fn read_text(text: &str) -> Result<Entries, ElementsError> {
         .map(|(index, line)| (index + 1, line.trim()))
         .find(|(_, line)| !line.is_empty() && !is_kvn_comment(line));
     let Some((line, first)) = first else {
-        return Err(unreadable(None, "no records", ENCODINGS));
+        return Err(unreadable(None, "no records", ENCODINGS).into());
     };
     if first.starts_with('<') {
-        xml::read_xml(text)
+        xml::read_xml(text, entries)
     } else if first.starts_with('{') || first.starts_with('[') {
         Err(unreadable(
             Some(line),
             "JSON inside a string",
             "the JSON object or array itself as the value of omm, not a string holding it",
-        ))
+        )
+        .into())
     } else if first.contains('=') {
-        read_kvn(text)
+        read_kvn(text, entries)
     } else if first.contains(',') {
-        read_csv(text)
+        read_csv(text, entries)
     } else {
-        Err(unreadable(Some(line), format!("{:?}", shorten(first)), ENCODINGS))
+        Err(unreadable(Some(line), format!("{:?}", shorten(first)), ENCODINGS).into())
     }
 }
 
@@ -214,10 +308,10 @@ fn is_kvn_comment(line: &str) -> bool {
 
 /// CCSDS 502.0-B-3 §6 KVN: `KEY = value [unit]` lines, `COMMENT` lines, and a
 /// new record at each `CCSDS_OMM_VERS`.
-fn read_kvn(text: &str) -> Result<Entries, ElementsError> {
-    let mut entries = Entries::default();
+fn read_kvn(text: &str, entries: &mut Entries) -> Result<(), CatalogError> {
     let mut record = Record::new(None);
     for (index, raw) in text.lines().enumerate() {
+        entries.tick()?;
         let number = index + 1;
         let line = raw.trim();
         if line.is_empty() || is_kvn_comment(line) {
@@ -228,11 +322,12 @@ fn read_kvn(text: &str) -> Result<Entries, ElementsError> {
                 Some(number),
                 format!("{:?}", shorten(line)),
                 "a KVN line KEY = value (or a COMMENT line)",
-            ));
+            )
+            .into());
         };
         let key = key.trim();
         if key == "CCSDS_OMM_VERS" && !record.is_empty() {
-            entries.push(&record);
+            entries.push_record(&record)?;
             record.clear();
         }
         // A unit in square brackets may follow a number (`51.6416 [deg]`);
@@ -246,26 +341,25 @@ fn read_kvn(text: &str) -> Result<Entries, ElementsError> {
         record.push(Cow::Borrowed(key), Cow::Borrowed(value), Some(number));
     }
     if !record.is_empty() {
-        entries.push(&record);
+        entries.push_record(&record)?;
     }
-    Ok(entries)
+    Ok(())
 }
 
 /// CelesTrak's `FORMAT=csv`: a header row of OMM keys, then one record a row
 /// (RFC 4180 quoting); an empty cell is an absent key.
-fn read_csv(text: &str) -> Result<Entries, ElementsError> {
+fn read_csv(text: &str, entries: &mut Entries) -> Result<(), CatalogError> {
     let mut reader =
         csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).flexible(false).from_reader(text.as_bytes());
     let headers = reader
         .headers()
-        .map_err(|e| unreadable(e.position().map(|p| p.line() as usize), e.to_string(), "a CSV header row"))?
+        .map_err(|e| unreadable(e.position().map(|p| p.line() as usize), shorten(&e.to_string()), "a CSV header row"))?
         .clone();
     // The reader's own line count lags behind at CRLF ends, which CelesTrak
     // writes: lines are counted from the record's first byte instead.
     let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
     let mut line_of =
         |position: Option<&csv::Position>| position.map(|p| lines.line_at(skip_line_ends(text, p.byte() as usize)));
-    let mut entries = Entries::default();
     let mut row = csv::StringRecord::new();
     loop {
         let more = reader.read_record(&mut row).map_err(|e| {
@@ -280,14 +374,14 @@ fn read_csv(text: &str) -> Result<Entries, ElementsError> {
             }
         })?;
         if !more {
-            return Ok(entries);
+            return Ok(());
         }
         let line = line_of(row.position());
         let mut record = Record::new(line);
         for (key, value) in headers.iter().zip(row.iter()).filter(|(_, value)| !value.is_empty()) {
             record.push(Cow::Borrowed(key), Cow::Borrowed(value), line);
         }
-        entries.push(&record);
+        entries.push_record(&record)?;
     }
 }
 
@@ -330,7 +424,7 @@ mod tests {
     use super::*;
 
     fn document_error(text: &str) -> ElementsError {
-        parse_omm_catalog(&Value::String(text.into())).unwrap_err()
+        parse_omm_catalog(&serde_json::Value::String(text.into()).to_string()).unwrap_err()
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! column-exact validation (then the `sgp4` crate's own parser), and lenient
 //! whitespace-separated reading for hand-written sets.
 
+use super::limits::{CatalogError, Collector, ReadLimits};
 use super::{ElementSet, ElementsError, Place, check_values, epoch_datetime, epoch_day_expected};
 use crate::time::shorten;
 
@@ -34,7 +35,7 @@ struct Line<'a> {
     padded_len: usize,
 }
 
-fn non_blank_lines(text: &str) -> Vec<Line<'_>> {
+fn non_blank_lines(text: &str) -> impl Iterator<Item = Line<'_>> {
     text.split('\n')
         .enumerate()
         .map(|(index, raw)| Line {
@@ -43,7 +44,6 @@ fn non_blank_lines(text: &str) -> Vec<Line<'_>> {
             padded_len: raw.strip_suffix('\r').unwrap_or(raw).len(),
         })
         .filter(|line| !line.text.is_empty())
-        .collect()
 }
 
 /// Parses exactly one element set: an optional name line, line 1 and line 2.
@@ -68,7 +68,10 @@ fn non_blank_lines(text: &str) -> Vec<Line<'_>> {
 /// # Ok::<(), satrack::elements::ElementsError>(())
 /// ```
 pub fn parse_tle(text: &str, strict: bool) -> Result<ElementSet, ElementsError> {
-    let lines = non_blank_lines(text);
+    // Four lines are one too many: the rest are only counted.
+    let mut all = non_blank_lines(text);
+    let lines: Vec<Line<'_>> = all.by_ref().take(4).collect();
+    let count = lines.len() + all.count();
     let expected = "one element set: an optional name line, then line 1 and line 2";
     match lines.as_slice() {
         [] => Err(ElementsError::new(None, None, "tle", "no lines", expected)),
@@ -85,7 +88,7 @@ pub fn parse_tle(text: &str, strict: bool) -> Result<ElementSet, ElementsError> 
             Some(extra.number),
             None,
             "element set",
-            format!("{} non-blank lines", lines.len()),
+            format!("{count} non-blank lines"),
             format!("{expected}; send catalogs to /v1/positions"),
         )),
     }
@@ -97,34 +100,57 @@ pub fn parse_tle(text: &str, strict: bool) -> Result<ElementSet, ElementsError> 
 /// line before them as its name when that line is neither. A line that belongs to
 /// no set is reported as an entry of its own, and parsing goes on after it.
 pub fn parse_catalog(text: &str, strict: bool) -> Vec<CatalogEntry> {
-    let lines = non_blank_lines(text);
+    read_catalog(text, strict, ReadLimits::unbounded()).unwrap_or_default()
+}
+
+/// [`parse_catalog`] within `limits`: at most `max_sets` entries (sets and
+/// lines that are no set), the token looked at as the lines are read.
+///
+/// # Errors
+/// [`CatalogError::TooManySets`] at the first entry past the limit, before it
+/// is parsed; [`CatalogError::Cancelled`] once the token is raised.
+///
+/// # Example
+/// ```
+/// use satrack::elements::{CatalogError, ReadLimits, read_catalog};
+/// let set = "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n\
+///            2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+/// let limits = ReadLimits { max_sets: 2, ..ReadLimits::unbounded() };
+/// assert_eq!(read_catalog(&set.repeat(2), true, limits.clone())?.len(), 2);
+/// assert_eq!(read_catalog(&set.repeat(3), true, limits), Err(CatalogError::TooManySets { limit: 2 }));
+/// # Ok::<(), CatalogError>(())
+/// ```
+pub fn read_catalog(text: &str, strict: bool, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {
     let starts =
         |line: Option<&Line<'_>>, digit: u8| line.is_some_and(|line| line.text.as_bytes().first() == Some(&digit));
-    let mut entries = Vec::new();
-    let mut i = 0;
-    while i < lines.len() {
-        let index = entries.len();
-        let (consumed, result) = if starts(lines.get(i), b'1') && starts(lines.get(i + 1), b'2') {
-            (2, parse_set(None, lines[i], lines[i + 1], strict))
-        } else if starts(lines.get(i + 1), b'1') && starts(lines.get(i + 2), b'2') {
-            (3, parse_set(Some(lines[i]), lines[i + 1], lines[i + 2], strict))
+    let mut lines = non_blank_lines(text);
+    // The next three lines: a set is decided on them.
+    let mut window: std::collections::VecDeque<Line<'_>> = lines.by_ref().take(3).collect();
+    let mut collector = Collector::new(limits);
+    while let Some(&first) = window.front() {
+        collector.room()?;
+        let index = collector.next_index();
+        let (consumed, result) = if starts(window.front(), b'1') && starts(window.get(1), b'2') {
+            (2, parse_set(None, window[0], window[1], strict))
+        } else if starts(window.get(1), b'1') && starts(window.get(2), b'2') {
+            (3, parse_set(Some(window[0]), window[1], window[2], strict))
         } else {
-            let line = lines[i];
             (
                 1,
                 Err(ElementsError::new(
-                    Some(line.number),
+                    Some(first.number),
                     None,
                     "element set",
-                    format!("{:?}", shorten(line.text)),
+                    format!("{:?}", shorten(first.text)),
                     "a name line, or line 1 followed by line 2",
                 )),
             )
         };
-        entries.push(CatalogEntry { index, first_line: Some(lines[i].number), result });
-        i += consumed;
+        collector.push(CatalogEntry { index, first_line: Some(first.number), result });
+        window.drain(..consumed);
+        window.extend(lines.by_ref().take(consumed));
     }
-    entries
+    Ok(collector.finish())
 }
 
 fn parse_set(

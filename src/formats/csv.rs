@@ -5,6 +5,11 @@
 //! a column the request asked for is there in every record, empty where JSON
 //! has `null` (a magnitude in the umbra). Text fields are quoted only where
 //! RFC 4180 needs it (a comma, a double quote, CR or LF), with `""` for `"`.
+//! A text field that a spreadsheet would run as a formula (one that begins
+//! with `=`, `+`, `-`, `@`, a tab or a CR: a satellite's name or a station's
+//! id is the client's own text) is written as text, with a `'` before it and
+//! quoted (OWASP's rule against CSV injection, CWE-1236); numbers are numbers
+//! and are written as they are.
 //!
 //! Records are written by hand into one reused buffer, each number with the
 //! formatter serde_json uses, and handed to the output a record at a time:
@@ -61,11 +66,16 @@ impl<'a> CsvWriter<'a> {
         self.fields += 1;
     }
 
-    /// A text field, quoted where RFC 4180 needs it.
+    /// A text field, quoted where RFC 4180 needs it, and made text where a
+    /// spreadsheet would run it (see the module documentation).
     pub fn text(&mut self, text: &str) {
         self.separate();
-        if text.bytes().any(|b| matches!(b, b',' | b'"' | b'\r' | b'\n')) {
+        let formula = text.starts_with(['=', '+', '-', '@', '\t', '\r']);
+        if formula || text.bytes().any(|b| matches!(b, b',' | b'"' | b'\r' | b'\n')) {
             self.record.push(b'"');
+            if formula {
+                self.record.push(b'\'');
+            }
             for piece in text.split_inclusive('"') {
                 self.record.extend_from_slice(piece.as_bytes());
                 if piece.ends_with('"') {
@@ -497,6 +507,17 @@ mod tests {
         assert_eq!(record(|c| c.text("\"")), "\"\"\"\"\r\n");
         assert_eq!(record(|c| c.text("two\r\nlines")), "\"two\r\nlines\"\r\n");
         assert_eq!(record(|c| c.text("")), "\r\n");
+    }
+
+    #[test]
+    fn text_a_spreadsheet_would_run_is_written_as_text() {
+        assert_eq!(record(|c| c.text("=HYPERLINK(\"x\")")), "\"'=HYPERLINK(\"\"x\"\")\"\r\n");
+        for start in ["+", "-", "@", "\t", "\r"] {
+            assert_eq!(record(|c| c.text(&format!("{start}1"))), format!("\"'{start}1\"\r\n"));
+        }
+        // Inside a name, and numbers, they are what they are.
+        assert_eq!(record(|c| c.text("SL-16 R/B")), "SL-16 R/B\r\n");
+        assert_eq!(record(|c| c.number(-51.2177)), "-51.2177\r\n");
     }
 
     #[test]

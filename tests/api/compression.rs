@@ -316,6 +316,28 @@ async fn request_bodies_in_another_encoding_or_not_in_theirs_are_refused() {
     assert_problem(&post_encoded("/v1/elements", "gzip", body).await, StatusCode::BAD_REQUEST);
 }
 
+/// RFC 1952 §2.2: a gzip file is a series of members, read as the text of
+/// them all; what follows the last member is no gzip and no JSON.
+#[tokio::test]
+async fn a_gzip_body_of_several_members_is_read_whole_and_anything_after_them_refused() {
+    let body = json!({"tle": ISS}).to_string().into_bytes();
+    let (head, tail) = body.split_at(body.len() / 2);
+    let members = [gzip(head), gzip(tail)].concat();
+    let expected = post_encoded("/v1/elements", "gzip", gzip(&body)).await;
+    assert_eq!(expected.status, StatusCode::OK);
+    let several = post_encoded("/v1/elements", "gzip", members.clone()).await;
+    assert_eq!(several.status, StatusCode::OK, "{}", String::from_utf8_lossy(&several.body));
+    assert_eq!(several.body, expected.body);
+    for garbage in [&b"garbage"[..], b"\x1f\x8b", b"\0"] {
+        let trailed = [members.as_slice(), garbage].concat();
+        let problem = assert_problem(&post_encoded("/v1/elements", "gzip", trailed).await, StatusCode::BAD_REQUEST);
+        assert!(problem["detail"].as_str().unwrap().contains("gzip"), "{problem}");
+    }
+    // A member cut short is refused too.
+    let cut = gzip(&body);
+    assert_problem(&post_encoded("/v1/elements", "gzip", cut[..cut.len() - 4].to_vec()).await, StatusCode::BAD_REQUEST);
+}
+
 #[test]
 fn a_decompression_bomb_is_413_once_past_the_body_limit_and_costs_no_memory() {
     let _serial = serial();

@@ -174,7 +174,7 @@ fn iss_omm() -> Value {
 #[tokio::test]
 async fn omm_gives_the_same_elements_as_the_tle() {
     let from_tle = parse_tle(ISS_2023, true).unwrap();
-    let from_omm = parse_omm(&iss_omm()).unwrap();
+    let from_omm = parse_omm(&iss_omm().to_string()).unwrap();
     assert_eq!(from_tle.epoch, from_omm.epoch);
     let a = &from_tle.elements;
     let b = &from_omm.elements;

@@ -50,7 +50,7 @@ fn every_encoding_of_the_catalog_gives_the_ephemerides_of_its_tles() {
     let from_tle = positions(&tle, time);
     let mut first_omm: Option<Vec<Option<[f64; 3]>>> = None;
     for encoding in ENCODINGS {
-        let entries = parse_omm_catalog(&catalog_omm(encoding)).unwrap();
+        let entries = parse_omm_catalog(&catalog_omm(encoding).to_string()).unwrap();
         assert_eq!(entries.len(), tle.len(), "{encoding}");
         for (omm, tle) in entries.iter().zip(&tle) {
             let (omm, tle) = (omm.result.as_ref().unwrap(), tle.result.as_ref().unwrap());

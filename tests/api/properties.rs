@@ -139,7 +139,7 @@ mod parser {
                 "ECCENTRICITY": eccentricity, "INCLINATION": 51.6, "RA_OF_ASC_NODE": 10.0,
                 "ARG_OF_PERICENTER": 20.0, "MEAN_ANOMALY": 30.0, "NORAD_CAT_ID": norad, "BSTAR": 1e-4,
             });
-            if let Ok(set) = parse_omm(&omm) {
+            if let Ok(set) = parse_omm(&omm.to_string()) {
                 for model in [Model::Sgp4, Model::Kepler] {
                     if let Ok(propagator) = Propagator::new(&set, model) {
                         let _ = propagator.at(set.epoch);

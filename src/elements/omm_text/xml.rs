@@ -4,20 +4,31 @@
 
 use std::borrow::Cow;
 
-use super::{Entries, LineCounter, Record, unreadable};
-use crate::elements::ElementsError;
+use super::{CatalogError, Entries, LineCounter, Record, unreadable};
 use crate::time::shorten;
 
 /// The entries of an XML document: an `<omm>` root, or an `<ndm>` root
 /// holding `<omm>` messages. Inside an `<omm>`, every element holding text is
 /// a key (its local name) and the text its value; `COMMENT` and
 /// `USER_DEFINED` elements are skipped.
-pub(super) fn read_xml(text: &str) -> Result<Entries, ElementsError> {
-    match read_plain(text) {
-        Some(entries) => Ok(entries),
-        None => read_events(text),
+pub(super) fn read_xml(text: &str, entries: &mut Entries) -> Result<(), CatalogError> {
+    let before = entries.next_index();
+    let mut stop = None;
+    let plain = read_plain(text, entries, &mut stop);
+    if let Some(stop) = stop {
+        return Err(stop);
     }
+    if plain.is_some() {
+        return Ok(());
+    }
+    entries.entries.truncate(before);
+    read_events(text, entries)
 }
+
+/// The deepest an OMM XML document may nest its elements: an `<ndm>`, an
+/// `<omm>`, its header, metadata or data, their sections and a value are six
+/// deep.
+pub const MAX_XML_DEPTH: usize = 32;
 
 /// The offset of the first `<` in `bytes` from `from` (or their length), and
 /// whether a `&` or a `\r` comes before it: a reference to resolve, or a line
@@ -152,9 +163,10 @@ impl<'a> Plain<'a> {
 /// instruction). A plain document is well-formed when its end tags match and it
 /// has one root, which this checks; anything else, errors included, is left
 /// to [`read_events`], which reads what this reads to the same entries.
-fn read_plain(text: &str) -> Option<Entries> {
+/// A limit that stops the scan is put in `stop` (and the scan answers
+/// `None`).
+fn read_plain(text: &str, entries: &mut Entries, stop: &mut Option<CatalogError>) -> Option<()> {
     let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
-    let mut entries = Entries::default();
     // The record of the `<omm>` being read, if `reading`: one for every
     // message, cleared for the next, so that the fields' room is allocated
     // once.
@@ -211,7 +223,10 @@ fn read_plain(text: &str) -> Option<Entries> {
                     if !reading {
                         return None;
                     }
-                    entries.push_placed(&record, &mut |offset| lines.line_at(offset));
+                    if let Err(limit) = entries.push_placed(&record, &mut |offset| lines.line_at(offset)) {
+                        *stop = Some(limit);
+                        return None;
+                    }
                     reading = false;
                 } else if reading
                     && let Some(content) = content
@@ -292,25 +307,28 @@ fn read_plain(text: &str) -> Option<Entries> {
                 if empty {
                     content = None;
                 } else {
+                    // Deeper is an error the events name.
+                    if open.len() == MAX_XML_DEPTH {
+                        return None;
+                    }
                     open.push((name, local));
                     content = Some(scan.at);
                 }
             }
         }
     }
-    (root_seen && open.is_empty()).then_some(entries)
+    (root_seen && open.is_empty()).then_some(())
 }
 
 /// [`read_xml`] by quick-xml's events, for any document: quick-xml checks the document and finds the tags; the values are slices of
 /// the text between an element's start and end tags, borrowed and never
 /// decoded again, unless the element holds a reference, CDATA or a carriage
 /// return, whose text is then put together from the reader's events.
-fn read_events(text: &str) -> Result<Entries, ElementsError> {
+fn read_events(text: &str, entries: &mut Entries) -> Result<(), CatalogError> {
     use quick_xml::events::Event;
 
     let mut reader = quick_xml::Reader::from_str(text);
     let mut lines = LineCounter { text: text.as_bytes(), offset: 0, line: 1 };
-    let mut entries = Entries::default();
     let mut record: Option<Record<'_>> = None;
     // The open elements' local names; where the innermost one's content
     // starts; and its text put together when it cannot be a slice.
@@ -321,6 +339,7 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
     // The text of the innermost element from its start to `end`, markup and all.
     let so_far = |content: usize, end: usize| text.get(content..end).unwrap_or_default();
     loop {
+        entries.tick()?;
         let start = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
             let line = lines.line_at(reader.error_position() as usize);
@@ -335,7 +354,8 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                             Some(lines.line_at(start)),
                             format!("<{name}> after the root"),
                             "one root element",
-                        ));
+                        )
+                        .into());
                     }
                     (0, _) | (1, false) if name == "omm" => {
                         record = Some(Record::new(Some(start)));
@@ -346,18 +366,28 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                             Some(lines.line_at(start)),
                             format!("a <{name}> root"),
                             "an <ndm> root holding <omm> messages, or an <omm> root",
-                        ));
+                        )
+                        .into());
                     }
                     (1, false) => {
                         return Err(unreadable(
                             Some(lines.line_at(start)),
                             format!("an <{name}> in the <ndm>"),
                             "only <omm> messages (orbit sources are mean elements)",
-                        ));
+                        )
+                        .into());
                     }
                     _ => {}
                 }
                 root_seen = true;
+                if open.len() == MAX_XML_DEPTH {
+                    return Err(unreadable(
+                        Some(lines.line_at(start)),
+                        format!("<{name}> nested {} elements deep", MAX_XML_DEPTH + 1),
+                        format!("at most {MAX_XML_DEPTH} (an OMM nests six)"),
+                    )
+                    .into());
+                }
                 open.push(name);
                 content = reader.buffer_position() as usize;
                 assembled = None;
@@ -385,7 +415,8 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                         Some(lines.line_at(start)),
                         format!("&{};", shorten(&reference)),
                         "well-formed XML (only the predefined entities and character references)",
-                    ));
+                    )
+                    .into());
                 };
                 assembled.get_or_insert_with(|| so_far(content, start).to_owned()).push_str(&resolved);
             }
@@ -395,7 +426,7 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                     && open.len() <= 1
                     && let Some(done) = record.take()
                 {
-                    entries.push_placed(&done, &mut |offset| lines.line_at(offset));
+                    entries.push_placed(&done, &mut |offset| lines.line_at(offset))?;
                 } else if let Some(record) = record.as_mut()
                     && content <= start
                     && name != "COMMENT"
@@ -421,7 +452,8 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
                     Some(lines.line_at(start)),
                     format!("an empty <{}/> root", tag_name(text, start, text.len())),
                     "an <ndm> root holding <omm> messages, or an <omm> root",
-                ));
+                )
+                .into());
             }
             // An element inside makes the text its parent's no more.
             Event::Empty(_) => {
@@ -438,12 +470,14 @@ fn read_events(text: &str) -> Result<Entries, ElementsError> {
         }
     }
     if !root_seen {
-        return Err(unreadable(Some(lines.line_at(text.len())), "no root element", "an <ndm> or <omm> root"));
+        return Err(unreadable(Some(lines.line_at(text.len())), "no root element", "an <ndm> or <omm> root").into());
     }
     if let Some(name) = open.last() {
-        return Err(unreadable(Some(lines.line_at(text.len())), format!("<{name}> never closed"), "well-formed XML"));
+        return Err(
+            unreadable(Some(lines.line_at(text.len())), format!("<{name}> never closed"), "well-formed XML").into()
+        );
     }
-    Ok(entries)
+    Ok(())
 }
 
 /// The local name (without a namespace prefix) of the tag that starts at
@@ -464,8 +498,18 @@ mod tests {
 
     /// The entries as the events read them, and whether the scan read the same.
     fn both(text: &str) -> (String, Option<String>) {
-        let events = format!("{:?}", read_events(text).map(|entries| entries.0));
-        (events, read_plain(text).map(|entries| format!("{:?}", Ok::<_, ElementsError>(entries.0))))
+        let read = |plain: bool| {
+            let mut entries = Entries::new(crate::elements::ReadLimits::unbounded());
+            let read = match plain {
+                true => read_plain(text, &mut entries, &mut None).ok_or(()),
+                false => read_events(text, &mut entries).map_err(|_| ()),
+            };
+            (read, entries.finish())
+        };
+        let (events, entries) = read(false);
+        let events = format!("{:?}", events.map(|()| entries));
+        let (plain, entries) = read(true);
+        (events, plain.ok().map(|()| format!("{:?}", Ok::<_, ()>(entries))))
     }
 
     const RECORD: &str = "<omm id=\"CCSDS_OMM_VERS\" version='2.0'>\n<header><CREATION_DATE/></header>\n<body><segment>\
@@ -564,7 +608,8 @@ mod tests {
             RECORD.replace("version='2.0'", "version=2.0"),
             RECORD.replace("OBJECT_NAME", "NOM_DE_L_OBJET_É"),
         ] {
-            assert!(read_plain(&document).is_none(), "{document}");
+            let mut entries = Entries::new(crate::elements::ReadLimits::unbounded());
+            assert!(read_plain(&document, &mut entries, &mut None).is_none(), "{document}");
         }
     }
 }
