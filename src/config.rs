@@ -279,7 +279,7 @@ impl Config {
         if self.max_body_bytes.saturating_mul(2) > self.body_memory_mib.saturating_mul(1024 * 1024) {
             return Err(format!(
                 "--max-body-bytes {} is more than half of what --body-memory-mib {} MiB holds: a body that large \
-                 and the request parsed from it could never be held at once",
+                 could never be admitted with the request parsed from it",
                 self.max_body_bytes, self.body_memory_mib
             ));
         }

@@ -310,7 +310,10 @@ async fn read_body(
             // The rate after the grace: what has arrived must be at least
             // the rate times the time since.
             let due = started + RATE_GRACE + Duration::from_secs_f64(wire as f64 / bounds.min_rate_bytes_s as f64);
+            // The frame first: a body whose bytes are there is never cut
+            // because its reader was kept waiting for a thread.
             tokio::select! {
+                biased;
                 frame = body.frame() => frame,
                 () = tokio::time::sleep_until(due) => {
                     return Err(ApiError::request_timeout(format!(
@@ -426,7 +429,7 @@ where
                     if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
                         let (max, counted) = (self.max, self.counted);
                         return Err(serde::de::Error::custom(format_args!(
-                            "more than {max} {counted} (at least {}); the limit is {max}: give 1 to {max}",
+                            "more than {max} {counted} (at least {}); the limit is {max}: give 1 to {max} {counted}",
                             max + 1
                         )));
                     }

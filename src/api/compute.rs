@@ -36,6 +36,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 
+use super::compression::{Coding, Compressor, Started};
 use super::error::ApiError;
 use super::format::{Format, filename};
 use crate::config::{Config, Limits};
@@ -204,14 +205,24 @@ struct Meta {
     content_type: &'static str,
     /// `Content-Disposition: attachment; filename="…"`, for the formats other than JSON.
     disposition: Option<HeaderValue>,
+    /// The answer's `Content-Encoding`.
+    coding: Coding,
 }
 
 impl Meta {
+    fn new(content_type: &'static str, disposition: Option<HeaderValue>) -> Self {
+        Self { content_type, disposition, coding: Coding::Identity }
+    }
+
     fn headers(&self) -> HeaderMap {
         let mut headers = HeaderMap::new();
         headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(self.content_type));
         if let Some(disposition) = &self.disposition {
             headers.insert(header::CONTENT_DISPOSITION, disposition.clone());
+        }
+        if self.coding != Coding::Identity {
+            headers.insert(header::CONTENT_ENCODING, HeaderValue::from_static(self.coding.token()));
+            headers.insert(header::VARY, HeaderValue::from_static("accept-encoding"));
         }
         headers
     }
@@ -231,12 +242,12 @@ impl Encoded {
     /// GeoJSON that `encode` writes itself, for an answer whose serde tokens
     /// would cost more than the work behind it.
     pub fn geojson_written(encode: impl FnOnce(&mut dyn Write) -> std::io::Result<()> + Send + 'static) -> Self {
-        Self { head: Meta { content_type: super::geojson::GEO_JSON, disposition: None }, encode: Box::new(encode) }
+        Self { head: Meta::new(super::geojson::GEO_JSON, None), encode: Box::new(encode) }
     }
 
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
         Self {
-            head: Meta { content_type, disposition: None },
+            head: Meta::new(content_type, None),
             encode: Box::new(move |out| {
                 // serde_json writes a token at a time: into a buffer of this
                 // type its writes are inlined copies, where through `out` each
@@ -262,7 +273,7 @@ impl Encoded {
     ) -> Self {
         // The name has only characters a quoted parameter takes as they are.
         let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{}\"", filename(stem, format))).ok();
-        Self { head: Meta { content_type: format.media_type(), disposition }, encode: Box::new(encode) }
+        Self { head: Meta::new(format.media_type(), disposition), encode: Box::new(encode) }
     }
 }
 
@@ -316,6 +327,7 @@ pub async fn compute(
     let token = cancel.clone();
     // The request's body memory (its parsed text) lives as long as the work.
     let body_memory = super::body::BodyMemory::current();
+    let coding = super::compression::negotiated();
     tokio::task::spawn_blocking(move || {
         let _body_memory = body_memory;
         let mut held = vec![slot];
@@ -355,6 +367,8 @@ pub async fn compute(
                 return;
             }
         };
+        // Compressed here, under the request's slot, not on the runtime.
+        let coding = if super::compression::compresses(encoded.head.content_type) { coding } else { Coding::Identity };
         let mut writer = ChunkWriter {
             buffer: Vec::with_capacity(CHUNK_BYTES + 1024),
             head: Some((head_tx, encoded.head)),
@@ -363,9 +377,16 @@ pub async fn compute(
             write_timeout: runner.write_timeout,
             held,
         };
+        let written = match coding {
+            Coding::Identity => (encoded.encode)(&mut writer),
+            _ => {
+                let mut compressor = Compressor::new(&mut writer, coding);
+                (encoded.encode)(&mut compressor).and_then(|()| compressor.finish().map(drop))
+            }
+        };
         // An error past the first chunk ends the stream without its Done: the
         // connection then closes rather than delivering a truncated document.
-        if let Err(error) = (encoded.encode)(&mut writer).and_then(|()| writer.finish())
+        if let Err(error) = written.and_then(|()| writer.finish())
             && let Some((head, _)) = writer.head.take()
         {
             tracing::error!(%error, "the answer could not be encoded");
@@ -439,6 +460,14 @@ impl ChunkWriter {
         }
         self.held.clear();
         self.send(Chunk::Done)
+    }
+}
+
+impl Started for &mut ChunkWriter {
+    fn started(&mut self, coding: Coding) {
+        if let Some((_, meta)) = self.head.as_mut() {
+            meta.coding = coding;
+        }
     }
 }
 

@@ -108,7 +108,8 @@ pub fn finish(router: Router, config: &Config) -> Router {
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
         .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()))
-        .layer(axum::middleware::from_fn_with_state(bounds, body::request_bounds));
+        .layer(axum::middleware::from_fn_with_state(bounds, body::request_bounds))
+        .layer(axum::middleware::from_fn(compression::negotiate));
     let router = match cors(&config.cors_origins) {
         Some(cors) => router.layer(cors),
         None => router,

@@ -116,8 +116,18 @@ const LONGEST_KEY: usize = 19;
 /// of a length near its own (a longer key is no near miss of any).
 #[derive(Debug)]
 pub(super) struct NearMisses<'a> {
-    first: [Option<(u32, Cow<'a, str>, Option<usize>)>; KEY_COUNT],
+    first: [Option<NearMiss<'a>>; KEY_COUNT],
     seen: u32,
+}
+
+/// An unknown key near a key [`parse_omm`] reads.
+#[derive(Debug, Clone)]
+struct NearMiss<'a> {
+    /// Its place among the record's unknown keys.
+    order: u32,
+    key: Cow<'a, str>,
+    /// Where it stands in the text.
+    place: Option<usize>,
 }
 
 impl Default for NearMisses<'_> {
@@ -141,18 +151,24 @@ impl<'a> NearMisses<'a> {
             folded[length] = c.to_ascii_uppercase();
             length += 1;
         }
+        let word = &folded[..length];
+        let letters = letter_set(word.iter().copied());
         let order = self.seen;
         self.seen = self.seen.saturating_add(1);
-        for (slot, known) in self.first.iter_mut().zip(KEYS) {
-            if slot.is_none() && within_edits(&folded[..length], known.as_bytes(), MISSPELLING_EDITS) {
-                *slot = Some((order, key.clone(), place));
+        for ((slot, known), known_letters) in self.first.iter_mut().zip(KEYS).zip(*KEY_LETTERS) {
+            // Each letter of the word that the key lacks takes an edit of its
+            // own: more such letters than edits, and no distance is needed.
+            let lacking = (letters & !known_letters).count_ones() as usize;
+            if slot.is_none() && lacking <= MISSPELLING_EDITS && within_edits(word, known.as_bytes(), MISSPELLING_EDITS)
+            {
+                *slot = Some(NearMiss { order, key: key.clone(), place });
             }
         }
     }
 
     /// Where the unknown `key` stands, if it was noted.
     pub(super) fn place_of(&self, key: &str) -> Option<usize> {
-        self.first.iter().flatten().find(|(_, noted, _)| noted == key).and_then(|(.., place)| *place)
+        self.first.iter().flatten().find(|noted| noted.key == key).and_then(|noted| noted.place)
     }
 
     /// The first noted key near a read key the record lacks, as an error.
@@ -163,8 +179,8 @@ impl<'a> NearMisses<'a> {
             .iter()
             .enumerate()
             .filter_map(|(index, noted)| noted.as_ref().filter(|_| absent(index)))
-            .min_by_key(|(order, ..)| *order);
-        let Some((_, key, _)) = first else {
+            .min_by_key(|noted| noted.order);
+        let Some(NearMiss { key, .. }) = first else {
             return Ok(());
         };
         let lacking = KEYS.iter().enumerate().filter(|&(index, _)| absent(index)).map(|(_, known)| *known);
@@ -176,6 +192,24 @@ impl<'a> NearMisses<'a> {
         ))
     }
 }
+
+/// The letters of an upper-cased key, a bit each: `A`–`Z`, `0`–`9` and `_`,
+/// and one bit for any other character.
+fn letter_set(word: impl Iterator<Item = char>) -> u64 {
+    word.fold(0, |set, c| {
+        let bit = match c {
+            'A'..='Z' => c as u32 - 'A' as u32,
+            '0'..='9' => 26 + c as u32 - '0' as u32,
+            '_' => 36,
+            _ => 37,
+        };
+        set | 1 << bit
+    })
+}
+
+/// The letters of each key [`parse_omm`] reads, in the order of [`KEYS`].
+static KEY_LETTERS: std::sync::LazyLock<[u64; KEY_COUNT]> =
+    std::sync::LazyLock::new(|| KEYS.map(|key| letter_set(key.chars())));
 
 /// Whether the upper-cased `word` is within `edits` insertions, deletions and
 /// substitutions of `known` (upper-case ASCII): Levenshtein's distance by rows,
@@ -284,7 +318,11 @@ impl<'a> JsonRecord<'a> {
     /// The first key given twice, as an error.
     pub(super) fn check_twice(&self) -> Result<(), ElementsError> {
         match self.twice {
-            Some(index) => Err(error(KEYS[index], "the key a second time in one object", "each key once")),
+            Some(index) => Err(error(
+                KEYS[index],
+                format!("duplicate key `{}`", KEYS[index]),
+                "each key once (which of two values is meant cannot be told)",
+            )),
             None => Ok(()),
         }
     }

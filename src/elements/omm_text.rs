@@ -189,7 +189,7 @@ pub fn parse_omm_catalog(omm: &str) -> Result<Vec<CatalogEntry>, ElementsError> 
 /// use satrack::elements::{CatalogError, ReadLimits, read_omm_catalog};
 /// let zeros = format!("[{}0]", "0,".repeat(1_000_000));
 /// let limits = ReadLimits { max_sets: 20_000, ..ReadLimits::unbounded() };
-/// assert_eq!(read_omm_catalog(&zeros, limits), Err(CatalogError::TooManySets { limit: 20_000 }));
+/// assert_eq!(read_omm_catalog(&zeros, limits).err(), Some(CatalogError::TooManySets { limit: 20_000 }));
 /// ```
 pub fn read_omm_catalog(omm: &str, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {
     let mut entries = Collector::new(limits);

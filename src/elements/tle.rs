@@ -117,7 +117,7 @@ pub fn parse_catalog(text: &str, strict: bool) -> Vec<CatalogEntry> {
 ///            2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
 /// let limits = ReadLimits { max_sets: 2, ..ReadLimits::unbounded() };
 /// assert_eq!(read_catalog(&set.repeat(2), true, limits.clone())?.len(), 2);
-/// assert_eq!(read_catalog(&set.repeat(3), true, limits), Err(CatalogError::TooManySets { limit: 2 }));
+/// assert_eq!(read_catalog(&set.repeat(3), true, limits).err(), Some(CatalogError::TooManySets { limit: 2 }));
 /// # Ok::<(), CatalogError>(())
 /// ```
 pub fn read_catalog(text: &str, strict: bool, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {

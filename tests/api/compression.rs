@@ -12,7 +12,7 @@ use axum::http::{Request, StatusCode, header};
 use serde_json::{Value, json};
 
 use crate::common::{Reply, assert_problem, fixture_text, send};
-use crate::cost::serial;
+use crate::cost::{cpu_s, serial};
 use crate::process::Server;
 
 const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
@@ -156,13 +156,6 @@ fn gzip_and_brotli_answers_over_a_socket_decode_to_the_identity_bytes() {
     }
 }
 
-/// CPU seconds the process has used (user + system).
-fn cpu_s(server: &Server) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.child.id())).unwrap();
-    let fields: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..].split(' ').collect();
-    (fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap()) / 100.0
-}
-
 #[test]
 fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
     let _serial = serial();
@@ -264,6 +257,48 @@ async fn small_answers_problems_and_refusals_are_not_compressed() {
     // problem document and not the answer.
     let refusing = post_accepting("/v1/ephemeris", &ephemeris(121), "gzip;q=0, br;q=0, identity;q=0").await;
     assert_problem(&refusing, StatusCode::NOT_ACCEPTABLE);
+}
+
+/// The compute answers are compressed on their own thread, the documents by
+/// tower-http's layer: both choose the same coding for any Accept-Encoding.
+#[tokio::test]
+async fn compute_answers_and_documents_negotiate_alike() {
+    for accept in [
+        "",
+        "gzip",
+        "br",
+        "x-gzip",
+        "identity",
+        "deflate",
+        "zstd, gzip;q=0.2",
+        "gzip;q=0.5, br",
+        "br;q=0.1, gzip",
+        "br;q=0.5, gzip;q=0.5",
+        "gzip;q=0.5, br;q=0.5",
+        "*",
+        "*;q=0.1, gzip",
+        "gzip, *;q=0",
+        "*;q=0",
+        "br;q=0, *",
+        "gzip;q=0, br;q=0, identity;q=0",
+        "identity;q=0",
+        "gzip;q=1.5, br;q=0.001",
+        "GZIP;Q=0.9, br;q=0.90",
+        "gzip;q=.5",
+    ] {
+        let compute = post_accepting("/v1/ephemeris", &ephemeris(121), accept).await;
+        let mut request = Request::get("/openapi.json");
+        if !accept.is_empty() {
+            request = request.header(header::ACCEPT_ENCODING, accept);
+        }
+        let document = send(request.body(Body::empty()).unwrap()).await;
+        assert_eq!(compute.status, document.status, "{accept:?}");
+        assert_eq!(
+            compute.headers.get(header::CONTENT_ENCODING),
+            document.headers.get(header::CONTENT_ENCODING),
+            "{accept:?}"
+        );
+    }
 }
 
 #[tokio::test]

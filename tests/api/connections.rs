@@ -132,6 +132,7 @@ fn big_ephemeris() -> String {
     serde_json::json!({
         "tle": "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
         "start": "2023-07-05T00:00:00Z", "stop": "2023-07-06T03:46:39Z", "step_s": 1,
+        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}, "frequency_hz": 437.025e6,
     })
     .to_string()
 }
@@ -334,7 +335,7 @@ fn junk_methods_do_not_grow_metrics_and_disconnects_leave_the_gauge_and_are_coun
     for _ in 0..3 {
         let mut leaving = server.connect();
         leaving.write_all(&post("/v1/ephemeris", &big_ephemeris())).unwrap();
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
         drop(leaving);
     }
     let deadline = Instant::now() + Duration::from_secs(20);

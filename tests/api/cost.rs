@@ -25,7 +25,7 @@ pub(crate) fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 /// CPU seconds the process has used (user + system).
-fn cpu_s(server: &Server) -> f64 {
+pub(crate) fn cpu_s(server: &Server) -> f64 {
     let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.child.id())).unwrap();
     // The fields after the command name, which is in parentheses.
     let fields: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..].split(' ').collect();
@@ -106,12 +106,21 @@ fn work_far_from_the_epoch_is_refused_before_it_starts() {
     }
 }
 
-/// The whole catalog's passes for a day: seconds of work in a debug build.
-fn heavy_body() -> String {
+/// The whole catalog's passes for a day over one or two stations: seconds of
+/// work (two stations are past the default work limit; [`HEAVY_WORK`] admits
+/// them, and two requests of one station fit the default memory budget).
+fn heavy_body(stations: usize) -> String {
     let catalog = crate::common::fixture_text("catalog/active-2023-07-04.txt");
-    json!({"tle": catalog, "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}, "start": "2023-07-05T00:00:00Z"})
-        .to_string()
+    let observers = json!([
+        {"id": "porto-alegre", "lat_deg": -30.0346, "lon_deg": -51.2177},
+        {"id": "svalbard", "lat_deg": 78.2298, "lon_deg": 15.4078},
+    ]);
+    let observers = &observers.as_array().unwrap()[..stations];
+    json!({"tle": catalog, "observers": observers, "start": "2023-07-05T00:00:00Z"}).to_string()
 }
+
+/// A work limit that admits [`heavy_body`].
+const HEAVY_WORK: &str = "200000000";
 
 fn post_elements(port: u16) -> u16 {
     request(port, "POST", "/v1/elements", &json!({"tle": ISS}).to_string()).0
@@ -120,9 +129,9 @@ fn post_elements(port: u16) -> u16 {
 #[test]
 fn timed_out_work_stops_and_holds_its_slot_until_it_has() {
     let _serial = serial();
-    let server = Server::start(&["--request-timeout-s", "1", "--concurrency-limit", "1"]);
+    let server = Server::start(&["--request-timeout-s", "1", "--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
     let started = Instant::now();
-    let (status, _) = request(server.port, "POST", "/v1/catalog-passes", &heavy_body());
+    let (status, _) = request(server.port, "POST", "/v1/catalog-passes", &heavy_body(2));
     assert_eq!(status, 503);
     assert!(started.elapsed() < Duration::from_secs(5), "answered at the timeout: {:?}", started.elapsed());
     // The work stopped with the answer: nothing runs on, and the slot is free.
@@ -134,8 +143,8 @@ fn timed_out_work_stops_and_holds_its_slot_until_it_has() {
 #[test]
 fn a_client_that_goes_away_stops_its_work() {
     let _serial = serial();
-    let server = Server::start(&["--concurrency-limit", "1"]);
-    let body = heavy_body();
+    let server = Server::start(&["--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
+    let body = heavy_body(2);
     let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
     write!(
         stream,
@@ -187,11 +196,11 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
     let _serial = serial();
     // The two catalogs must finish, however loaded the machine: this test is
     // about admission, not the time limit.
-    let server = Server::start(&["--catalog-concurrency", "2", "--request-timeout-s", "600"]);
+    let server = Server::start(&["--catalog-concurrency", "2", "--request-timeout-s", "600", "--max-work", HEAVY_WORK]);
     let port = server.port;
     let heavy: Vec<_> = (0..2)
         .map(|_| {
-            let body = heavy_body();
+            let body = heavy_body(1);
             std::thread::spawn(move || request(port, "POST", "/v1/catalog-passes", &body).0)
         })
         .collect();

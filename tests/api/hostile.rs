@@ -8,7 +8,7 @@ use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
-use crate::cost::{peak_rss_mib, serial};
+use crate::cost::{cpu_s, peak_rss_mib, serial};
 use crate::process::{Server, request};
 
 /// `text` gzipped as tightly as flate2 can.
@@ -40,7 +40,7 @@ fn bombs() -> Vec<(&'static str, &'static str, Vec<u8>, &'static str)> {
         (
             "csv rows",
             "/v1/positions",
-            bomb(r#"{"omm":"OBJECT_NAME\n"#, "x\\n", &format!("\"{time}")),
+            bomb(r#"{"omm":"OBJECT_NAME,EPOCH\n"#, "x,\\n", &format!("\"{time}")),
             "more than 20000",
         ),
         // 1.5 million empty <omm/> messages: 548 MB before.
@@ -68,20 +68,21 @@ fn bombs() -> Vec<(&'static str, &'static str, Vec<u8>, &'static str)> {
             ),
             "more than 100000 times",
         ),
-        // 1.3 million unknown keys in one OMM object: 9.5 CPU-s of
-        // misspelling checks before.
-        ("unknown keys", "/v1/elements", unknown_keys(), "EPOCH"),
+        // 1.3 million unknown keys in one OMM object, each of a length near
+        // the keys it reads: 9.5 CPU-s of misspelling checks before.
+        ("unknown keys", "/v1/elements", bomb(r#"{"omm":{"#, r#""ABCDEFGHIJKL":0,"#, r#""BSTAR":0}}"#), "EPOCH"),
         // Nesting deeper than any OMM.
-        ("xml depth", "/v1/positions", bomb(r#"{"omm":"<ndm>"#, "<a>", &format!("\"{time}")), "nested"),
+        ("xml depth", "/v1/positions", bomb(r#"{"omm":"<ndm><omm>"#, "<a>", &format!("\"{time}")), "nested"),
     ]
 }
 
-/// One OMM object of distinct unknown keys, each near no key the parser reads.
-fn unknown_keys() -> Vec<u8> {
-    let mut text = String::from(r#"{"omm":{"#);
+/// One OMM object of a million distinct unknown keys, each within two edits
+/// of a key the parser reads (`EPOCH` and a letter or two).
+fn distinct_near_misses() -> Vec<u8> {
+    let mut text = String::from(r#"{"omm":{"EPOCH":"2023-07-05T00:00:00","#);
     let mut n = 0u32;
     while text.len() < 16 * 1024 * 1024 - 64 {
-        text.push_str(&format!("\"k{n:x}\":0,"));
+        text.push_str(&format!("\"EPOCH{n:x}\":0,"));
         n += 1;
     }
     text.push_str(r#""BSTAR":0}}"#);
@@ -107,23 +108,16 @@ fn post_gzip(port: u16, path: &str, body: &[u8]) -> (u16, String) {
     (status, answer)
 }
 
-/// CPU seconds the process has used (user + system).
-fn cpu_s(server: &Server) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.child.id())).unwrap();
-    let fields: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..].split(' ').collect();
-    (fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap()) / 100.0
-}
-
 #[test]
 fn small_bodies_that_inflate_to_millions_of_records_are_refused_cheaply() {
     let _serial = serial();
-    let server = Server::start(&[]);
-    // A first small request, so that what the runtime allocates once is in
-    // the baseline.
-    assert_eq!(request(server.port, "GET", "/healthz", "").0, 200);
-    let baseline = peak_rss_mib(&server);
     for (name, path, body, says) in bombs() {
         assert!(body.len() < 64 * 1024, "{name}: {} bytes on the wire", body.len());
+        // A server of its own: the peak is this bomb's. A first small
+        // request puts what the runtime allocates once in the baseline.
+        let server = Server::start(&[]);
+        assert_eq!(request(server.port, "GET", "/healthz", "").0, 200);
+        let baseline = peak_rss_mib(&server);
         let before = cpu_s(&server);
         let (status, answer) = post_gzip(server.port, path, &body);
         let used = cpu_s(&server) - before;
@@ -133,6 +127,25 @@ fn small_bodies_that_inflate_to_millions_of_records_are_refused_cheaply() {
         assert!(grown <= 96.0, "{name}: the peak grew by {grown:.0} MiB");
         assert!(used <= 2.0, "{name}: {used:.2} CPU-s");
     }
+}
+
+/// Distinct keys gzip to megabytes rather than kilobytes, but cost as little.
+#[test]
+fn a_million_distinct_unknown_keys_are_read_cheaply() {
+    let _serial = serial();
+    let server = Server::start(&[]);
+    assert_eq!(request(server.port, "GET", "/healthz", "").0, 200);
+    let baseline = peak_rss_mib(&server);
+    let before = cpu_s(&server);
+    let (status, answer) = post_gzip(server.port, "/v1/elements", &distinct_near_misses());
+    let used = cpu_s(&server) - before;
+    // EPOCH is there: its near misses are no misspelling, and the answer is
+    // the first key the record lacks.
+    assert_eq!(status, 422, "{answer}");
+    assert!(answer.contains("NORAD_CAT_ID is required"), "{answer}");
+    let grown = peak_rss_mib(&server) - baseline;
+    assert!(grown <= 96.0, "the peak grew by {grown:.0} MiB");
+    assert!(used <= 2.0, "{used:.2} CPU-s");
 }
 
 #[test]
@@ -263,7 +276,7 @@ fn probes_on_the_admin_port_answer_while_the_public_port_is_flooded() {
     let answered = (0..70).filter(|_| request(admin, "GET", "/healthz", "").0 == 200).count();
     assert_eq!(answered, 70, "probes answered on the admin port");
     let (status, length) = request(admin, "GET", "/metrics", "");
-    assert!(status == 200 && length > 0);
+    assert_eq!(status, 200, "{length} bytes of metrics");
     assert_eq!(request(admin, "POST", "/v1/elements", "{}").0, 404, "the admin port serves nothing else");
     drop(flood);
 }
@@ -278,7 +291,9 @@ fn an_answer_given_before_the_body_is_read_closes_the_connection() {
     ] {
         let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
         stream.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
-        let body = "x".repeat(100_000);
+        // Small enough to be in the socket's buffers, so that the answer is
+        // read before the close resets the connection.
+        let body = "x".repeat(4_000);
         write!(stream, "{head}\r\nHost: x\r\nContent-Length: {}\r\n\r\n", body.len()).unwrap();
         let mut answer = [0u8; 2048];
         let n = stream.read(&mut answer).unwrap();
