@@ -384,8 +384,9 @@ fn parse<T: DeserializeOwned>(data: &[u8], limits: Limits) -> Result<T, ApiError
     Ok(value)
 }
 
-/// The limit on a list of the request being parsed.
-fn limit_of(limit: fn(&Limits) -> u64) -> usize {
+/// A limit of the request being parsed on this thread (none outside a
+/// request's parse).
+pub(crate) fn parsing_limit(limit: fn(&Limits) -> u64) -> usize {
     let max = PARSING.with(Cell::get).map_or(u64::MAX, |limits| limit(&limits));
     usize::try_from(max).unwrap_or(usize::MAX)
 }
@@ -450,7 +451,7 @@ where
 /// # Errors
 /// Past the limit, at the list.
 pub fn times<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<Vec<String>>, D::Error> {
-    bounded_list(deserializer, limit_of(|limits| limits.max_samples), "times")
+    bounded_list(deserializer, parsing_limit(|limits| limits.max_samples), "times")
 }
 
 /// `deserialize_with` for a list of stations: at most max_stations.
@@ -462,5 +463,5 @@ where
     D: serde::Deserializer<'de>,
     T: serde::Deserialize<'de>,
 {
-    bounded_list(deserializer, limit_of(|limits| limits.max_stations), "stations")
+    bounded_list(deserializer, parsing_limit(|limits| limits.max_stations), "stations")
 }

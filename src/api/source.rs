@@ -8,8 +8,8 @@ use super::compute::Job;
 use super::error::{ApiError, InputError};
 use crate::catalog::CatalogOptions;
 use crate::elements::{
-    CatalogEntry, CatalogError, ElementSet, ReadLimits, parse_memory_bytes, parse_omm, parse_tle, parse_work,
-    read_catalog, read_omm_catalog,
+    CatalogEntry, CatalogError, ElementSet, OmmSource, ReadLimits, parse_memory_bytes, parse_omm, parse_tle,
+    parse_work, read_catalog, read_omm,
 };
 use crate::frames::Earth;
 use crate::propagate::{Model, Opsmode, Propagator, StateVector};
@@ -126,7 +126,7 @@ macro_rules! orbit_request {
             /// MEAN_ELEMENT_THEORY, where given, must be SGP4.
             #[serde(default)]
             #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<Box<serde_json::value::RawValue>>,
+            pub omm: Option<$crate::api::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
             pub model: $crate::api::source::ModelName,
@@ -148,7 +148,7 @@ macro_rules! orbit_request {
             fn source(&self) -> $crate::api::source::SourceRef<'_> {
                 $crate::api::source::SourceRef {
                     tle: self.tle.as_deref(),
-                    omm: self.omm.as_deref(),
+                    omm: self.omm.as_ref(),
                     model: self.model,
                     strict: self.strict,
                     opsmode: self.opsmode,
@@ -179,7 +179,7 @@ macro_rules! catalog_request {
             /// read is refused; a record whose values are wrong is listed in `errors`.
             #[serde(default)]
             #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<Box<serde_json::value::RawValue>>,
+            pub omm: Option<$crate::api::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
             pub model: $crate::api::source::ModelName,
@@ -197,7 +197,7 @@ macro_rules! catalog_request {
             fn catalog_source(&self) -> $crate::api::source::CatalogRef<'_> {
                 $crate::api::source::CatalogRef {
                     tle: self.tle.as_deref(),
-                    omm: self.omm.as_deref(),
+                    omm: self.omm.as_ref(),
                     model: self.model,
                     strict: self.strict,
                     opsmode: self.opsmode,
@@ -213,8 +213,8 @@ pub(crate) use catalog_request;
 pub struct SourceRef<'a> {
     /// TLE text.
     pub tle: Option<&'a str>,
-    /// OMM, as the JSON text of the request's `omm`.
-    pub omm: Option<&'a serde_json::value::RawValue>,
+    /// OMM.
+    pub omm: Option<&'a OmmField>,
     /// Model.
     pub model: ModelName,
     /// Strict TLE parsing.
@@ -237,7 +237,7 @@ impl SourceRef<'_> {
     pub fn element_set(&self) -> Result<ElementSet, ApiError> {
         match (self.tle, self.omm) {
             (Some(tle), None) => parse_tle(tle, self.strict).map_err(|e| ApiError::element_set("/tle", &e)),
-            (None, Some(omm)) => one_omm(omm.get()),
+            (None, Some(omm)) => one_omm(omm),
             (Some(_), Some(_)) => {
                 Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both")))
             }
@@ -362,9 +362,9 @@ pub fn omm_record_schema() -> serde_json::Value {
 /// # Errors
 /// 422 naming the record's key (`/omm/KEY`, `/omm/0/KEY` in an array, `/omm`
 /// with the line in text), or `/omm` when there is not exactly one record.
-fn one_omm(omm: &str) -> Result<ElementSet, ApiError> {
-    if omm.starts_with('{') {
-        return parse_omm(omm).map_err(|e| ApiError::element_set("/omm", &e));
+fn one_omm(omm: &OmmField) -> Result<ElementSet, ApiError> {
+    if let OmmField::Object(object) = omm {
+        return parse_omm(object).map_err(|e| ApiError::element_set("/omm", &e));
     }
     let wrong_count = |count: String| {
         ApiError::invalid(InputError::at(
@@ -377,7 +377,7 @@ fn one_omm(omm: &str) -> Result<ElementSet, ApiError> {
     };
     // Two are enough to tell one from many: the rest are never read.
     let limits = ReadLimits { max_sets: 2, ..ReadLimits::unbounded() };
-    let mut entries = match read_omm_catalog(omm, limits) {
+    let mut entries = match read_omm(omm.source(), limits) {
         Ok(entries) => entries,
         Err(CatalogError::TooManySets { limit }) => return Err(wrong_count(format!("more than {limit}"))),
         Err(error) => return Err(catalog_error("/omm", &error)),
@@ -385,7 +385,7 @@ fn one_omm(omm: &str) -> Result<ElementSet, ApiError> {
     if entries.len() != 1 {
         return Err(wrong_count(entries.len().to_string()));
     }
-    let pointer = if omm.starts_with('[') { "/omm/0" } else { "/omm" };
+    let pointer = if matches!(omm, OmmField::Items(_)) { "/omm/0" } else { "/omm" };
     entries.remove(0).result.map_err(|e| ApiError::element_set(pointer, &e))
 }
 
@@ -407,8 +407,8 @@ fn catalog_error(pointer: &str, error: &CatalogError) -> ApiError {
 pub struct CatalogRef<'a> {
     /// The catalog as TLE text.
     pub tle: Option<&'a str>,
-    /// The catalog as OMM, as the JSON text of the request's `omm`.
-    pub omm: Option<&'a serde_json::value::RawValue>,
+    /// The catalog as OMM.
+    pub omm: Option<&'a OmmField>,
     /// Model.
     pub model: ModelName,
     /// Strict TLE parsing.
@@ -437,7 +437,7 @@ impl CatalogRef<'_> {
     pub fn entries(&self, job: &mut Job) -> Result<Vec<CatalogEntry>, ApiError> {
         let text_len = match (self.tle, self.omm) {
             (Some(tle), None) => tle.len(),
-            (None, Some(omm)) => omm.get().len(),
+            (None, Some(omm)) => omm.text_len(),
             _ => 0,
         };
         let max_sets = usize::try_from(job.limits().max_catalog_sets).unwrap_or(usize::MAX);
@@ -445,7 +445,7 @@ impl CatalogRef<'_> {
         let limits = ReadLimits { max_sets, cancel: job.cancel() };
         let read = match (self.tle, self.omm) {
             (Some(tle), None) => read_catalog(tle, self.strict, limits),
-            (None, Some(omm)) => read_omm_catalog(omm.get(), limits),
+            (None, Some(omm)) => read_omm(omm.source(), limits),
             (Some(_), Some(_)) => {
                 return Err(ApiError::invalid(InputError::at("", "give exactly one of tle and omm, not both")));
             }
@@ -662,5 +662,115 @@ impl Observer {
             }
         }
         Ok(())
+    }
+}
+
+/// A request's `omm` as it is read from the body: an object's JSON text, an
+/// array's items as their JSON texts (at most max_catalog_sets, refused at
+/// the one past it), or a string's text, decoded once; its records are read
+/// in the request's work ([`OmmField::source`]).
+#[derive(Debug)]
+pub enum OmmField {
+    /// One OMM JSON object, as written.
+    Object(Box<str>),
+    /// The items of a JSON array, as written.
+    Items(Vec<Box<serde_json::value::RawValue>>),
+    /// A string: KVN, XML or CSV.
+    Text(String),
+    /// Any other JSON value, as written (refused when read).
+    Other(String),
+}
+
+impl OmmField {
+    /// What the library's reader takes.
+    pub fn source(&self) -> OmmSource<'_> {
+        match self {
+            OmmField::Object(object) => OmmSource::Object(object),
+            OmmField::Items(items) => OmmSource::Items(items),
+            OmmField::Text(text) => OmmSource::Text(text),
+            OmmField::Other(json) => OmmSource::Other(json),
+        }
+    }
+
+    /// The length of the text its records are read from, bytes.
+    pub fn text_len(&self) -> usize {
+        match self {
+            OmmField::Object(object) => object.len(),
+            OmmField::Items(items) => items.iter().map(|item| item.get().len() + 1).sum(),
+            OmmField::Text(text) => text.len(),
+            OmmField::Other(json) => json.len(),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for OmmField {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(OmmVisitor)
+    }
+}
+
+struct OmmVisitor;
+
+impl<'de> serde::de::Visitor<'de> for OmmVisitor {
+    type Value = OmmField;
+
+    fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+        formatter.write_str("an OMM JSON object, an array of them, or a string of KVN, XML or CSV")
+    }
+
+    fn visit_str<E>(self, text: &str) -> Result<OmmField, E> {
+        Ok(OmmField::Text(text.to_owned()))
+    }
+
+    fn visit_string<E>(self, text: String) -> Result<OmmField, E> {
+        Ok(OmmField::Text(text))
+    }
+
+    fn visit_bool<E>(self, value: bool) -> Result<OmmField, E> {
+        Ok(OmmField::Other(value.to_string()))
+    }
+
+    fn visit_i64<E>(self, value: i64) -> Result<OmmField, E> {
+        Ok(OmmField::Other(value.to_string()))
+    }
+
+    fn visit_u64<E>(self, value: u64) -> Result<OmmField, E> {
+        Ok(OmmField::Other(value.to_string()))
+    }
+
+    fn visit_f64<E>(self, value: f64) -> Result<OmmField, E> {
+        Ok(OmmField::Other(value.to_string()))
+    }
+
+    /// The items as written, unread: each is a record read in the work.
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<OmmField, A::Error> {
+        let max = super::body::parsing_limit(|limits| limits.max_catalog_sets);
+        let mut items = Vec::new();
+        while let Some(item) = seq.next_element::<Box<serde_json::value::RawValue>>()? {
+            if items.len() == max {
+                return Err(serde::de::Error::custom(format_args!(
+                    "more than {max} element sets; the limit is {max}: split the catalog"
+                )));
+            }
+            items.push(item);
+        }
+        Ok(OmmField::Items(items))
+    }
+
+    /// The object written out again as it came, key by key (a key given
+    /// twice stays twice, for the reader to refuse): no longer than the body.
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<OmmField, A::Error> {
+        let mut object = String::from("{");
+        while let Some(key) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+            let value = map.next_value::<Box<serde_json::value::RawValue>>()?;
+            if object.len() > 1 {
+                object.push(',');
+            }
+            object.push_str(&serde_json::to_string(&key).map_err(serde::de::Error::custom)?);
+            object.push(':');
+            object.push_str(value.get());
+        }
+        object.push('}');
+        Ok(OmmField::Object(object.into_boxed_str()))
     }
 }

@@ -27,7 +27,7 @@ pub use limits::{
     parse_work,
 };
 pub use omm::parse_omm;
-pub use omm_text::{MAX_XML_DEPTH, parse_omm_catalog, read_omm_catalog};
+pub use omm_text::{MAX_XML_DEPTH, OmmSource, parse_omm_catalog, read_omm, read_omm_catalog};
 pub use tle::strict::checksum as tle_checksum;
 pub use tle::{CatalogEntry, parse_catalog, parse_tle, read_catalog};
 

@@ -166,6 +166,13 @@ impl<'a> NearMisses<'a> {
         }
     }
 
+    /// Forgets what was noted, for the next record.
+    pub(super) fn clear(&mut self) {
+        if self.seen > 0 {
+            *self = Self::default();
+        }
+    }
+
     /// Where the unknown `key` stands, if it was noted.
     pub(super) fn place_of(&self, key: &str) -> Option<usize> {
         self.first.iter().flatten().find(|noted| noted.key == key).and_then(|noted| noted.place)

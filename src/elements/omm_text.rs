@@ -71,8 +71,16 @@ impl<'a> Record<'a> {
         self.empty
     }
 
+    /// Empties the record for the next, writing only what was set: most of
+    /// a record's room is the keys it lacks.
     fn clear(&mut self) {
-        *self = Self::new(None);
+        self.line = None;
+        for value in self.values.iter_mut().filter(|value| value.is_some()) {
+            *value = None;
+        }
+        self.twice = None;
+        self.near.clear();
+        self.empty = true;
     }
 
     /// Where the key `field` stands, if the record has it.
@@ -192,22 +200,60 @@ pub fn parse_omm_catalog(omm: &str) -> Result<Vec<CatalogEntry>, ElementsError> 
 /// assert_eq!(read_omm_catalog(&zeros, limits).err(), Some(CatalogError::TooManySets { limit: 20_000 }));
 /// ```
 pub fn read_omm_catalog(omm: &str, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {
-    let mut entries = Collector::new(limits);
     match omm.trim_start().as_bytes().first() {
-        Some(b'{') => {
-            entries.room()?;
-            entries.push(json_entry(0, omm, None));
+        Some(b'{') => read_omm(OmmSource::Object(omm), limits),
+        Some(b'[') => {
+            let mut entries = Collector::new(limits);
+            read_json_array(omm, &mut entries)?;
+            Ok(entries.finish())
         }
-        Some(b'[') => read_json_array(omm, &mut entries)?,
         Some(b'"') => {
             let text: String =
                 serde_json::from_str(omm).map_err(|e| unreadable(None, shorten(&e.to_string()), "a JSON string"))?;
-            read_text(&text, &mut entries)?;
+            read_omm(OmmSource::Text(&text), limits)
         }
-        _ => {
+        _ => read_omm(OmmSource::Other(omm), limits),
+    }
+}
+
+/// An OMM catalog in the pieces a reader of its JSON has already told apart.
+#[derive(Debug, Clone, Copy)]
+pub enum OmmSource<'a> {
+    /// The JSON text of one CelesTrak OMM object.
+    Object(&'a str),
+    /// The JSON texts of the items of an array of them.
+    Items(&'a [Box<serde_json::value::RawValue>]),
+    /// CCSDS OMM KVN, CCSDS OMM XML or CelesTrak's OMM CSV, as text.
+    Text(&'a str),
+    /// The JSON text of a value that is none of those (refused).
+    Other(&'a str),
+}
+
+/// [`read_omm_catalog`] of a catalog whose JSON is already read into its
+/// pieces: the one record of an object, an array's items, or the text of a
+/// string.
+///
+/// # Errors
+/// As [`read_omm_catalog`].
+pub fn read_omm(source: OmmSource<'_>, limits: ReadLimits) -> Result<Vec<CatalogEntry>, CatalogError> {
+    let mut entries = Collector::new(limits);
+    match source {
+        OmmSource::Object(object) => {
+            entries.room()?;
+            entries.push(json_entry(0, object, None));
+        }
+        OmmSource::Items(items) => {
+            for item in items {
+                entries.room()?;
+                let index = entries.next_index();
+                entries.push(json_entry(index, item.get(), u32::try_from(index).ok()));
+            }
+        }
+        OmmSource::Text(text) => read_text(text, &mut entries)?,
+        OmmSource::Other(json) => {
             return Err(CatalogError::Unreadable(unreadable(
                 None,
-                shorten(omm.trim()),
+                shorten(json.trim()),
                 "a CelesTrak OMM JSON object, an array of them, or a string holding a catalog in CCSDS OMM KVN, \
                  XML or CSV",
             )));

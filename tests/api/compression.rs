@@ -126,7 +126,7 @@ fn post(port: u16, path: &str, body: &str, encoding: &str) -> Answer {
 #[test]
 fn gzip_and_brotli_answers_over_a_socket_decode_to_the_identity_bytes() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     for (path, request, content_type) in [
         ("/v1/ephemeris", ephemeris(20_000), "application/json"),
         ("/v1/positions", whole_catalog(), "application/geo+json"),
@@ -159,7 +159,7 @@ fn gzip_and_brotli_answers_over_a_socket_decode_to_the_identity_bytes() {
 #[test]
 fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
     let _serial = serial();
-    let server = Server::start(&["--concurrency-limit", "1"]);
+    let server = Server::start_quiet(&["--concurrency-limit", "1"]);
     let body = ephemeris(100_000).to_string();
     for encoding in ["gzip", "br"] {
         let (mut reader, status, headers) = start_post(server.port, "/v1/ephemeris", &body, encoding);
@@ -188,7 +188,7 @@ fn compressed_answers_at_the_concurrency_limit_stay_under_the_deployment_limit()
     // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).
     const LIMIT_MIB: f64 = 512.0;
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let port = server.port;
     // As in the cost tests: 64 ephemerides of 50,000 samples at once, here
     // half asking for brotli and half for gzip, every encoder alive together.
@@ -376,7 +376,7 @@ async fn a_gzip_body_of_several_members_is_read_whole_and_anything_after_them_re
 #[test]
 fn a_decompression_bomb_is_413_once_past_the_body_limit_and_costs_no_memory() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     // 256 MiB of spaces inside a JSON string: a quarter of a megabyte
     // gzipped, 16 times the body limit.
     let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());

@@ -70,7 +70,7 @@ fn year_from_epoch(years: f64) -> String {
 #[test]
 fn times_alternating_about_the_epoch_cost_two_integrator_walks_not_one_each() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     // Before, every sample restarted the resonance integrator from the epoch:
     // 20,000 × 7,200 steps, 24 CPU-s in a release build.
     let times: Vec<String> = (0..20_000).map(|k| year_from_epoch(if k % 2 == 0 { -9.8 } else { 9.8 })).collect();
@@ -86,7 +86,7 @@ fn times_alternating_about_the_epoch_cost_two_integrator_walks_not_one_each() {
 #[test]
 fn work_far_from_the_epoch_is_refused_before_it_starts() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let observer = json!({"lat_deg": -30.0346, "lon_deg": -51.2177});
     for (path, body) in [
         // 16,290 copies of a Molniya ten years on: 78 CPU-s before, accepted.
@@ -129,7 +129,8 @@ fn post_elements(port: u16) -> u16 {
 #[test]
 fn timed_out_work_stops_and_holds_its_slot_until_it_has() {
     let _serial = serial();
-    let server = Server::start(&["--request-timeout-s", "1", "--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
+    let server =
+        Server::start_quiet(&["--request-timeout-s", "1", "--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
     let started = Instant::now();
     let (status, _) = request(server.port, "POST", "/v1/catalog-passes", &heavy_body(2));
     assert_eq!(status, 503);
@@ -143,7 +144,7 @@ fn timed_out_work_stops_and_holds_its_slot_until_it_has() {
 #[test]
 fn a_client_that_goes_away_stops_its_work() {
     let _serial = serial();
-    let server = Server::start(&["--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
+    let server = Server::start_quiet(&["--concurrency-limit", "1", "--max-work", HEAVY_WORK]);
     let body = heavy_body(2);
     let mut stream = TcpStream::connect(("127.0.0.1", server.port)).unwrap();
     write!(
@@ -168,7 +169,7 @@ fn peak_memory_at_the_concurrency_limit_stays_under_the_deployment_limit() {
     // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).
     const LIMIT_MIB: f64 = 512.0;
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let port = server.port;
     // 64 (the concurrency limit) ephemerides of 50,000 samples with look angles
     // at once: 1.4 GB of answers in all, and 4.1 GB peak before.
@@ -196,7 +197,8 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
     let _serial = serial();
     // The two catalogs must finish, however loaded the machine: this test is
     // about admission, not the time limit.
-    let server = Server::start(&["--catalog-concurrency", "2", "--request-timeout-s", "600", "--max-work", HEAVY_WORK]);
+    let server =
+        Server::start_quiet(&["--catalog-concurrency", "2", "--request-timeout-s", "600", "--max-work", HEAVY_WORK]);
     let port = server.port;
     let heavy: Vec<_> = (0..2)
         .map(|_| {
@@ -235,7 +237,7 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
 
 #[test]
 fn answers_that_should_be_refusals_are_refusals_over_a_socket() {
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let omm = |extra: &str| {
         format!(
             r#"{{"omm": {{"OBJECT_NAME": "ISS", "NORAD_CAT_ID": 25544, "EPOCH": "2023-07-05T02:37:56.372736",

@@ -115,7 +115,7 @@ fn small_bodies_that_inflate_to_millions_of_records_are_refused_cheaply() {
         assert!(body.len() < 64 * 1024, "{name}: {} bytes on the wire", body.len());
         // A server of its own: the peak is this bomb's. A first small
         // request puts what the runtime allocates once in the baseline.
-        let server = Server::start(&[]);
+        let server = Server::start_quiet(&[]);
         assert_eq!(request(server.port, "GET", "/healthz", "").0, 200);
         let baseline = peak_rss_mib(&server);
         let before = cpu_s(&server);
@@ -133,7 +133,7 @@ fn small_bodies_that_inflate_to_millions_of_records_are_refused_cheaply() {
 #[test]
 fn a_million_distinct_unknown_keys_are_read_cheaply() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     assert_eq!(request(server.port, "GET", "/healthz", "").0, 200);
     let baseline = peak_rss_mib(&server);
     let before = cpu_s(&server);
@@ -152,7 +152,7 @@ fn a_million_distinct_unknown_keys_are_read_cheaply() {
 fn sixty_four_bombs_at_once_leave_the_process_alive_and_under_its_memory_limit() {
     const LIMIT_MIB: f64 = 512.0;
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let port = server.port;
     let bodies: Vec<(&str, Vec<u8>)> = bombs().into_iter().map(|(_, path, body, _)| (path, body)).collect();
     let clients: Vec<_> = (0..64)
@@ -173,7 +173,7 @@ fn sixty_four_bombs_at_once_leave_the_process_alive_and_under_its_memory_limit()
 #[test]
 fn bombs_whose_clients_leave_stop_with_them() {
     let _serial = serial();
-    let server = Server::start(&[]);
+    let server = Server::start_quiet(&[]);
     let (_, path, body, _) = bombs().swap_remove(0);
     let before = cpu_s(&server);
     let streams: Vec<TcpStream> = (0..6)
