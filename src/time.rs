@@ -451,6 +451,20 @@ pub(crate) fn shorten(text: &str) -> String {
 mod tests {
     use super::*;
 
+    /// A step too small for the count of its samples to be a number, and a
+    /// grid of no length, which is one sample whatever its step.
+    #[test]
+    fn grids_of_tiny_steps_say_how_many_samples_and_one_of_no_length_is_one() {
+        let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
+        let day = start.checked_add_seconds(86_400.0).unwrap();
+        assert_eq!(time_grid(start, start, 5e-324, 100).unwrap(), vec![start]);
+        assert_eq!(time_grid(start, start, 1e-12, 100).unwrap(), vec![start]);
+        let message = |step_s: f64| time_grid(start, day, step_s, 100_000).unwrap_err().to_string();
+        assert_eq!(message(5e-324), "more than 1e308 samples requested; the limit is 100000");
+        assert_eq!(message(1e-300), "about 8.6e304 samples requested; the limit is 100000");
+        assert_eq!(message(0.5), "172801 samples requested; the limit is 100000");
+    }
+
     #[test]
     fn julian_date_of_j2000() {
         let t = Instant::parse_rfc3339("2000-01-01T12:00:00Z").unwrap();

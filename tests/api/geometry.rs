@@ -493,6 +493,13 @@ async fn ground_track_work_is_bounded() {
         (json!({"tle": tle, "step_s": 0}), "/step_s", "positive"),
         (json!({"tle": tle, "duration_s": -1}), "/duration_s", "≥ 0"),
         (json!({"tle": tle, "start": "2040-01-01T00:00:00Z"}), "/start", "limit is 3650 days"),
+        // Past the last instant there is: said so, not only "too long".
+        (
+            json!({"tle": tle, "start": "2262-04-11T00:00:00Z", "duration_s": 86_400}),
+            "/duration_s",
+            "lies past 2262-04-11T23:47:16",
+        ),
+        (json!({"tle": tle, "step_s": 5e-324}), "/step_s", "more than 1e308 samples requested"),
     ] {
         let problem = assert_problem(&post("/v1/ground-track", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
         assert_eq!(problem["errors"][0]["pointer"], pointer, "{body}");
