@@ -133,3 +133,29 @@ impl Collector {
         self.entries
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The entries the readers make of wrong records, the longest messages
+    /// among them, are each within [`ENTRY_BYTES`] (a name aside).
+    #[test]
+    fn an_entry_is_within_its_bound() {
+        let kvn = "CCSDS_OMM_VERS = 2.0\nEPOCH = 2023-13-45T99:99:99.123456789012345\nMEAN_MOTION = 1e400\n";
+        let mut entries = crate::elements::parse_catalog(&"x".repeat(10_000), true);
+        entries.extend(crate::elements::parse_omm_catalog(&serde_json::json!(kvn).to_string()).unwrap());
+        entries.extend(
+            crate::elements::parse_omm_catalog(r#"[0, {"EPOCH": "2023-07-05T00:00:00", "MEAN_MOTIONN": 1}]"#).unwrap(),
+        );
+        assert!(entries.len() >= 4);
+        for entry in &entries {
+            let heap = match &entry.result {
+                Err(error) => error.field.capacity() + error.found.capacity() + error.expected.capacity(),
+                Ok(_) => 0,
+            };
+            let bytes = std::mem::size_of::<CatalogEntry>() + heap;
+            assert!(bytes as u64 <= ENTRY_BYTES, "{bytes} bytes: {:?}", entry.result);
+        }
+    }
+}
