@@ -8,6 +8,7 @@ use utoipa::ToSchema;
 use crate::formats::kml::Mark;
 use crate::formats::{Data, Satellite, TrackLine, czml, kml};
 use crate::frames::{Geodetic, Vector};
+use crate::geo::footprint::Polygon;
 use crate::time::Instant;
 
 /// A CZML packet (schema for documentation). A CZML document is an array of
@@ -129,18 +130,18 @@ pub fn ground_track_czml() -> Value {
 }
 
 /// A small access area (a 10° ring of a few vertices), closed.
-fn ring() -> Vec<Vec<[f64; 2]>> {
-    vec![vec![[55.9, 46.6], [45.9, 36.6], [55.9, 26.6], [65.9, 36.6], [55.9, 46.6]]]
+fn polygons() -> Vec<Polygon> {
+    vec![vec![vec![[55.9, 46.6], [45.9, 36.6], [55.9, 26.6], [65.9, 36.6], [55.9, 46.6]]]]
 }
 
 /// An access area in KML.
 pub fn footprint_kml() -> Value {
-    json!(text(|out| kml::footprint(out, iss(), &data(), at("2023-07-05T03:00:00Z"), &ring())))
+    json!(text(|out| kml::footprint(out, iss(), &data(), at("2023-07-05T03:00:00Z"), &polygons())))
 }
 
 /// An access area in CZML.
 pub fn footprint_czml() -> Value {
-    parsed(|out| czml::footprint(out, iss(), &data(), at("2023-07-05T03:00:00Z"), &ring()))
+    parsed(|out| czml::footprint(out, iss(), &data(), at("2023-07-05T03:00:00Z"), &polygons()))
 }
 
 /// A catalog of one at one time, in KML.

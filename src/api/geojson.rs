@@ -6,7 +6,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::compute::LazySeq;
-use crate::geo::LonLat;
+use crate::geo::footprint;
 
 /// The media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
@@ -99,13 +99,14 @@ pub struct MultiPolygon {
 #[derive(ToSchema)]
 #[serde(untagged)]
 pub enum Area {
-    /// One ring.
+    /// One polygon.
     Polygon(Polygon),
-    /// Several rings, one polygon each.
+    /// Two, cut at ±180°.
     MultiPolygon(MultiPolygon),
 }
 
-/// A pole an area contains (it closes along that pole's latitude).
+/// The poles an area contains: one (it closes along that pole's latitude) or
+/// both (the whole map less what the boundary encloses).
 #[derive(ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Pole {
@@ -113,16 +114,19 @@ pub enum Pole {
     North,
     /// The South pole.
     South,
+    /// Both poles: the area is more than a hemisphere.
+    Both,
 }
 
-/// The geometry of an area drawn as rings (one exterior ring each, closed,
-/// counter-clockwise): a Polygon for one ring, a MultiPolygon for several (an
-/// area cut at ±180°), none for no ring (an empty area).
-pub fn area_geometry(rings: &[Vec<LonLat>]) -> Option<Geometry> {
-    match rings {
+/// The geometry of an area drawn as polygons (each an exterior ring, closed,
+/// counter-clockwise, then its holes, clockwise): a Polygon for one, a
+/// MultiPolygon for several (an area cut at ±180°), none for none (an empty
+/// area).
+pub fn area_geometry(polygons: &[footprint::Polygon]) -> Option<Geometry> {
+    match polygons {
         [] => None,
-        [ring] => Some(Geometry::new(GeometryValue::new_polygon([ring.clone()]))),
-        _ => Some(Geometry::new(GeometryValue::new_multi_polygon(rings.iter().map(|ring| [ring.clone()])))),
+        [polygon] => Some(Geometry::new(GeometryValue::new_polygon(polygon.clone()))),
+        _ => Some(Geometry::new(GeometryValue::new_multi_polygon(polygons.iter().cloned()))),
     }
 }
 

@@ -424,7 +424,7 @@ pub async fn compute_footprint(
                 "earth_central_angle_deg": area.earth_central_angle_deg,
                 "ground_radius_km": area.ground_radius_km,
                 "earth": request.earth,
-                "pole": area.pole.map(|p| if p > 0 { "north" } else { "south" }),
+                "pole": area.pole.map(crate::geo::footprint::Pole::name),
                 "vertices": area.boundary.len(),
                 "empty": area.polygons.is_empty(),
         });

@@ -94,10 +94,14 @@ impl TerminatorRequest {
 /// MultiPolygon when cut at ±180°, containing the dark pole when the region
 /// holds one (closed along that pole's latitude); exterior rings are
 /// counter-clockwise; every solved vertex sees the Sun's centre at the
-/// region's elevation to 1e-4°. The Sun is the apparent one, turned from TEME
+/// region's elevation to 1e-4°. For 18 min around each equinox the night holds
+/// both poles (the Sun's parallax makes it more than a hemisphere; `pole` is
+/// "both"): it is then the map less the day side, one Polygon with the day as
+/// its hole (clockwise), or with the day's halves cut out of the map's east and
+/// west edges when the day crosses ±180°. The Sun is the apparent one, turned from TEME
 /// to ECEF by GMST (UT1 = UTC). Each feature's properties: time, subsolar
 /// {lat_deg, lon_deg} (geodetic: where the Sun is at the zenith),
-/// sun_elevation_below_deg, pole ("north", "south" or null), vertices; the
+/// sun_elevation_below_deg, pole ("north", "south", "both" or null), vertices; the
 /// collection carries time and subsolar too.
 #[utoipa::path(post, path = "/v1/terminator", tag = "sky", operation_id = "compute_terminator",
     request_body = TerminatorRequest,
@@ -129,7 +133,7 @@ pub async fn compute_terminator(
                 let area = night(&sun, depth, request.points);
                 let mut own = header.clone();
                 own["sun_elevation_below_deg"] = json!(depth);
-                own["pole"] = json!(area.pole.map(|p| if p > 0 { "north" } else { "south" }));
+                own["pole"] = json!(area.pole.map(crate::geo::footprint::Pole::name));
                 own["vertices"] = json!(area.boundary.len());
                 Feature { geometry: area_geometry(&area.polygons), properties: properties(own), ..Feature::default() }
             })
@@ -180,7 +184,7 @@ pub struct NightProperties {
     pub subsolar: LatLon,
     /// The Sun's centre stands below this elevation in the region, degrees.
     pub sun_elevation_below_deg: f64,
-    /// The dark pole the region contains, if any.
+    /// The dark poles the region contains, if any.
     #[schema(required = true)]
     pub pole: Option<Pole>,
     /// Vertices of the boundary.

@@ -18,6 +18,7 @@ use serde_json::{Value, json};
 use super::{Data, Satellite, TrackLine, illumination_name};
 use crate::frames::Vector;
 use crate::geo::LonLat;
+use crate::geo::footprint::Polygon;
 use crate::geo::track::TrackSample;
 use crate::shadow::Illumination;
 use crate::time::Instant;
@@ -178,10 +179,10 @@ pub fn ground_track(
 
 /// Writes an access area at `time`: the document packet, a packet for the
 /// area with `data` as its `properties` (but its null values), and under it
-/// one polygon packet per
-/// ring (the GeoJSON answer's exterior rings, cut at ±180°; rhumb-line edges,
-/// which are the straight longitude/latitude edges GeoJSON means; on the
-/// ground, translucent); no polygon when the area is empty.
+/// one polygon packet per polygon of the GeoJSON answer (cut at ±180°: its
+/// exterior ring as the positions and its other rings as holes; rhumb-line
+/// edges, which are the straight longitude/latitude edges GeoJSON means; on
+/// the ground, translucent); no polygon when the area is empty.
 ///
 /// # Errors
 /// Those of `out`.
@@ -190,19 +191,21 @@ pub fn footprint(
     satellite: Satellite<'_>,
     data: &Data,
     time: Instant,
-    rings: &[Vec<LonLat>],
+    polygons: &[Polygon],
 ) -> io::Result<()> {
     let name = format!("{} access area", satellite.label());
     let parent = format!("footprint/{}", satellite.norad_id);
     let mut czml = Czml::start(out, &document(&name, Some((time, time))))?;
     czml.packet(&json!({"id": parent, "name": name, "properties": shown(data)}))?;
-    for (k, ring) in rings.iter().enumerate() {
+    for (k, rings) in polygons.iter().enumerate() {
         czml.packet(&PolygonPacket {
             id: format!("{parent}/{k}"),
             parent: &parent,
             name: &name,
-            polygon: Polygon {
-                positions: Degrees { cartographic_degrees: OnGround(ring) },
+            polygon: PolygonGraphics {
+                positions: Degrees { cartographic_degrees: OnGround(&rings[0]) },
+                holes: (rings.len() > 1)
+                    .then(|| Holes { cartographic_degrees: rings[1..].iter().map(|ring| OnGround(ring)).collect() }),
                 arc_type: "RHUMB",
                 material: json!({"solidColor": {"color": {"rgba": [0, 255, 255, 64]}}}),
             },
@@ -318,13 +321,15 @@ struct PolygonPacket<'a> {
     id: String,
     parent: &'a str,
     name: &'a str,
-    polygon: Polygon<'a>,
+    polygon: PolygonGraphics<'a>,
 }
 
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
-struct Polygon<'a> {
+struct PolygonGraphics<'a> {
     positions: Degrees<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    holes: Option<Holes<'a>>,
     arc_type: &'static str,
     material: Value,
 }
@@ -333,6 +338,13 @@ struct Polygon<'a> {
 #[serde(rename_all = "camelCase")]
 struct Degrees<'a> {
     cartographic_degrees: OnGround<'a>,
+}
+
+/// A polygon's holes, a flat list of points each.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Holes<'a> {
+    cartographic_degrees: Vec<OnGround<'a>>,
 }
 
 /// Longitude/latitude points as CZML's flat [lon, lat, 0, lon, lat, 0, …].
@@ -454,8 +466,16 @@ mod tests {
         assert_eq!(p[1]["properties"], json!({"empty": true}), "null values are left out");
         assert_eq!(p[1]["name"], "NORAD 9 access area");
         let ring = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
-        let p = packets(|out| footprint(out, sat, &Data::new(), time, &[ring]));
+        let p = packets(|out| footprint(out, sat, &Data::new(), time, &[vec![ring.clone()]]));
         assert_eq!(p[2]["polygon"]["arcType"], "RHUMB");
         assert_eq!(p[2]["polygon"]["positions"]["cartographicDegrees"].as_array().unwrap().len(), 12);
+        assert!(p[2]["polygon"].get("holes").is_none());
+        // A hole: CZML's list of lists of positions.
+        let exterior = vec![[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0], [-10.0, -10.0]];
+        let hole: Vec<_> = ring.into_iter().rev().collect();
+        let p = packets(|out| footprint(out, sat, &Data::new(), time, &[vec![exterior, hole]]));
+        let holes = p[2]["polygon"]["holes"]["cartographicDegrees"].as_array().unwrap();
+        assert_eq!(holes.len(), 1);
+        assert_eq!(holes[0].as_array().unwrap().len(), 12);
     }
 }

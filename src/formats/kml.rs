@@ -16,6 +16,7 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use super::{Data, Satellite, TrackLine, illumination_name};
 use crate::frames::Geodetic;
 use crate::geo::LonLat;
+use crate::geo::footprint::Polygon;
 use crate::geo::track::TrackSample;
 use crate::shadow::Illumination;
 use crate::time::Instant;
@@ -169,10 +170,10 @@ pub fn ground_track(
 }
 
 /// Writes an access area at `time`: one Placemark with a Polygon, or a
-/// MultiGeometry of Polygons for an area cut at ±180° (one closed exterior
-/// ring each, as the GeoJSON answer's), clamped to the ground and
-/// tessellated; no geometry when the area is empty. `data` goes in its
-/// ExtendedData.
+/// MultiGeometry of Polygons for an area cut at ±180° (the GeoJSON answer's
+/// rings: an outer boundary each, and inner ones for its holes), clamped to
+/// the ground and tessellated; no geometry when the area is empty. `data`
+/// goes in its ExtendedData.
 ///
 /// # Errors
 /// Those of `out`.
@@ -181,29 +182,32 @@ pub fn footprint(
     satellite: Satellite<'_>,
     data: &Data,
     time: Instant,
-    rings: &[Vec<LonLat>],
+    polygons: &[Polygon],
 ) -> io::Result<()> {
     let name = format!("{} access area", satellite.label());
     let mut kml = Kml::start(out, &name)?;
     kml.placemark_head(&name, &satellite, Some(When::At(time)), "footprint", data)?;
-    let polygon = |kml: &mut Kml<_>, ring: &[LonLat]| -> io::Result<()> {
+    let polygon = |kml: &mut Kml<_>, rings: &Polygon| -> io::Result<()> {
         kml.open_with("Polygon", None)?;
         kml.text("tessellate", "1")?;
         kml.text("altitudeMode", "clampToGround")?;
-        kml.open_with("outerBoundaryIs", None)?;
-        kml.open_with("LinearRing", None)?;
-        kml.coordinates(ring)?;
-        kml.close("LinearRing")?;
-        kml.close("outerBoundaryIs")?;
+        for (k, ring) in rings.iter().enumerate() {
+            let boundary = if k == 0 { "outerBoundaryIs" } else { "innerBoundaryIs" };
+            kml.open_with(boundary, None)?;
+            kml.open_with("LinearRing", None)?;
+            kml.coordinates(ring)?;
+            kml.close("LinearRing")?;
+            kml.close(boundary)?;
+        }
         kml.close("Polygon")
     };
-    match rings {
+    match polygons {
         [] => {}
-        [ring] => polygon(&mut kml, ring)?,
+        [rings] => polygon(&mut kml, rings)?,
         _ => {
             kml.open_with("MultiGeometry", None)?;
-            for ring in rings {
-                polygon(&mut kml, ring)?;
+            for rings in polygons {
+                polygon(&mut kml, rings)?;
             }
             kml.close("MultiGeometry")?;
         }
@@ -446,7 +450,7 @@ mod tests {
                 satellite,
                 &data,
                 t("2020-01-01T00:00:00Z"),
-                &[vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]],
+                &[vec![vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]]],
             )
         });
         assert!(!text.contains("<b>"), "{text}");
@@ -454,6 +458,23 @@ mod tests {
         let names = elements(&text);
         assert_eq!(names.iter().filter(|n| *n == "b").count(), 0);
         assert_eq!(names.iter().filter(|n| *n == "Polygon").count(), 1);
+    }
+
+    #[test]
+    fn a_hole_is_an_inner_boundary() {
+        let exterior = vec![[-180.0, -90.0], [180.0, -90.0], [180.0, 90.0], [-180.0, 90.0], [-180.0, -90.0]];
+        let hole = vec![[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+        let satellite = Satellite { name: None, norad_id: 1 };
+        let text =
+            text_of(|out| footprint(out, satellite, &Data::new(), t("2020-01-01T00:00:00Z"), &[vec![exterior, hole]]));
+        let names = elements(&text);
+        let count = |name: &str| names.iter().filter(|n| *n == name).count();
+        assert_eq!((count("Polygon"), count("outerBoundaryIs"), count("innerBoundaryIs")), (1, 1, 1), "{text}");
+        let inner = &text[text.find("<innerBoundaryIs>").unwrap()..];
+        assert!(
+            inner.contains("0.0000000,0.0000000 0.0000000,1.0000000 1.0000000,0.0000000 0.0000000,0.0000000"),
+            "{inner}"
+        );
     }
 
     #[test]

@@ -8,8 +8,12 @@
 //! point (height 0) whose geodetic vertical sees the satellite at exactly ε, by
 //! bisection to 1e-12 rad. Vertices are then added between neighbours wherever
 //! the straight lon/lat segment strays from the mask by more than
-//! [`DENSIFY_TOLERANCE_DEG`], and the ring is closed along a pole it contains or
-//! cut at ±180°, counter-clockwise (RFC 7946).
+//! [`DENSIFY_TOLERANCE_DEG`], and wherever an edge turns more than
+//! [`MAX_EDGE_TURN_DEG`] in longitude (near a pole, so that the ring winds
+//! round the poles it contains and no others). The ring is then closed along a
+//! pole it contains or cut at ±180°, counter-clockwise (RFC 7946); an area that
+//! holds both poles (more than a hemisphere: the night side at an equinox) is
+//! the whole map less the area the ring encloses.
 
 use geographiclib_rs::{Geodesic, InverseGeodesic};
 
@@ -23,6 +27,41 @@ pub const DENSIFY_TOLERANCE_DEG: f64 = 0.2;
 const MAX_DENSIFY_DEPTH: u32 = 12;
 /// Most boundary vertices densification may produce, bounding the work.
 pub const MAX_VERTICES: usize = 20_000;
+/// The largest change of longitude along a drawn edge, degrees: an edge that
+/// turns more is halved, however well it holds the mask, so that which side of
+/// a pole the boundary passes is solved rather than guessed.
+pub const MAX_EDGE_TURN_DEG: f64 = 30.0;
+/// Deepest halving of an edge that turns too far in longitude: the azimuths
+/// are then a few ulps apart, and the boundary passes within about 1e-12° of
+/// the pole.
+const MAX_TURN_DEPTH: u32 = 48;
+
+/// A polygon as GeoJSON writes it: its exterior ring (closed, counter-
+/// clockwise), then its holes (closed, clockwise).
+pub type Polygon = Vec<Vec<LonLat>>;
+
+/// The poles an area contains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pole {
+    /// The North pole.
+    North,
+    /// The South pole.
+    South,
+    /// Both: the area is more than a hemisphere.
+    Both,
+}
+
+impl Pole {
+    /// The pole's name, lower case, as the answers write it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::North => "north",
+            Self::South => "south",
+            Self::Both => "both",
+        }
+    }
+}
 
 /// An access area.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,11 +73,13 @@ pub struct Footprint {
     /// Solved boundary vertices in azimuth order (densified, not cut): every one
     /// sees the satellite at the mask. Empty when no ground point does.
     pub boundary: Vec<LonLat>,
-    /// The area as drawn: polygons of one exterior ring each, closed, counter-
-    /// clockwise, within [−180, 180] × [−90, 90]. Empty when nothing sees it.
-    pub polygons: Vec<Vec<LonLat>>,
-    /// The pole inside the area, if any: +1 north, −1 south.
-    pub pole: Option<i8>,
+    /// The area as drawn, within [−180, 180] × [−90, 90]: one polygon, or two
+    /// when cut at ±180°; an exterior ring each, and a hole only in an area
+    /// that holds both poles and whose complement does not cross ±180°. Empty
+    /// when nothing sees it.
+    pub polygons: Vec<Polygon>,
+    /// The poles inside the area, if any.
+    pub pole: Option<Pole>,
     /// Largest angle at the Earth's centre between the sub-satellite point and a
     /// boundary vertex, degrees (on the sphere exactly λ).
     pub earth_central_angle_deg: f64,
@@ -225,18 +266,26 @@ pub fn footprint(r_ecef: &Vector, earth: Earth, min_elevation_deg: f64, points: 
                 / 1_000.0
         }
     };
-    result.pole =
-        [1i8, -1].into_iter().find(|&pole| fan.elevation_at([0.0, 90.0 * f64::from(pole)]) >= min_elevation_deg);
+    let holds = |lat: f64| fan.elevation_at([0.0, lat]) >= min_elevation_deg;
+    result.pole = match (holds(90.0), holds(-90.0)) {
+        (true, true) => Some(Pole::Both),
+        (true, false) => Some(Pole::North),
+        (false, true) => Some(Pole::South),
+        (false, false) => None,
+    };
     result.polygons = match result.pole {
-        Some(pole) => vec![pole_ring(&boundary, f64::from(pole) * 90.0)],
-        None => cut_ring(&boundary),
+        None => cut_ring(&boundary).into_iter().map(|ring| vec![ring]).collect(),
+        Some(Pole::North) => vec![vec![pole_ring(&boundary, 90.0)]],
+        Some(Pole::South) => vec![vec![pole_ring(&boundary, -90.0)]],
+        Some(Pole::Both) => vec![map_less(&cut_ring(&boundary))],
     };
     result.boundary = boundary;
     result
 }
 
 /// Adds vertices between `p0` (azimuth `alpha0`) and `p1` while the drawn
-/// midpoint's elevation is off the mask by more than the tolerance.
+/// midpoint's elevation is off the mask by more than the tolerance, or the
+/// edge turns more than [`MAX_EDGE_TURN_DEG`] in longitude.
 #[allow(clippy::too_many_arguments)]
 fn densify(
     fan: &Fan,
@@ -248,15 +297,24 @@ fn densify(
     out: &mut Vec<LonLat>,
     max_psi: &mut f64,
 ) {
-    if depth >= MAX_DENSIFY_DEPTH || out.len() >= MAX_VERTICES {
+    if depth >= MAX_TURN_DEPTH || out.len() >= MAX_VERTICES {
         return;
     }
     let lon1 = unwrap_near(p0[0], p1[0]);
-    let drawn = [crate::frames::normalize_longitude_deg(0.5 * (p0[0] + lon1)), 0.5 * (p0[1] + p1[1])];
-    if (fan.elevation_at(drawn) - fan.mask_deg).abs() <= DENSIFY_TOLERANCE_DEG {
-        return;
+    let turns = (lon1 - p0[0]).abs() > MAX_EDGE_TURN_DEG;
+    if !turns {
+        if depth >= MAX_DENSIFY_DEPTH {
+            return;
+        }
+        let drawn = [crate::frames::normalize_longitude_deg(0.5 * (p0[0] + lon1)), 0.5 * (p0[1] + p1[1])];
+        if (fan.elevation_at(drawn) - fan.mask_deg).abs() <= DENSIFY_TOLERANCE_DEG {
+            return;
+        }
     }
     let alpha = 0.5 * (alpha0 + alpha1);
+    if alpha <= alpha0 || alpha >= alpha1 {
+        return;
+    }
     let (middle, psi) = fan.vertex(alpha);
     *max_psi = max_psi.max(psi);
     densify(fan, alpha0, p0, alpha, middle, depth + 1, out, max_psi);
@@ -323,6 +381,64 @@ fn pole_ring(boundary: &[LonLat], pole_lat: f64) -> Vec<LonLat> {
     ring.push([180.0, pole_lat]);
     ring.push([-180.0, pole_lat]);
     close_and_orient(ring)
+}
+
+/// The whole map less `pieces` (pole-free closed counter-clockwise rings
+/// within [−180, 180], as [`cut_ring`] makes them): the polygon of an area
+/// that holds both poles. A piece off the map's edges is a hole; a piece on
+/// its east or west edge (an area cut at ±180°) is a bite out of the exterior
+/// ring, which follows the piece's boundary from where it meets the edge to
+/// where it leaves it.
+fn map_less(pieces: &[Vec<LonLat>]) -> Polygon {
+    let mut holes = Vec::new();
+    // (latitude where the exterior ring meets the piece, the bite's vertices).
+    let mut east: Vec<(f64, Vec<LonLat>)> = Vec::new();
+    let mut west: Vec<(f64, Vec<LonLat>)> = Vec::new();
+    for piece in pieces {
+        let open = &piece[..piece.len() - 1];
+        let Some((start, end)) = edge_run(open) else {
+            let mut hole = piece.clone();
+            hole.reverse();
+            holes.push(hole);
+            continue;
+        };
+        // The exterior ring, counter-clockwise, meets open[start] first and
+        // then goes round the piece the other way to open[end].
+        let n = open.len();
+        let mut bite = Vec::with_capacity(n + 1);
+        let mut i = start;
+        loop {
+            bite.push(open[i]);
+            if i == end {
+                break;
+            }
+            i = (i + n - 1) % n;
+        }
+        let first = bite[0];
+        if first[0] > 0.0 { east.push((first[1], bite)) } else { west.push((first[1], bite)) }
+    }
+    // Up the east edge, then down the west one.
+    east.sort_by(|a, b| a.0.total_cmp(&b.0));
+    west.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut ring = vec![[-180.0, -90.0], [180.0, -90.0]];
+    ring.extend(east.into_iter().flat_map(|(_, bite)| bite));
+    ring.extend([[180.0, 90.0], [-180.0, 90.0]]);
+    ring.extend(west.into_iter().flat_map(|(_, bite)| bite));
+    let mut polygon = vec![close_and_orient(ring)];
+    polygon.extend(holes);
+    polygon
+}
+
+/// Where an open counter-clockwise ring runs along the map's east or west
+/// edge: from `open[start]` to `open[end]`, two vertices or more (its curve
+/// then goes from `open[end]` back to `open[start]`). None when it does not
+/// (it touches the edge at one vertex at most).
+fn edge_run(open: &[LonLat]) -> Option<(usize, usize)> {
+    let n = open.len();
+    let on_edge = |i: usize| open[i % n][0].abs() == 180.0;
+    let end = (0..n).find(|&i| on_edge(i) && !on_edge(i + 1))?;
+    let start = (0..n).map(|k| (end + n - k) % n).find(|&i| !on_edge(i + n - 1))?;
+    (start != end).then_some((start, end))
 }
 
 /// Clips a polygon (unwrapped longitudes) to `lo ≤ lon ≤ hi` (Sutherland–Hodgman

@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 use satrack::elements::parse_tle;
 use satrack::frames::{Earth, Site, Vector, teme_to_ecef};
 use satrack::geo::LonLat;
-use satrack::geo::footprint::{Footprint, footprint, signed_area};
+use satrack::geo::footprint::{Footprint, Pole, footprint, signed_area};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::Instant;
 
@@ -95,7 +95,8 @@ fn check_footprint(area: &Footprint, r_ecef: &Vector, earth: Earth, mask_deg: f6
             "vertex {p:?} sees the satellite at {elevation}°, mask {mask_deg}°"
         );
     }
-    for ring in &area.polygons {
+    for polygon in &area.polygons {
+        let [ring] = &polygon[..] else { panic!("a satellite's area has no holes: {} rings", polygon.len()) };
         assert_eq!(ring.first(), ring.last());
         assert!(signed_area(ring) > 0.0);
         assert_simple(ring);
@@ -113,7 +114,7 @@ fn check_footprint(area: &Footprint, r_ecef: &Vector, earth: Earth, mask_deg: f6
             if (elevation - mask_deg).abs() <= 0.5 {
                 continue;
             }
-            let inside = area.polygons.iter().any(|ring| point_in_ring([lon, lat], ring));
+            let inside = area.polygons.iter().any(|polygon| point_in_ring([lon, lat], &polygon[0]));
             assert_eq!(
                 inside,
                 elevation > mask_deg,
@@ -222,7 +223,7 @@ struct FootprintCase {
     time: Instant,
     earth: Earth,
     mask_deg: f64,
-    pole: Option<i8>,
+    pole: Option<Pole>,
     crosses_antimeridian: bool,
 }
 
@@ -303,7 +304,7 @@ fn footprint_cases() -> Vec<FootprintCase> {
             time: t("2023-07-04T04:49:00Z"),
             earth: Earth::Wgs84,
             mask_deg: 0.0,
-            pole: Some(1),
+            pole: Some(Pole::North),
             crosses_antimeridian: true,
         },
         FootprintCase {
@@ -313,7 +314,7 @@ fn footprint_cases() -> Vec<FootprintCase> {
             time: t("2023-07-04T04:49:00Z"),
             earth: Earth::Wgs84,
             mask_deg: 10.0,
-            pole: Some(1),
+            pole: Some(Pole::North),
             crosses_antimeridian: true,
         },
         FootprintCase {
@@ -333,7 +334,7 @@ fn footprint_cases() -> Vec<FootprintCase> {
             time: tdrs_high,
             earth: Earth::Wgs84,
             mask_deg: 0.0,
-            pole: Some(1),
+            pole: Some(Pole::North),
             crosses_antimeridian: true,
         },
         FootprintCase {
@@ -343,7 +344,7 @@ fn footprint_cases() -> Vec<FootprintCase> {
             time: t("2009-11-10T00:00:00Z"),
             earth: Earth::Sphere,
             mask_deg: 0.0,
-            pole: Some(-1),
+            pole: Some(Pole::South),
             crosses_antimeridian: true,
         },
     ]

@@ -116,6 +116,47 @@ async fn night_and_twilight_at_the_june_solstice() {
 }
 
 #[tokio::test]
+async fn at_the_equinox_the_night_holds_both_poles_and_its_rings_are_valid() {
+    // The Sun's parallax makes the night more than a hemisphere: within 9 min of
+    // the subsolar point crossing the equator both poles are dark. At 21:24Z on
+    // 2023-03-20 the day side crosses ±180° (two bites out of the map's
+    // edges); at 06:50Z on 2023-09-23 it does not (a hole).
+    for (time, holes) in [("2023-03-20T21:24:00Z", 0), ("2023-09-23T06:50:00Z", 1)] {
+        let collection = terminator(json!({"time": time})).await;
+        let feature = &collection["features"][0];
+        assert_eq!(feature["properties"]["pole"], "both", "{time}");
+        assert_eq!(feature["geometry"]["type"], "Polygon", "{time}");
+        let rings = rings(&feature["geometry"]);
+        assert_eq!(rings.len(), 1 + holes, "{time}");
+        for (k, ring) in rings.iter().enumerate() {
+            assert!(ring.len() >= 4 && ring.first() == ring.last(), "{time}: ring {k} not closed");
+            // RFC 7946: exterior counter-clockwise, holes clockwise.
+            assert_eq!(signed_area(ring) > 0.0, k == 0, "{time}: ring {k} turns the wrong way");
+        }
+        assert!(inside(&rings, [0.0, -89.999]) && inside(&rings, [0.0, 89.999]), "{time}: a pole outside");
+        let sun = sun_ecef(Instant::parse_rfc3339(time).unwrap());
+        let mut checked = 0;
+        for i in 0..60 {
+            let lat = -88.5 + 3.0 * f64::from(i);
+            for j in 0..120 {
+                let lon = -178.7 + 3.0 * f64::from(j);
+                let elevation = sun_elevation_deg(sun, lon, lat);
+                // The drawn edges stray from the boundary by up to 0.2° of elevation.
+                if elevation.abs() > 0.2 {
+                    assert_eq!(
+                        inside(&rings, [lon, lat]),
+                        elevation < 0.0,
+                        "{time}: the Sun at {elevation}° at {lon}, {lat}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 7_000, "{checked}");
+    }
+}
+
+#[tokio::test]
 async fn without_twilight_the_night_side_alone_and_the_subsolar_point_matches_de421() {
     let document = fixture_json("sky_reference.json");
     let cases = document["cases"].as_array().unwrap();
