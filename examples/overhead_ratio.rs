@@ -1,5 +1,5 @@
 //! The overhead bound's two comparisons timed interleaved, for a machine
-//! whose speed drifts within a criterion run (the README's figures): the
+//! whose speed drifts within a criterion run (the figures of benches/README.md): the
 //! whole catalog's positions against what a station sees of it, as library
 //! calls (the best of `rounds` rounds of five) and as `POST /v1/positions`
 //! requests answered by the router in this process (the median and the

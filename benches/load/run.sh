@@ -10,7 +10,7 @@
 #    quickly, while the admitted requests still succeed: fails on any other
 #    status, any socket error or timeout, no 503 at all, no 2xx at all, a 503
 #    without Retry-After, or a 503 p99 over SHED_P99_MAX_MS.
-# Then it prints a summary to paste into the README, with the machine.
+# Then it prints a summary for benches/README.md, with the machine.
 #
 # All traffic goes to 127.0.0.1 only, and every run is bounded in time (wrk -d,
 # under `timeout`). The server is stopped on exit, and must exit 0 on SIGTERM.

@@ -93,7 +93,7 @@ spec:
             # The memory limit covers the budgets: 30 MiB at rest + 256 MiB of
             # requests' working memory (SATRACK_MEMORY_BUDGET_MIB) + 64 MiB of
             # requests' bodies (SATRACK_BODY_MEMORY_MIB) + 129 MiB of connection
-            # buffers (1,032 connections x 128 KiB) = 479 MiB; see README.md.
+            # buffers (1,032 connections x 128 KiB) = 479 MiB; see docs/operations.md.
             requests:
               cpu: 250m
               memory: 64Mi
