@@ -31,22 +31,21 @@
 //! angles) at the same times.
 //!
 //! `ephemeris_encoding_100k`: the largest ephemeris one request may ask for,
-//! encoded as JSON, CSV and OEM (the issue holds the CSV to 1.5× the JSON's
-//! time), and as CSV through the `csv` crate's writer instead.
+//! encoded as JSON, CSV and OEM, and as CSV through the `csv` crate's writer instead.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
+use satrack::cancel::Cancel;
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::{parse_catalog, parse_omm_catalog, parse_tle};
 use satrack::ephemeris::{ephemeris, lighting, point, point_from_state};
 use satrack::frames::{Earth, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
+use satrack::light::sky::SunTrack;
 use satrack::passes::{Lighting, passes, track, track_times};
 use satrack::propagate::{Model, Propagator};
-use satrack::sky::SunTrack;
 use satrack::time::{Instant, time_grid};
-use satrack::work::Cancel;
 
 const CASES: [(&str, &str); 2] = [
     (
@@ -209,8 +208,7 @@ fn catalog_passes_24h(c: &mut Criterion) {
 /// The real catalog over Porto Alegre at 0° for the 12 h of a winter night
 /// (18:00 to 06:00 local time): the plain search, and the search with each
 /// pass's visibility keeping only the visible passes (the Sun track built
-/// inside, as a request builds it), which the issue holds to 1.5 times the
-/// plain one.
+/// inside, as a request builds it).
 fn catalog_passes_12h(c: &mut Criterion) {
     let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
@@ -238,7 +236,7 @@ fn catalog_passes_12h(c: &mut Criterion) {
 /// The whole catalog at one time (on all cores): `/v1/positions` without an
 /// observer (`Catalog::positions`), and with one (`Catalog::overhead`: look
 /// angles, the Sun once, each set's sunlit fraction, the sort by elevation),
-/// with no mask and at 0°; the issue holds overhead to 1.2 times positions.
+/// with no mask and at 0°.
 fn catalog_overhead(c: &mut Criterion) {
     let entries = catalog_entries();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
@@ -339,8 +337,7 @@ fn track_14d_1s(c: &mut Criterion) {
 }
 
 /// The 8,109-object catalog parsed from TLEs and from OMM in each encoding
-/// (tests/fixtures/omm, written by tests/fixtures/generate_omm.py); the issue
-/// holds the XML to twice the TLEs' time.
+/// (tests/fixtures/omm, written by tests/fixtures/generate_omm.py).
 fn catalog_parse(c: &mut Criterion) {
     use std::io::Read;
     let fixture = |name: &str| {

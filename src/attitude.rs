@@ -124,7 +124,7 @@ fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 /// visibility by elevation ≥ `min_elevation_deg` on `earth`.
 ///
 /// # Example
-/// The README's hand-worked case: a satellite at (7000, 0, 0) km moving along +Y,
+/// The hand-worked case of docs/conventions.md, "Attitude frames": a satellite at (7000, 0, 0) km moving along +Y,
 /// GMST = 0, a target at 10°N 0°E on the sphere. The shortest arc turns body X by
 /// θ about O1 = body Y, so the thesis' angles are (0, 0, θ).
 /// ```

@@ -4,14 +4,15 @@
 
 use rayon::prelude::*;
 
+use crate::cancel::Cancel;
 use crate::elements::CatalogEntry;
 use crate::elements::ElementSet;
 use crate::frames::{Earth, EarthRotation, Geodetic, LookAngles, Site};
+use crate::light::shadow::sunlit_fraction;
 use crate::passes::{Lighting, Pass};
 use crate::propagate::{Model, Opsmode, PropagationError, Propagator};
-use crate::shadow::sunlit_fraction;
 use crate::time::Instant;
-use crate::work::{Cancel, Work};
+use crate::work::Work;
 
 /// Where one satellite of a catalog is.
 #[derive(Debug, Clone, PartialEq)]
@@ -173,7 +174,7 @@ impl<'a> Catalog<'a> {
 
     /// The work of [`Catalog::positions`] at `time`.
     pub fn positions_work(&self, time: Instant) -> Work {
-        self.ready().map(|m| crate::work::sampling(&m.propagator, 1, time, time)).sum()
+        self.ready().map(|m| m.propagator.sampling_work(1, time, time)).sum()
     }
 
     /// The work of [`Catalog::passes`] from `start` to `stop`.
@@ -264,7 +265,7 @@ impl<'a> Catalog<'a> {
     ) -> Result<Overhead, PropagationError> {
         let gmst = time.gmst_rad();
         let rotation = EarthRotation::new(gmst);
-        let sun = crate::sky::sun(time).position_teme_km;
+        let sun = crate::light::sky::sun(time).position_teme_km;
         let found = self.each(|member| {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             let (r, v) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);

@@ -253,7 +253,7 @@ pub struct Limits {
 }
 
 impl Limits {
-    /// The defaults (docs/api.md §3).
+    /// The defaults (docs/operations.md, "Configuration").
     pub const DEFAULT: Limits = Limits {
         max_body_bytes: 16 * 1024 * 1024,
         max_samples: 100_000,

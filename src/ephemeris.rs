@@ -4,8 +4,8 @@
 
 use crate::frames::{Earth, Geodetic, LookAngles, Site, Vector, teme_to_ecef};
 
+use crate::light::shadow::{Illumination, sunlit_fraction};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
-use crate::shadow::{Illumination, sunlit_fraction};
 use crate::time::Instant;
 
 /// One sample of an ephemeris.
@@ -102,7 +102,7 @@ pub struct SeenLighting {
     pub sun_elevation_deg: f64,
     /// The angle at the satellite between the Sun and the site, degrees.
     pub phase_angle_deg: f64,
-    /// The visual magnitude ([`crate::magnitude::magnitude`]), when a standard magnitude was
+    /// The visual magnitude ([`crate::light::magnitude::magnitude`]), when a standard magnitude was
     /// given and the satellite is not in the umbra.
     pub magnitude: Option<f64>,
 }
@@ -114,7 +114,7 @@ pub struct SeenLighting {
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, ephemeris::{lighting, point}, frames::{Earth, Site}};
-/// use satrack::{propagate::{Model, Propagator}, shadow::Illumination, sky::sun};
+/// use satrack::{light::{shadow::Illumination, sky::sun}, propagate::{Model, Propagator}};
 /// let set = parse_tle("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n\
 ///                      2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
@@ -193,7 +193,7 @@ mod tests {
     #[test]
     fn the_seen_lighting_matches_the_plain_formulas() {
         use crate::frames::position_teme_to_ecef;
-        use crate::magnitude::{magnitude, phase_angle_deg};
+        use crate::light::magnitude::{magnitude, phase_angle_deg};
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
         let sun = Vector::new(-2.0e7, 1.45e8, 6.0e7);
         let mut compared = 0;

@@ -15,11 +15,12 @@
 //! So is a position beyond the Earth's Hill sphere ([`HILL_RADIUS_KM`]) an error,
 //! and the kepler model refuses outright an orbit whose apogee lies beyond it.
 
+use crate::cancel::{CHECK_EVERY, Cancel};
 use crate::constants::{DECAY_RADIUS_KM, MU_KM3_S2};
 use crate::elements::ElementSet;
 use crate::frames::Vector;
 use crate::time::Instant;
-use crate::work::{CHECK_EVERY, Cancel};
+use crate::work::Work;
 
 /// Default bound on |t − epoch|, days.
 pub const DEFAULT_MAX_DAYS_FROM_EPOCH: f64 = 3_650.0;
@@ -195,6 +196,31 @@ pub struct Propagator {
 }
 
 impl Propagator {
+    /// Steps of the resonance integrator from the epoch to `time` (none for orbits
+    /// without resonance, and for the Kepler model).
+    pub fn resonance_steps(&self, time: Instant) -> u64 {
+        if !self.sampler().carries_state() {
+            return 0;
+        }
+        let minutes = time.seconds_since(self.epoch()).abs() / 60.0;
+        (minutes / crate::work::RESONANCE_STEP_MIN).ceil().min(u64::MAX as f64) as u64
+    }
+
+    /// The work of evaluating the propagator at `count` times lying between `first`
+    /// and `last` (in any order) with [`Propagator::states`]: one evaluation each,
+    /// and the resonance integrator's steps out to the farthest time on each side
+    /// of the epoch.
+    pub fn sampling_work(&self, count: u64, first: Instant, last: Instant) -> Work {
+        let epoch = self.epoch();
+        let (first, last) = if first <= last { (first, last) } else { (last, first) };
+        let steps = if first >= epoch || last <= epoch {
+            self.resonance_steps(first).max(self.resonance_steps(last))
+        } else {
+            self.resonance_steps(first) + self.resonance_steps(last)
+        };
+        Work::evaluations(count) + Work::resonance_steps(steps)
+    }
+
     /// Initialises `model` from `set`, bounded to ±3650 days around the epoch.
     ///
     /// # Errors
@@ -438,5 +464,37 @@ impl Sampler<'_> {
             });
         }
         Ok(state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::parse_tle;
+
+    const MERIDIAN_7: &str = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
+                              2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585";
+    const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                       2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
+    #[test]
+    fn resonance_steps_count_720_minute_steps_from_the_epoch() {
+        let set = parse_tle(MERIDIAN_7, true).unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        let ten_years = set.epoch.checked_add_seconds(3_650.0 * 86_400.0).unwrap();
+        assert_eq!(propagator.resonance_steps(ten_years), 7_300);
+        assert_eq!(propagator.resonance_steps(set.epoch), 0);
+        let before = set.epoch.checked_add_seconds(-3_650.0 * 86_400.0).unwrap();
+        // Both sides of the epoch: two walks out.
+        assert_eq!(propagator.sampling_work(2, before, ten_years), Work(2) + Work::resonance_steps(14_600));
+        assert_eq!(propagator.sampling_work(2, set.epoch, ten_years), Work(2) + Work::resonance_steps(7_300));
+    }
+
+    #[test]
+    fn orbits_without_resonance_cost_their_samples() {
+        let set = parse_tle(ISS, true).unwrap();
+        let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+        let far = set.epoch.checked_add_seconds(3_000.0 * 86_400.0).unwrap();
+        assert_eq!(propagator.sampling_work(10, set.epoch, far), Work(10));
     }
 }

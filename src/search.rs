@@ -1,5 +1,17 @@
-//! Root finding and maximisation on a bracket, for functions whose evaluation
-//! may fail (a propagation error ends the search).
+//! Finding the times of events: the step at which an orbit's events are
+//! sampled, and root finding and maximisation on a bracket, for functions whose
+//! evaluation may fail (a propagation error ends the search). Pass and eclipse
+//! searches share them.
+
+use crate::elements::ElementSet;
+
+/// The search step for an orbit, seconds: two degrees of mean anomaly scaled down
+/// by the perigee rate factor, within [1, 300] s.
+pub fn search_step_s(set: &ElementSet) -> f64 {
+    let e = set.elements.eccentricity;
+    let perigee_rate_factor = (1.0 + e).powi(2) / (1.0 - e * e).powf(1.5);
+    (set.period_min() * 60.0 / 180.0 / perigee_rate_factor).clamp(1.0, 300.0)
+}
 
 /// The root of `f` in [a, b], where `fa` = f(a) and `fb` = f(b) lie on opposite
 /// sides of zero (zero counting as positive), to within `tolerance`.

@@ -25,6 +25,7 @@ use super::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
 use super::stations::{CheckedStation, Station, check_stations};
+use crate::cancel::Cancel;
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::config::Limits;
 use crate::doppler::Doppler;
@@ -33,11 +34,10 @@ use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, Positi
 use crate::formats::kml::{self, Mark};
 use crate::formats::{illumination_name, push_f64};
 use crate::frames::{Geodetic, Site};
+use crate::light::shadow::Illumination;
+use crate::light::sky::SunTrack;
 use crate::passes::Lighting;
-use crate::shadow::Illumination;
-use crate::sky::SunTrack;
 use crate::time::Instant;
-use crate::work::Cancel;
 
 /// Working memory per set of a catalog, bytes: its text, parsed set and propagator.
 const CATALOG_SET_BYTES: u64 = 4 * 1024;

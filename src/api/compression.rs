@@ -35,7 +35,7 @@ pub const MIN_BYTES: u64 = 1024;
 /// on satrack's answers (keys and digits repeated) gzip 1 is within 4 % of
 /// gzip 6's size at a fifth of its time, and brotli 1 is both the fastest and
 /// the smallest of brotli 1–6 (brotli's own default, 11, is 600 times slower).
-/// The measurements are in the README's "Compression" section.
+/// The measurements are in benches/README.md, "Compression".
 pub const LEVEL: i32 = 1;
 
 /// An encoding of an answer.

@@ -39,8 +39,9 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 use super::compression::{Coding, Compressor, Started};
 use super::error::ApiError;
 use super::format::{Format, filename};
+use crate::cancel::Cancel;
 use crate::config::{Config, Limits};
-use crate::work::{Cancel, Work};
+use crate::work::Work;
 
 /// Bytes of an answer handed to the connection at a time.
 pub const CHUNK_BYTES: usize = 64 * 1024;

@@ -13,11 +13,11 @@ use super::compute::{Encoded, Pool, compute};
 use super::error::ApiError;
 use super::source::{HasOrbitSource, ISS_2023, Window, orbit_request};
 use crate::config::Limits;
-use crate::eclipse::{Eclipse, eclipses};
+use crate::light::eclipse::{Eclipse, eclipses};
+use crate::light::sky::SunTrack;
 use crate::passes::search_samples;
-use crate::sky::SunTrack;
 use crate::time::Instant;
-use crate::work::{Work, sampling};
+use crate::work::Work;
 
 orbit_request! {
     /// An eclipse search.
@@ -135,7 +135,8 @@ pub async fn compute_eclipses(
         // events of an eclipse and twice that for each margin's minimum, about
         // an orbit's 180 samples apart: a half more) and the Sun's nodes.
         job.admit(
-            sampling(&propagator, grid + grid / 2, start, stop) + Work::evaluations(SunTrack::node_count(start, stop)),
+            propagator.sampling_work(grid + grid / 2, start, stop)
+                + Work::evaluations(SunTrack::node_count(start, stop)),
             grid * GRID_SAMPLE_BYTES,
             "/duration_s",
             "ask for a shorter window, or one nearer the epoch",

@@ -21,11 +21,11 @@ use crate::formats::csv::{self, EphemerisColumns};
 use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
+use crate::light::shadow::Illumination;
+use crate::light::sky::SunTrack;
 use crate::propagate::StateVector;
-use crate::shadow::Illumination;
-use crate::sky::SunTrack;
 use crate::time::{Instant, time_grid};
-use crate::work::{Work, sampling};
+use crate::work::Work;
 
 orbit_request! {
     /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
@@ -343,7 +343,7 @@ pub async fn compute_ephemeris(
         let n = times.len() as u64;
         let sun_nodes = SunTrack::node_count(first, last);
         job.admit(
-            sampling(&propagator, n, first, last) + Work::evaluations(sun_nodes),
+            propagator.sampling_work(n, first, last) + Work::evaluations(sun_nodes),
             n * EPHEMERIS_SAMPLE_BYTES + sun_nodes * SUN_NODE_BYTES,
             if request.times.is_some() { "/times" } else { "/step_s" },
             "ask for fewer samples (a longer step or fewer times), or times nearer the epoch",

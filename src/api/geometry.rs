@@ -28,12 +28,13 @@ use crate::formats::{Satellite, TrackLine, czml, kml};
 use crate::frames::teme_to_ecef;
 use crate::geo::LonLat;
 use crate::geo::footprint::footprint;
-use crate::geo::track::{TrackSample, ground_track, lit_ground_track, runs_by_state, split_at_antimeridian};
+use crate::geo::track::{TrackSample, ground_track, runs_by_state, split_at_antimeridian};
+use crate::light::shadow::Illumination;
+use crate::light::shadow::lit_ground_track;
+use crate::light::sky::SunTrack;
 use crate::orbit::orbit_geometry;
-use crate::shadow::Illumination;
-use crate::sky::SunTrack;
 use crate::time::{Instant, time_grid};
-use crate::work::{Work, sampling};
+use crate::work::Work;
 
 fn default_track_step() -> f64 {
     120.0
@@ -142,7 +143,7 @@ pub async fn compute_ground_track(
         let times = time_grid(start, stop, request.step_s, max).map_err(|e| ApiError::grid(&e, "/step_s"))?;
         let n = times.len() as u64;
         job.admit(
-            sampling(&propagator, n, start, stop),
+            propagator.sampling_work(n, start, stop),
             n * TRACK_SAMPLE_BYTES,
             "/duration_s",
             "ask for a shorter track, a longer step, or a start nearer the epoch",
@@ -573,7 +574,7 @@ pub async fn compute_orbit(
         let time = time.unwrap_or(set.epoch);
         let period_later = time.checked_add_seconds(set.period_min() * 60.0).unwrap_or(time);
         let n = request.points as u64;
-        job.admit(sampling(&propagator, n + 1, time, period_later), n * 64, "/points", "ask for fewer points")?;
+        job.admit(propagator.sampling_work(n + 1, time, period_later), n * 64, "/points", "ask for fewer points")?;
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
             .map_err(|e| ApiError::propagation(&e, "/time"))?;

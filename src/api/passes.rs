@@ -20,11 +20,11 @@ use crate::catalog::CatalogFailure;
 use crate::config::Limits;
 use crate::formats::csv::{self, PassColumns, PassRecord};
 use crate::formats::ics;
+use crate::light::sky::SunTrack;
 use crate::passes::{
     Lighting, MIN_TRACK_STEP_S, Pass, Track, Visibility, VisibilityType, VisibleWindow, search_samples, track,
     track_sample_count, track_work, visible_passes, visible_search_work,
 };
-use crate::sky::SunTrack;
 use crate::time::Instant;
 use crate::work::Work;
 

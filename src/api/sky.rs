@@ -20,8 +20,8 @@ use super::geojson::{
 use super::source::{Observer, parse_time};
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::geo::footprint::MAX_VERTICES;
-use crate::geo::terminator::night;
-use crate::sky::{self, Body, CHECKED_YEARS};
+use crate::light::sky::{self, Body, CHECKED_YEARS};
+use crate::light::terminator::night;
 use crate::time::Instant;
 use crate::work::Work;
 

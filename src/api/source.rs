@@ -14,7 +14,7 @@ use crate::elements::{
 use crate::frames::Earth;
 use crate::propagate::{Model, Opsmode, Propagator, StateVector};
 use crate::time::Instant;
-use crate::work::{Work, sampling};
+use crate::work::Work;
 
 /// The propagation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, ToSchema)]
@@ -514,7 +514,7 @@ pub fn optional_time(text: Option<&str>, pointer: &str) -> Result<Option<Instant
 /// # Errors
 /// As [`Job::admit`], and 422 when the propagation fails.
 pub fn state_at(job: &mut Job, propagator: &Propagator, time: Instant, extra: Work) -> Result<StateVector, ApiError> {
-    job.admit(sampling(propagator, 1, time, time) + extra, 0, "/time", "ask for a time nearer the epoch")?;
+    job.admit(propagator.sampling_work(1, time, time) + extra, 0, "/time", "ask for a time nearer the epoch")?;
     let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
     super::metrics::propagations(1);
     Ok(state)

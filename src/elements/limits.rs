@@ -10,7 +10,8 @@
 //! text's length before it starts.
 
 use super::{CatalogEntry, ElementsError};
-use crate::work::{Cancel, Work};
+use crate::cancel::Cancel;
+use crate::work::Work;
 
 /// The bounds of one catalog's parse.
 #[derive(Debug, Clone)]

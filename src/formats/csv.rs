@@ -34,8 +34,8 @@ use super::{illumination_name, push_display, push_f64, visibility_name};
 use crate::catalog::{CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::doppler::Doppler;
 use crate::ephemeris::{EphemerisPoint, Lighting};
+use crate::light::shadow::Illumination;
 use crate::passes::Pass;
-use crate::shadow::Illumination;
 use crate::time::Instant;
 
 /// A CSV document being written, one record at a time.

@@ -20,7 +20,7 @@ use crate::frames::Vector;
 use crate::geo::LonLat;
 use crate::geo::footprint::Polygon;
 use crate::geo::track::TrackSample;
-use crate::shadow::Illumination;
+use crate::light::shadow::Illumination;
 use crate::time::Instant;
 
 /// The media type of a CZML answer. CZML has none registered (CesiumJS' own

@@ -18,7 +18,7 @@ use crate::frames::Geodetic;
 use crate::geo::LonLat;
 use crate::geo::footprint::Polygon;
 use crate::geo::track::TrackSample;
-use crate::shadow::Illumination;
+use crate::light::shadow::Illumination;
 use crate::time::Instant;
 
 /// The media type of KML (registered by Google with IANA).

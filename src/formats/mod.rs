@@ -21,7 +21,7 @@ pub mod oem;
 use std::borrow::Cow;
 use std::io::Write;
 
-use crate::shadow::Illumination;
+use crate::light::shadow::Illumination;
 
 /// Appends `value` as JSON would print it: the shortest text that reads back
 /// as the same `f64`; nothing for a value that is not finite (JSON's `null`).

@@ -1,9 +1,7 @@
 //! Geometry on the map: ground tracks (the thesis' View_SSP) and access-area
-//! footprints (View_IAA), and the night side with its twilight bands, as GeoJSON
-//! geometries cut at the antimeridian.
+//! footprints (View_IAA), as GeoJSON geometries cut at the antimeridian.
 
 pub mod footprint;
-pub mod terminator;
 pub mod track;
 
 /// A longitude/latitude pair in degrees, GeoJSON order.

@@ -3,8 +3,6 @@
 use super::LonLat;
 use crate::frames::Earth;
 use crate::propagate::{PropagationError, Propagator};
-use crate::shadow::sunlit_fraction;
-use crate::sky::SunTrack;
 use crate::time::Instant;
 
 /// One sub-satellite point.
@@ -37,31 +35,6 @@ pub fn ground_track(
         .map(|(&time, state)| {
             let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
             TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km }
-        })
-        .collect())
-}
-
-/// The sub-satellite points at `times`, as [`ground_track`], each with the
-/// fraction of the solar disc the satellite sees ([`sunlit_fraction`]); the
-/// Sun is a [`SunTrack`] over the times' span.
-///
-/// # Errors
-/// The first [`PropagationError`] met.
-pub fn lit_ground_track(
-    propagator: &Propagator,
-    times: &[Instant],
-    earth: Earth,
-) -> Result<Vec<(TrackSample, f64)>, PropagationError> {
-    let states = propagator.states(times)?;
-    let (Some(&first), Some(&last)) = (times.iter().min(), times.iter().max()) else { return Ok(Vec::new()) };
-    let sun = SunTrack::new(first, last);
-    Ok(times
-        .iter()
-        .zip(states)
-        .map(|(&time, state)| {
-            let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
-            let sample = TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km };
-            (sample, sunlit_fraction(&state.position_km, &sun.at(time)))
         })
         .collect())
 }

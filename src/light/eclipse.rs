@@ -1,6 +1,6 @@
 //! Eclipses: when a satellite enters and leaves the Earth's penumbra and umbra.
 //!
-//! The shadow is that of [`crate::shadow`]: from the satellite, the Sun's disc
+//! The shadow is that of [`crate::light::shadow`]: from the satellite, the Sun's disc
 //! (angular radius a) and the Earth's (b) with centres c apart. The satellite
 //! is in the penumbra or deeper while c < a + b, and in the umbra while
 //! c < b − a. Both margins are smooth functions of time; the search samples
@@ -13,9 +13,8 @@
 use crate::constants::{EARTH_RADIUS_KM, SUN_RADIUS_KM};
 use crate::elements::ElementSet;
 use crate::frames::Vector;
-use crate::passes::roots::{bracketed_root, brent_maximum};
-use crate::passes::search_step_s;
 use crate::propagate::{PropagationError, Propagator};
+use crate::search::{bracketed_root, brent_maximum, search_step_s};
 use crate::time::Instant;
 
 /// Events are refined to this many seconds.
@@ -138,8 +137,8 @@ pub fn eclipses(
 mod tests {
     use super::*;
     use crate::elements::parse_tle;
+    use crate::light::shadow::sunlit_fraction;
     use crate::propagate::Model;
-    use crate::shadow::sunlit_fraction;
 
     /// Times where `lit(t)` changes over [0, span], by a 1 s scan and bisection
     /// to 1 ms: the reference the search is held to.
@@ -224,7 +223,7 @@ mod tests {
     }
 
     fn real_sun(time: Instant) -> Vector {
-        crate::sky::sun(time).position_teme_km
+        crate::light::sky::sun(time).position_teme_km
     }
 
     const INTELSAT_901: &str = "1 26824U 01024A   23184.62650263 -.00000195  00000+0  00000+0 0  9991\n\
@@ -268,7 +267,7 @@ mod tests {
         let start = Instant::parse_rfc3339("2023-09-23T00:00:00Z").unwrap();
         let span = 86_400.0;
         let stop = start.checked_add_seconds(span).unwrap();
-        let sun = crate::sky::SunTrack::new(start, stop);
+        let sun = crate::light::sky::SunTrack::new(start, stop);
         // Per object: (events compared, events only the search found, eclipses).
         let counts: Vec<(usize, usize, usize)> = deep
             .par_iter()

@@ -18,7 +18,7 @@ use crate::frames::Vector;
 ///
 /// # Example
 /// ```
-/// use satrack::{frames::Vector, magnitude::phase_angle_deg};
+/// use satrack::{frames::Vector, light::magnitude::phase_angle_deg};
 /// let satellite = Vector::new(7_000.0, 0.0, 0.0);
 /// // The observer straight below, the Sun far off along +y: a quarter phase.
 /// let phase = phase_angle_deg(&satellite, &Vector::new(6_378.0, 0.0, 0.0), &Vector::new(0.0, 1.5e8, 0.0));
@@ -33,7 +33,7 @@ pub fn phase_angle_deg(satellite_km: &Vector, observer_km: &Vector, sun_km: &Vec
 ///
 /// # Example
 /// ```
-/// use satrack::magnitude::magnitude;
+/// use satrack::light::magnitude::magnitude;
 /// // The definition of the standard magnitude: 1,000 km, 90° phase.
 /// assert!((magnitude(-1.8, 1_000.0, 90.0) - -1.8).abs() < 1e-12);
 /// ```

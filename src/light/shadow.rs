@@ -21,7 +21,11 @@
 //! the satellite sees it.
 
 use crate::constants::{EARTH_RADIUS_KM, SUN_RADIUS_KM};
-use crate::frames::Vector;
+use crate::frames::{Earth, Vector};
+use crate::geo::track::TrackSample;
+use crate::light::sky::SunTrack;
+use crate::propagate::{PropagationError, Propagator};
+use crate::time::Instant;
 
 /// How a satellite is lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,7 +56,7 @@ impl Illumination {
 ///
 /// # Example
 /// ```
-/// use satrack::{frames::Vector, shadow::sunlit_fraction};
+/// use satrack::{frames::Vector, light::shadow::sunlit_fraction};
 /// let sun = Vector::new(1.496e8, 0.0, 0.0);
 /// assert_eq!(sunlit_fraction(&Vector::new(7_000.0, 0.0, 0.0), &sun), 1.0); // Sun side
 /// assert_eq!(sunlit_fraction(&Vector::new(-7_000.0, 0.0, 0.0), &sun), 0.0); // behind the Earth
@@ -106,7 +110,7 @@ pub fn sunlit_fraction(satellite_km: &Vector, sun_km: &Vector) -> f64 {
 ///
 /// # Example
 /// ```
-/// use satrack::{frames::Vector, shadow::{shadow_margin, sunlit_fraction}};
+/// use satrack::{frames::Vector, light::shadow::{shadow_margin, sunlit_fraction}};
 /// let sun = Vector::new(1.496e8, 0.0, 0.0);
 /// for y in [6_000.0, 6_380.0, 6_400.0, 7_000.0] {
 ///     let satellite = Vector::new(-7_000.0, y, 0.0);
@@ -147,6 +151,31 @@ fn disc_fraction(a: f64, b: f64, c: f64) -> f64 {
     let y = (a * a - x * x).max(0.0).sqrt();
     let overlap = a * a * (x / a).clamp(-1.0, 1.0).acos() + b * b * ((c - x) / b).clamp(-1.0, 1.0).acos() - c * y;
     (1.0 - overlap / (std::f64::consts::PI * a * a)).clamp(0.0, 1.0)
+}
+
+/// The sub-satellite points at `times`, as [`crate::geo::track::ground_track`], each with the
+/// fraction of the solar disc the satellite sees ([`sunlit_fraction`]); the
+/// Sun is a [`SunTrack`] over the times' span.
+///
+/// # Errors
+/// The first [`PropagationError`] met.
+pub fn lit_ground_track(
+    propagator: &Propagator,
+    times: &[Instant],
+    earth: Earth,
+) -> Result<Vec<(TrackSample, f64)>, PropagationError> {
+    let states = propagator.states(times)?;
+    let (Some(&first), Some(&last)) = (times.iter().min(), times.iter().max()) else { return Ok(Vec::new()) };
+    let sun = SunTrack::new(first, last);
+    Ok(times
+        .iter()
+        .zip(states)
+        .map(|(&time, state)| {
+            let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
+            let sample = TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km };
+            (sample, sunlit_fraction(&state.position_km, &sun.at(time)))
+        })
+        .collect())
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@ const FAR_KM: f64 = 1.496e11;
 ///
 /// # Example
 /// ```
-/// use satrack::{frames::Vector, geo::{footprint::Pole, terminator::night}};
+/// use satrack::{frames::Vector, geo::footprint::Pole, light::terminator::night};
 /// // The June solstice: the Sun over 23.44°N, the south pole in the dark.
 /// let (dec, ra) = (23.44f64.to_radians(), 0.0f64);
 /// let sun = Vector::new(dec.cos() * ra.cos(), dec.cos() * ra.sin(), dec.sin()) * 1.52e8;
@@ -90,7 +90,7 @@ mod tests {
 
     /// The Sun's apparent position, Earth-fixed, as `/v1/terminator` takes it.
     fn sun_ecef(time: Instant) -> Vector {
-        position_teme_to_ecef(&crate::sky::sun(time).position_teme_km, time.gmst_rad())
+        position_teme_to_ecef(&crate::light::sky::sun(time).position_teme_km, time.gmst_rad())
     }
 
     fn at(text: &str) -> Instant {
@@ -212,7 +212,7 @@ mod tests {
 
     #[test]
     fn the_night_at_an_equinox_holds_both_poles_and_is_drawn_valid() {
-        // The two times the issue's hostile test found, and the hours around
+        // Two times a hostile test found self-intersecting, and the hours around
         // the 2023 equinoxes at 1 min: the subsolar point crosses the equator,
         // both poles are dark while it is within the Sun's parallax (0.0024°)
         // of it, and the day side either crosses ±180° or not.

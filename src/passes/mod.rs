@@ -25,10 +25,9 @@ use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 use crate::work::Work;
 
-pub(crate) mod roots;
 mod track;
 mod visibility;
-use roots::{bracketed_root, brent_maximum};
+use crate::search::{bracketed_root, brent_maximum, search_step_s};
 pub use track::{
     MIN_TRACK_STEP_S, TRACK_REFINEMENT_EVALUATIONS, Track, TrackSample, track, track_sample_count, track_times,
     track_work,
@@ -134,14 +133,6 @@ fn osculating(state: &StateVector) -> (f64, f64) {
     (a * (1.0 + e), r.cross(v).norm() / (perigee * perigee))
 }
 
-/// The search step for an orbit, seconds: two degrees of mean anomaly scaled down
-/// by the perigee rate factor, within [1, 300] s.
-pub fn search_step_s(set: &ElementSet) -> f64 {
-    let e = set.elements.eccentricity;
-    let perigee_rate_factor = (1.0 + e).powi(2) / (1.0 - e * e).powf(1.5);
-    (set.period_min() * 60.0 / 180.0 / perigee_rate_factor).clamp(1.0, 300.0)
-}
-
 /// How many grid samples a search over `span_s` seconds takes at most (fewer
 /// where the satellite is provably out of view): the measure of its work.
 pub fn search_samples(set: &ElementSet, span_s: f64) -> usize {
@@ -157,7 +148,7 @@ pub fn search_samples(set: &ElementSet, span_s: f64) -> usize {
 /// resonance integrator's walk from the epoch out to the window.
 pub fn search_work(set: &ElementSet, propagator: &Propagator, start: Instant, stop: Instant) -> Work {
     let grid = search_samples(set, stop.seconds_since(start)) as u64;
-    crate::work::sampling(propagator, grid + grid / 4, start, stop)
+    propagator.sampling_work(grid + grid / 4, start, stop)
 }
 
 /// What a site sees of the satellite at one time.

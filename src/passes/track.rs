@@ -15,9 +15,9 @@
 //! around TCA (where a near-zenith pass turns fastest, in a peak that can be
 //! narrower than the step), so it does not depend on the step.
 
-use super::roots::brent_maximum;
 use crate::frames::{LookAngles, Site, teme_to_ecef};
 use crate::propagate::{PropagationError, Propagator, Sampler};
+use crate::search::brent_maximum;
 use crate::time::Instant;
 use crate::work::Work;
 
@@ -84,8 +84,7 @@ pub fn track_times(aos: Instant, los: Instant, step_s: f64) -> Vec<Instant> {
 /// from the epoch out to the pass (one per side, and one per refinement).
 pub fn track_work(propagator: &Propagator, aos: Instant, los: Instant, step_s: f64) -> Work {
     let samples = track_sample_count(aos, los, step_s);
-    crate::work::sampling(propagator, samples, aos, los)
-        + crate::work::sampling(propagator, TRACK_REFINEMENT_EVALUATIONS, aos, los)
+    propagator.sampling_work(samples, aos, los) + propagator.sampling_work(TRACK_REFINEMENT_EVALUATIONS, aos, los)
 }
 
 /// What `sampler` gives at `time`: the look angles and the azimuth rate.

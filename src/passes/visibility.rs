@@ -5,7 +5,7 @@
 //! Inside a pass the elevation is above the mask throughout (the search made
 //! the pass so), which leaves two conditions, each a smooth margin that is
 //! non-negative when it holds:
-//! * the shadow margin of [`crate::shadow::shadow_margin`] (ν − 0.5, continued
+//! * the shadow margin of [`crate::light::shadow::shadow_margin`] (ν − 0.5, continued
 //!   linearly beyond the penumbra), from the satellite's position;
 //! * the Sun margin, the limit minus the observer's Sun elevation: no
 //!   propagation, only the shared [`SunTrack`].
@@ -21,14 +21,14 @@
 //! A pass whose Sun margin stays negative throughout is daylight and, when only
 //! visible passes are asked for, is dropped before any shadow work.
 
-use super::roots::{bracketed_root, brent_maximum};
 use super::{Look, Pass, PassEnds, Search};
 use crate::elements::ElementSet;
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
-use crate::magnitude::{magnitude, phase_angle_deg};
+use crate::light::magnitude::{magnitude, phase_angle_deg};
+use crate::light::shadow::shadow_margin;
+use crate::light::sky::SunTrack;
 use crate::propagate::{PropagationError, Propagator};
-use crate::shadow::shadow_margin;
-use crate::sky::SunTrack;
+use crate::search::{bracketed_root, brent_maximum};
 use crate::time::Instant;
 use crate::work::Work;
 
@@ -41,9 +41,9 @@ pub const TOLERANCE_S: f64 = 0.01;
 /// margin of 1% above their sum.
 const SUN_ELEVATION_RATE_DEG_S: f64 = 0.00423;
 
-/// The cost of one exact Sun position ([`crate::sky::sun`]: the VSOP87 and
-/// nutation series), in propagations: 2.4 µs on the README's machine, about
-/// eight, rounded up.
+/// The cost of one exact Sun position ([`crate::light::sky::sun`]: the VSOP87 and
+/// nutation series), in propagations: the ratio of their benchmarks
+/// (benches/README.md, "Units of work"), rounded up.
 const SUN_NODE: u64 = 10;
 
 /// What decides whether a pass is visible.
@@ -134,7 +134,7 @@ pub struct VisibleWindow {
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, frames::{Earth, Site}, propagate::{Model, Propagator}, time::Instant};
-/// use satrack::{passes::{Lighting, visible_passes}, sky::SunTrack};
+/// use satrack::{light::sky::SunTrack, passes::{Lighting, visible_passes}};
 /// let set = parse_tle("1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
 ///                      2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;

@@ -1,7 +1,7 @@
 //! Light and shadow over HTTP: the ground track split by illumination, the
 //! ephemeris' lighting fields and the eclipse search, each checked against a
 //! shadow test written out here (the satellite's view of the Sun's and the
-//! Earth's discs) with the exact Sun of `satrack::sky::sun`.
+//! Earth's discs) with the exact Sun of `satrack::light::sky::sun`.
 
 use std::collections::HashMap;
 
@@ -68,7 +68,7 @@ async fn the_iss_track_split_by_illumination_over_a_day() {
     let mut states = Vec::new();
     for (i, point) in points.iter().enumerate() {
         let time = Instant::parse_rfc3339(point["properties"]["time"].as_str().unwrap()).unwrap();
-        let expected = state(position(&propagator, time), satrack::sky::sun(time).position_teme_km);
+        let expected = state(position(&propagator, time), satrack::light::sky::sun(time).position_teme_km);
         assert_eq!(point["properties"]["illumination"], expected, "sample {i}");
         index.insert(key(&point["geometry"]["coordinates"]), i);
         states.push(expected);
@@ -137,7 +137,7 @@ async fn eclipses(body: Value) -> Vec<Value> {
 #[tokio::test]
 async fn a_window_starting_in_the_umbra_reports_the_eclipse_without_its_entries() {
     let propagator = Propagator::new(&parse_tle(ISS, true).unwrap(), Model::Sgp4).unwrap();
-    let lit = |t: Instant| state(position(&propagator, t), satrack::sky::sun(t).position_teme_km);
+    let lit = |t: Instant| state(position(&propagator, t), satrack::light::sky::sun(t).position_teme_km);
     let from = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let umbra = (0..600).map(|k| later(from, 10.0 * f64::from(k))).find(|&t| lit(t) == "umbra").unwrap();
     let start = later(umbra, 60.0);
@@ -207,7 +207,7 @@ async fn every_ephemeris_point_says_how_it_is_lit_and_how_bright_it_looks() {
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for p in &points {
         let time = instant(&p["time"]);
-        let expected = state(position(&propagator, time), satrack::sky::sun(time).position_teme_km);
+        let expected = state(position(&propagator, time), satrack::light::sky::sun(time).position_teme_km);
         assert_eq!(p["illumination"], expected, "{}", p["time"]);
         *seen.entry(expected).or_default() += 1;
         let fraction = f(&p["sunlit_fraction"]);

@@ -44,7 +44,7 @@ fn inside(rings: &[Vec<[f64; 2]>], point: [f64; 2]) -> bool {
 
 /// The Sun's ECEF position: satrack's apparent Sun turned by GMST.
 pub fn sun_ecef(time: Instant) -> [f64; 3] {
-    let s = satrack::sky::sun(time).position_teme_km;
+    let s = satrack::light::sky::sun(time).position_teme_km;
     let (sin, cos) = time.gmst_rad().sin_cos();
     [cos * s.x + sin * s.y, -sin * s.x + cos * s.y, s.z]
 }

@@ -6,8 +6,8 @@ use serde_json::{Value, json};
 
 use satrack::elements::parse_tle;
 use satrack::frames::{Earth, LookAngles, Site, teme_to_ecef};
+use satrack::light::shadow::{Illumination, sunlit_fraction};
 use satrack::propagate::{Model, Opsmode, Propagator};
-use satrack::shadow::{Illumination, sunlit_fraction};
 use satrack::time::Instant;
 
 use crate::common::*;
@@ -34,7 +34,7 @@ fn sets() -> Vec<String> {
 fn brute_force(sets: &[String]) -> Vec<(usize, Option<(LookAngles, Illumination)>)> {
     let time = Instant::parse_rfc3339(TIME).unwrap();
     let site = Site::new(Earth::Wgs84, LAT_DEG, LON_DEG, ALT_M);
-    let sun = satrack::sky::sun(time).position_teme_km;
+    let sun = satrack::light::sky::sun(time).position_teme_km;
     sets.iter()
         .enumerate()
         .map(|(index, text)| {

@@ -197,7 +197,7 @@ fn passes_shorter_than_a_step_have_their_peak() {
     for norad_id in [43752, 43785, 46138, 47167, 47280, 48782] {
         let set = catalog.iter().filter_map(|e| e.result.as_ref().ok()).find(|s| s.norad_id() == norad_id).unwrap();
         let propagator = Propagator::new(set, Model::Sgp4).unwrap();
-        let step = satrack::passes::search_step_s(set);
+        let step = satrack::search::search_step_s(set);
         for pass in passes(set, &propagator, &site, start, stop, 0.0).unwrap() {
             if pass.los.seconds_since(pass.aos) >= step {
                 continue;

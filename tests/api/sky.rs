@@ -2,11 +2,11 @@
 //! by generate_sky.py through Skyfield), and TT against Skyfield's time scale.
 //!
 //! The tolerances are the requirement; the worst errors measured over
-//! the 300 cases, 1950–2050, are noted at each test and in the `satrack::sky`
+//! the 300 cases, 1950–2050, are noted at each test and in the `satrack::light::sky`
 //! module documentation.
 
 use satrack::frames::Vector;
-use satrack::sky::{self, Body};
+use satrack::light::sky::{self, Body};
 use satrack::time::Instant;
 use serde_json::Value;
 

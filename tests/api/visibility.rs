@@ -7,11 +7,11 @@ use serde_json::{Value, json};
 
 use satrack::elements::{ElementSet, parse_tle};
 use satrack::frames::{Earth, Site, Vector, teme_to_ecef};
-use satrack::magnitude::{magnitude, phase_angle_deg};
+use satrack::light::magnitude::{magnitude, phase_angle_deg};
+use satrack::light::shadow::sunlit_fraction;
+use satrack::light::sky::{SunTrack, sun};
 use satrack::passes::{Lighting, Pass, VisibilityType, visible_passes};
 use satrack::propagate::{Model, Propagator};
-use satrack::shadow::sunlit_fraction;
-use satrack::sky::{SunTrack, sun};
 use satrack::time::Instant;
 
 use crate::common::post;
@@ -269,7 +269,8 @@ fn heavens_above_enters_shadow_a_few_seconds_before_the_umbra() {
     let mut checked = 0;
     for pass in &found {
         let Some(entry) = pass.visibility.as_ref().unwrap().shadow_entry else { continue };
-        let eclipses = satrack::eclipse::eclipses(&set, &propagator, |t| track.at(t), pass.aos, pass.los).unwrap();
+        let eclipses =
+            satrack::light::eclipse::eclipses(&set, &propagator, |t| track.at(t), pass.aos, pass.los).unwrap();
         let eclipse = eclipses.iter().find(|e| e.umbra_entry.is_some()).unwrap();
         let umbra = eclipse.umbra_entry.unwrap();
         let penumbra = umbra.seconds_since(eclipse.penumbra_entry.unwrap());

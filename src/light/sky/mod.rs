@@ -78,7 +78,7 @@ pub struct Body {
 ///
 /// # Example
 /// ```
-/// use satrack::{sky, time::Instant};
+/// use satrack::{light::sky, time::Instant};
 /// // Meeus' Example 25.b: 1992-10-13 0h TD (TD − UT was 59.184 s then),
 /// // apparent α = 198.378178°, δ = −7.783871°, R = 0.99760775 AU.
 /// let sun = sky::sun(Instant::parse_rfc3339("1992-10-12T23:59:00.816Z")?);
@@ -109,7 +109,7 @@ pub fn sun(time: Instant) -> Body {
 ///
 /// # Example
 /// ```
-/// use satrack::{sky, time::Instant};
+/// use satrack::{light::sky, time::Instant};
 /// // Meeus' Example 47.a: 1992-04-12 0h TD, apparent α = 134.688470°,
 /// // δ = 13.768368°, Δ = 368409.7 km (TD − UT was 58.184 s then).
 /// let moon = sky::moon(Instant::parse_rfc3339("1992-04-11T23:59:01.816Z")?);
@@ -175,7 +175,7 @@ pub fn moon(time: Instant) -> Body {
 ///
 /// # Example
 /// ```
-/// use satrack::{sky, time::Instant};
+/// use satrack::{light::sky, time::Instant};
 /// // The full Moon of 2024-03-25 (07:00 UTC): nearly all of the disc is lit.
 /// let t = Instant::parse_rfc3339("2024-03-25T07:00:00Z")?;
 /// let (phase_angle_deg, fraction) = sky::moon_phase(&sky::moon(t), &sky::sun(t));
@@ -213,7 +213,7 @@ impl SunTrack {
     ///
     /// # Example
     /// ```
-    /// use satrack::{sky::{SunTrack, sun}, time::Instant};
+    /// use satrack::{light::sky::{SunTrack, sun}, time::Instant};
     /// let start = Instant::parse_rfc3339("2024-03-20T00:00:00Z")?;
     /// let track = SunTrack::new(start, start.checked_add_seconds(86_400.0).unwrap());
     /// let noon = start.checked_add_seconds(43_210.0).unwrap();
