@@ -373,7 +373,7 @@ fn catalog_parse(c: &mut Criterion) {
 /// for comparison. The points are made once, so only the encoding is timed;
 /// each writes into a reused buffer, as the service's chunk writer is one.
 fn ephemeris_encoding_100k(c: &mut Criterion) {
-    use satrack::api::ephemeris::EphemerisPointDto;
+    use satrack::api::routes::ephemeris::EphemerisPointDto;
     use satrack::formats::csv::EphemerisColumns;
     use satrack::formats::oem::OemObject;
     const COUNT: usize = 100_000;
@@ -400,7 +400,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
         b.iter(|| {
             out.clear();
             let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None));
-            serde_json::to_writer(&mut out, &satrack::api::compute::LazySeq::new(dtos)).unwrap();
+            serde_json::to_writer(&mut out, &satrack::api::runtime::compute::LazySeq::new(dtos)).unwrap();
             black_box(out.len())
         })
     });

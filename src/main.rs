@@ -5,7 +5,7 @@ use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, TcpStream};
 use std::time::Duration;
 
 use clap::Parser;
-use satrack::api::serve;
+use satrack::api::http::serve;
 use satrack::config::{Command, Config, LogFormat};
 use tracing_subscriber::EnvFilter;
 

@@ -5,29 +5,10 @@
 //! `router()`; they are merged here, where the limits, the problem documents and
 //! the OpenAPI document are put in place.
 
-pub mod attitude;
-pub mod body;
-pub mod catalog;
-pub mod compression;
-pub mod compute;
-pub mod doppler;
-pub mod drawings;
-pub mod eclipses;
-pub mod elements;
-pub mod ephemeris;
-pub mod error;
-pub mod format;
-pub mod geojson;
-pub mod geometry;
-pub mod metrics;
-pub mod openapi;
-pub mod page;
-pub mod passes;
-pub mod serve;
-pub mod sky;
-pub mod source;
-pub mod stations;
-pub mod system;
+pub mod http;
+pub mod request;
+pub mod routes;
+pub mod runtime;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -44,27 +25,27 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_swagger_ui::SwaggerUi;
 
 use crate::config::{Config, Limits};
-use error::ApiError;
+use http::problem::ApiError;
 
-pub use compute::AppState;
+pub use runtime::compute::AppState;
 
 fn routes() -> OpenApiRouter<AppState> {
-    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
-        .merge(elements::router())
-        .merge(ephemeris::router())
-        .merge(geometry::router())
-        .merge(attitude::router())
-        .merge(passes::router())
-        .merge(catalog::router())
-        .merge(sky::router())
-        .merge(eclipses::router())
+    OpenApiRouter::with_openapi(http::openapi::ApiDoc::openapi())
+        .merge(routes::elements::router())
+        .merge(routes::ephemeris::router())
+        .merge(routes::ground_track::router())
+        .merge(routes::attitude::router())
+        .merge(routes::passes::router())
+        .merge(routes::positions::router())
+        .merge(routes::sky::router())
+        .merge(routes::eclipses::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the
 /// committed `openapi/openapi.json` is this for the default limits).
 pub fn openapi_document(limits: &Limits) -> String {
-    let document = routes().merge(system::router()).merge(metrics::router()).into_openapi();
-    let mut text = serde_json::to_string_pretty(&openapi::finish(document, limits)).unwrap_or_default();
+    let document = routes().merge(routes::service::router()).merge(http::metrics::router()).into_openapi();
+    let mut text = serde_json::to_string_pretty(&http::openapi::finish(document, limits)).unwrap_or_default();
     text.push('\n');
     text
 }
@@ -90,11 +71,11 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
 }
 
 /// The layers every route gets: body limits (size, declared size, read time
-/// and rate, memory; gzip bodies are read by [`body::ApiJson`]), panic
+/// and rate, memory; gzip bodies are read by [`http::body::ApiJson`]), panic
 /// catching (500), CORS, request tracing, metrics, compression, and problem
 /// documents for every error response.
 pub fn finish(router: Router, config: &Config) -> Router {
-    let bounds = body::BodyBounds {
+    let bounds = http::body::BodyBounds {
         max_bytes: config.max_body_bytes,
         read_timeout: Duration::from_secs(config.body_read_timeout_s),
         min_rate_bytes_s: config.min_body_rate_bytes_s,
@@ -108,8 +89,8 @@ pub fn finish(router: Router, config: &Config) -> Router {
     let router = router
         .layer(DefaultBodyLimit::max(usize::try_from(config.max_body_bytes).unwrap_or(usize::MAX)))
         .layer(CatchPanicLayer::custom(|_| ApiError::internal().into_response()))
-        .layer(axum::middleware::from_fn_with_state(bounds, body::request_bounds))
-        .layer(axum::middleware::from_fn(compression::negotiate));
+        .layer(axum::middleware::from_fn_with_state(bounds, http::body::request_bounds))
+        .layer(axum::middleware::from_fn(runtime::compression::negotiate));
     let router = match cors(&config.cors_origins) {
         Some(cors) => router.layer(cors),
         None => router,
@@ -120,11 +101,11 @@ pub fn finish(router: Router, config: &Config) -> Router {
                 .make_span_with(DefaultMakeSpan::new().level(tracing::Level::INFO))
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
-        .layer(axum::middleware::from_fn(metrics::record))
+        .layer(axum::middleware::from_fn(http::metrics::record))
         // Inside the problem documents: the 406 it gives a client that refuses
         // every encoding (identity included) becomes one.
-        .layer(compression::layer())
-        .layer(axum::middleware::from_fn(error::problem_responses))
+        .layer(runtime::compression::layer())
+        .layer(axum::middleware::from_fn(http::problem::problem_responses))
 }
 
 /// Connections the admin listener serves at once: probes and scrapes, a few
@@ -135,28 +116,28 @@ pub const ADMIN_CONNECTIONS: usize = 64;
 /// `GET /metrics`, and a 404 problem for anything else. It has no body to
 /// read and no work to do, so none of the compute layers.
 pub fn admin_app() -> Router {
-    metrics::install();
+    http::metrics::install();
     Router::new()
-        .route("/healthz", axum::routing::get(system::get_health))
-        .route("/metrics", axum::routing::get(metrics::get_metrics))
+        .route("/healthz", axum::routing::get(routes::service::get_health))
+        .route("/metrics", axum::routing::get(http::metrics::get_metrics))
         .fallback(|uri: axum::http::Uri| async move {
             ApiError::status(
                 StatusCode::NOT_FOUND,
                 format!("the admin port serves /healthz and /metrics, not {}", uri.path()),
             )
         })
-        .layer(axum::middleware::from_fn(error::problem_responses))
+        .layer(axum::middleware::from_fn(http::problem::problem_responses))
 }
 
 /// The whole service.
 pub fn app(config: &Config) -> Router {
     let state = AppState::new(config, Arc::from(openapi_document(&config.limits())));
     let (compute, _) = routes().split_for_parts();
-    let (system, _) = system::router().merge(metrics::router()).split_for_parts();
-    metrics::install();
+    let (system, _) = routes::service::router().merge(http::metrics::router()).split_for_parts();
+    http::metrics::install();
     let docs = SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]).validator_url("none").try_it_out_enabled(true));
-    let router = compute.merge(system).merge(docs).merge(page::router()).with_state(state).fallback(
+    let router = compute.merge(system).merge(docs).merge(http::page::router()).with_state(state).fallback(
         |uri: axum::http::Uri| async move {
             ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
         },

@@ -235,7 +235,7 @@ fn past_the_connection_limit_new_connections_get_503_and_healthz_answers_again_w
     assert!(problem["detail"].as_str().unwrap().contains("connections"), "{problem}");
     // Past the reserve too: refused at once, without reading the request.
     settle();
-    held.extend((0..satrack::api::serve::HEALTH_RESERVE).map(|_| server.connect()));
+    held.extend((0..satrack::api::http::serve::HEALTH_RESERVE).map(|_| server.connect()));
     settle();
     let refused = server.exchange(health);
     refused.problem(503);

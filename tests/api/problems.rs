@@ -6,7 +6,7 @@ use axum::response::IntoResponse;
 use http_body_util::BodyExt;
 use serde_json::Value;
 
-use satrack::api::error::{ApiError, InputError, ProblemKind};
+use satrack::api::http::problem::{ApiError, InputError, ProblemKind};
 use satrack::config::Limits;
 use satrack::elements::parse_tle;
 use satrack::propagate::PropagationError;

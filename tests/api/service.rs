@@ -9,14 +9,14 @@ use axum::routing::get;
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use satrack::api::compute::{Encoded, Pool, compute};
+use satrack::api::runtime::compute::{Encoded, Pool, compute};
 use satrack::api::{AppState, finish};
 use satrack::config::Config;
 
 /// Work that takes 1.5 s (stopping early when cancelled).
 async fn slow(
     state: axum::extract::State<AppState>,
-) -> Result<axum::response::Response, satrack::api::error::ApiError> {
+) -> Result<axum::response::Response, satrack::api::http::problem::ApiError> {
     compute(&state, Pool::Own, |job| {
         let cancel = job.cancel();
         let start = std::time::Instant::now();
@@ -30,7 +30,7 @@ async fn slow(
 
 async fn boom(
     state: axum::extract::State<AppState>,
-) -> Result<axum::response::Response, satrack::api::error::ApiError> {
+) -> Result<axum::response::Response, satrack::api::http::problem::ApiError> {
     compute(&state, Pool::Own, |_| panic!("a bug in the work")).await
 }
 

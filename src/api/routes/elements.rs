@@ -6,11 +6,11 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::body::ApiJson;
-use super::compute::{Encoded, Pool, compute};
-use super::error::ApiError;
-use super::source::{HasOrbitSource, ISS_2008, orbit_request};
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::problem::ApiError;
+use crate::api::request::source::{HasOrbitSource, ISS_2008, orbit_request};
+use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::elements::ElementSet;
 use crate::work::Work;
 

@@ -7,15 +7,15 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::body::ApiJson;
-use super::compute::{Encoded, Pool, compute};
-use super::doppler::{DopplerDto, check_frequency};
-use super::error::ApiError;
-use super::error::InputError;
-use super::format::{Format, now, offered_formats};
-use super::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
-use super::stations::{CheckedStation, Station, check_stations};
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::problem::ApiError;
+use crate::api::http::problem::InputError;
+use crate::api::request::format::{Format, now, offered_formats};
+use crate::api::request::radio::{DopplerDto, check_frequency};
+use crate::api::request::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
+use crate::api::request::stations::{CheckedStation, Station, check_stations};
+use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::catalog::CatalogFailure;
 use crate::config::Limits;
 use crate::formats::csv::{self, PassColumns, PassRecord};
@@ -46,18 +46,18 @@ orbit_request! {
         /// max_stations (64 by default). The answer lists the passes of them
         /// all by AOS, each with its `station_id`, as separate single-station
         /// requests would give them.
-        #[serde(default, deserialize_with = "crate::api::body::stations")]
+        #[serde(default, deserialize_with = "crate::api::http::body::stations")]
         #[schema(min_items = 1)]
         pub observers: Option<Vec<Station>>,
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
         /// Length of the window, seconds, at most max_pass_days (14 days by default).
-        #[serde(default = "crate::api::source::default_duration")]
+        #[serde(default = "crate::api::request::source::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0, maximum = 1209600.0)]
         pub duration_s: f64,
         /// Elevation mask, degrees in [0, 90].
-        #[serde(default = "crate::api::source::default_min_elevation")]
+        #[serde(default = "crate::api::request::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model for the station's vertical.
@@ -478,8 +478,8 @@ pub struct PassesResponse {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"passes-NORAD.csv\"` (or `.ics`)")),
         content(
             (PassesResponse = "application/json"),
-            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
-            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+            (String = "text/csv", example = json!(crate::api::request::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(crate::api::request::format::PASSES_ICS_EXAMPLE)),
         ))))]
 pub async fn compute_passes(
     State(state): State<AppState>,
@@ -594,7 +594,7 @@ pub(crate) fn pass_schedule(
 /// 422 at `/track_step_s` when the tables need too many samples, too much work
 /// or memory; a propagation error at `/start`.
 fn tracks(
-    job: &mut super::compute::Job,
+    job: &mut crate::api::runtime::compute::Job,
     propagator: &crate::propagate::Propagator,
     stations: &[CheckedStation],
     found: &[(usize, Pass)],

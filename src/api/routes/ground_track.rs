@@ -9,20 +9,20 @@ use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::attitude::LatLon;
-use super::body::ApiJson;
-use super::compute::{Encoded, Pool, compute};
-use super::ephemeris::IlluminationName;
-use super::error::{ApiError, InputError};
-use super::format::{Format, offered_formats};
-use super::geojson::{
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::geojson::{
     Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, MultiLineString, Point, Pole, area_geometry,
     properties,
 };
-use super::source::{
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::request::format::{Format, offered_formats};
+use crate::api::request::source::{
     EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
 };
+use crate::api::routes::attitude::LatLon;
+use crate::api::routes::ephemeris::IlluminationName;
+use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::config::Limits;
 use crate::formats::{Satellite, TrackLine, czml, kml};
 use crate::frames::teme_to_ecef;
@@ -52,7 +52,7 @@ orbit_request! {
         #[serde(default)]
         pub start: Option<String>,
         /// Span of the track, seconds (the last sample is at start + duration when it falls on the grid).
-        #[serde(default = "crate::api::source::default_duration")]
+        #[serde(default = "crate::api::request::source::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0)]
         pub duration_s: f64,
         /// Step between samples, seconds (the thesis: 119.6722 s, 720 frames a sidereal day).
@@ -127,8 +127,8 @@ impl GroundTrackRequest {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ground-track-NORAD.kml\"` (or `.czml`)")),
         content(
         (GroundTrack = "application/geo+json"),
-        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ground_track_kml())),
-        (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::ground_track_czml())),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::ground_track_kml())),
+        (Vec<crate::api::http::examples::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(crate::api::http::examples::ground_track_czml())),
     ))))]
 pub async fn compute_ground_track(
     State(state): State<AppState>,
@@ -153,7 +153,7 @@ pub async fn compute_ground_track(
             let sun_nodes = SunTrack::node_count(start, stop);
             job.admit(
                 Work::evaluations(sun_nodes),
-                sun_nodes * super::ephemeris::SUN_NODE_BYTES,
+                sun_nodes * crate::api::routes::ephemeris::SUN_NODE_BYTES,
                 "/duration_s",
                 "ask for a shorter track",
             )?;
@@ -169,7 +169,7 @@ pub async fn compute_ground_track(
                 .map(|sample| (sample, None))
                 .collect()
         };
-        super::metrics::propagations(samples.len());
+        crate::api::http::metrics::propagations(samples.len());
         let path: Vec<[f64; 2]> = samples.iter().map(|(s, _)| [s.lon_deg, s.lat_deg]).collect();
         let header = json!({
             "name": set.name(),
@@ -223,7 +223,7 @@ pub async fn compute_ground_track(
             }
             Feature {
                 geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(parts))),
-                properties: super::geojson::properties(own),
+                properties: crate::api::http::geojson::properties(own),
                 ..Feature::default()
             }
         });
@@ -351,7 +351,7 @@ orbit_request! {
         #[serde(default)]
         pub time: Option<String>,
         /// Elevation mask, degrees in [0, 90] (0: the thesis' horizon circle).
-        #[serde(default = "crate::api::source::default_min_elevation")]
+        #[serde(default = "crate::api::request::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Boundary azimuths before densification, [3, 4096].
@@ -399,8 +399,8 @@ impl FootprintRequest {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"footprint-NORAD.kml\"` (or `.czml`)")),
         content(
         (Footprint = "application/geo+json"),
-        (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::footprint_kml())),
-        (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::footprint_czml())),
+        (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::footprint_kml())),
+        (Vec<crate::api::http::examples::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(crate::api::http::examples::footprint_czml())),
     ))))]
 pub async fn compute_footprint(
     State(state): State<AppState>,
@@ -578,7 +578,7 @@ pub async fn compute_orbit(
         let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
         let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
             .map_err(|e| ApiError::propagation(&e, "/time"))?;
-        super::metrics::propagations(geometry.path_km.len() + 1);
+        crate::api::http::metrics::propagations(geometry.path_km.len() + 1);
         Ok(Encoded::json(OrbitResponse {
             frame: "TEME".to_owned(),
             model: request.model,

@@ -43,7 +43,7 @@ use tokio::task::JoinSet;
 use tokio::time::{Instant, Sleep};
 use tower::ServiceExt;
 
-use super::error::ApiError;
+use crate::api::http::problem::ApiError;
 use crate::config::Config;
 
 /// Connections kept beyond `--max-connections` for `GET /healthz` alone (one

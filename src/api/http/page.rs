@@ -6,7 +6,7 @@ use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 
-use super::error::ApiError;
+use crate::api::http::problem::ApiError;
 
 /// Browsers run a module script only when it is served with a JavaScript media
 /// type (RFC 9239).
@@ -15,16 +15,16 @@ const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
 /// One of the page's ES modules, embedded from `static/` under its own name.
 macro_rules! module {
     ($name:literal) => {
-        ($name, JAVASCRIPT, include_bytes!(concat!("../../static/", $name)))
+        ($name, JAVASCRIPT, include_bytes!(concat!("../../../static/", $name)))
     };
 }
 
 /// The page's files: name, media type, content. `index.html` loads `app.js` as a
 /// module, and the modules import one another by relative URL.
 const FILES: &[(&str, &str, &[u8])] = &[
-    ("index.html", "text/html; charset=utf-8", include_bytes!("../../static/index.html")),
-    ("app.css", "text/css; charset=utf-8", include_bytes!("../../static/app.css")),
-    ("land.geojson", "application/geo+json", include_bytes!("../../static/land.geojson")),
+    ("index.html", "text/html; charset=utf-8", include_bytes!("../../../static/index.html")),
+    ("app.css", "text/css; charset=utf-8", include_bytes!("../../../static/app.css")),
+    ("land.geojson", "application/geo+json", include_bytes!("../../../static/land.geojson")),
     module!("app.js"),
     module!("api.js"),
     module!("catalog.js"),

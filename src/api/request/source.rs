@@ -4,8 +4,8 @@
 use serde::Deserialize;
 use utoipa::ToSchema;
 
-use super::compute::Job;
-use super::error::{ApiError, InputError};
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::runtime::compute::Job;
 use crate::catalog::CatalogOptions;
 use crate::elements::{
     CatalogEntry, CatalogError, ElementSet, OmmSource, ReadLimits, parse_memory_bytes, parse_omm, parse_tle,
@@ -125,28 +125,28 @@ macro_rules! orbit_request {
             /// looks like a misspelling of a key it reads. A key given twice is refused.
             /// MEAN_ELEMENT_THEORY, where given, must be SGP4.
             #[serde(default)]
-            #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<$crate::api::source::OmmField>,
+            #[schema(schema_with = crate::api::request::source::omm_schema)]
+            pub omm: Option<$crate::api::request::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
-            pub model: $crate::api::source::ModelName,
+            pub model: $crate::api::request::source::ModelName,
             /// `true`: column-exact TLE lines with valid checksums. `false`: fields split on
             /// white space and checksums not enforced (the thesis' hand-written sets need it).
             /// Value checks (ranges, NaN, matching catalog numbers) apply either way.
-            #[serde(default = "crate::api::source::default_strict")]
+            #[serde(default = "crate::api::request::source::default_strict")]
             #[schema(default = true)]
             pub strict: bool,
             /// SGP4 operation mode: `"a"` (AFSPC, the default) or `"i"` (improved). They
             /// differ only for deep-space orbits below 0.2 rad inclination whose node
             /// crosses 0; ignored by the kepler model.
             #[serde(default)]
-            pub opsmode: $crate::api::source::OpsmodeName,
+            pub opsmode: $crate::api::request::source::OpsmodeName,
             $($body)*
         }
 
-        impl $crate::api::source::HasOrbitSource for $name {
-            fn source(&self) -> $crate::api::source::SourceRef<'_> {
-                $crate::api::source::SourceRef {
+        impl $crate::api::request::source::HasOrbitSource for $name {
+            fn source(&self) -> $crate::api::request::source::SourceRef<'_> {
+                $crate::api::request::source::SourceRef {
                     tle: self.tle.as_deref(),
                     omm: self.omm.as_ref(),
                     model: self.model,
@@ -178,24 +178,24 @@ macro_rules! catalog_request {
             /// CelesTrak's OMM CSV, told apart from the text. A document that cannot be
             /// read is refused; a record whose values are wrong is listed in `errors`.
             #[serde(default)]
-            #[schema(schema_with = crate::api::source::omm_schema)]
-            pub omm: Option<$crate::api::source::OmmField>,
+            #[schema(schema_with = crate::api::request::source::omm_schema)]
+            pub omm: Option<$crate::api::request::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
-            pub model: $crate::api::source::ModelName,
+            pub model: $crate::api::request::source::ModelName,
             /// Strict column-exact parsing (see the other operations).
-            #[serde(default = "crate::api::source::default_strict")]
+            #[serde(default = "crate::api::request::source::default_strict")]
             #[schema(default = true)]
             pub strict: bool,
             /// SGP4 operation mode.
             #[serde(default)]
-            pub opsmode: $crate::api::source::OpsmodeName,
+            pub opsmode: $crate::api::request::source::OpsmodeName,
             $($body)*
         }
 
-        impl $crate::api::source::HasCatalogSource for $name {
-            fn catalog_source(&self) -> $crate::api::source::CatalogRef<'_> {
-                $crate::api::source::CatalogRef {
+        impl $crate::api::request::source::HasCatalogSource for $name {
+            fn catalog_source(&self) -> $crate::api::request::source::CatalogRef<'_> {
+                $crate::api::request::source::CatalogRef {
                     tle: self.tle.as_deref(),
                     omm: self.omm.as_ref(),
                     model: self.model,
@@ -516,7 +516,7 @@ pub fn optional_time(text: Option<&str>, pointer: &str) -> Result<Option<Instant
 pub fn state_at(job: &mut Job, propagator: &Propagator, time: Instant, extra: Work) -> Result<StateVector, ApiError> {
     job.admit(propagator.sampling_work(1, time, time) + extra, 0, "/time", "ask for a time nearer the epoch")?;
     let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
-    super::metrics::propagations(1);
+    crate::api::http::metrics::propagations(1);
     Ok(state)
 }
 
@@ -744,7 +744,7 @@ impl<'de> serde::de::Visitor<'de> for OmmVisitor {
 
     /// The items as written, unread: each is a record read in the work.
     fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<OmmField, A::Error> {
-        let max = super::body::parsing_limit(|limits| limits.max_catalog_sets);
+        let max = crate::api::http::body::parsing_limit(|limits| limits.max_catalog_sets);
         let mut items = Vec::new();
         while let Some(item) = seq.next_element::<Box<serde_json::value::RawValue>>()? {
             if items.len() == max {

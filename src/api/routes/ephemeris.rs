@@ -6,15 +6,15 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::body::ApiJson;
-use super::compute::{Encoded, LazySeq, Pool, compute};
-use super::doppler::{DopplerDto, check_frequency};
-use super::error::{ApiError, InputError};
-use super::format::{Format, now, offered_formats};
-use super::source::{
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::request::format::{Format, now, offered_formats};
+use crate::api::request::radio::{DopplerDto, check_frequency};
+use crate::api::request::source::{
     EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
 };
+use crate::api::runtime::compute::{Encoded, LazySeq, Pool, compute};
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
 use crate::formats::csv::{self, EphemerisColumns};
@@ -47,7 +47,7 @@ orbit_request! {
         #[schema(exclusive_minimum = 0.0)]
         pub step_s: Option<f64>,
         /// Explicit times (RFC 3339), in any order, instead of a grid.
-        #[serde(default, deserialize_with = "crate::api::body::times")]
+        #[serde(default, deserialize_with = "crate::api::http::body::times")]
         pub times: Option<Vec<String>>,
         /// A ground observer: adds azimuth, elevation, range and range rate.
         #[serde(default)]
@@ -318,10 +318,10 @@ impl EphemerisRequest {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"ephemeris-NORAD.csv\"` (or `.oem`, `.kml`, `.czml`)")),
         content(
             (EphemerisResponse = "application/json"),
-            (Vec<super::drawings::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(super::drawings::ephemeris_czml())),
-            (String = "text/csv", example = json!(super::format::EPHEMERIS_CSV_EXAMPLE)),
-            (String = "text/plain", example = json!(super::format::EPHEMERIS_OEM_EXAMPLE)),
-            (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::ephemeris_kml())),
+            (Vec<crate::api::http::examples::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(crate::api::http::examples::ephemeris_czml())),
+            (String = "text/csv", example = json!(crate::api::request::format::EPHEMERIS_CSV_EXAMPLE)),
+            (String = "text/plain", example = json!(crate::api::request::format::EPHEMERIS_OEM_EXAMPLE)),
+            (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::ephemeris_kml())),
         ))),
 )]
 pub async fn compute_ephemeris(
@@ -351,7 +351,7 @@ pub async fn compute_ephemeris(
         let states = propagator
             .states(&times)
             .map_err(|e| ApiError::propagation(&e, if request.times.is_some() { "/times" } else { "/start" }))?;
-        super::metrics::propagations(times.len());
+        crate::api::http::metrics::propagations(times.len());
         let stem = format!("ephemeris-{}", set.norad_id());
         let earth = request.earth.into();
         let (standard_magnitude, frequency_hz) = (request.standard_magnitude, request.frequency_hz);

@@ -140,7 +140,7 @@ macro_rules! offered_formats {
             }
         }
 
-        impl From<$name> for $crate::api::format::Format {
+        impl From<$name> for $crate::api::request::format::Format {
             fn from(format: $name) -> Self {
                 match format {
                     $name::Json => Self::Json,

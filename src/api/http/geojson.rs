@@ -5,7 +5,7 @@ use geojson::{Geometry, GeometryValue, JsonObject};
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::compute::LazySeq;
+use crate::api::runtime::compute::LazySeq;
 use crate::geo::footprint;
 
 /// The media type of GeoJSON (RFC 7946).

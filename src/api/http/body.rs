@@ -40,7 +40,7 @@ use http_body_util::BodyExt;
 use serde::de::DeserializeOwned;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
-use super::error::{ApiError, deserialization_error};
+use crate::api::http::problem::{ApiError, deserialization_error};
 use crate::config::Limits;
 
 /// Longest request target (path and query) accepted, bytes; longer is 414.

@@ -8,7 +8,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
+use crate::api::AppState;
 
 /// Liveness and readiness.
 #[derive(Debug, Serialize, ToSchema)]

@@ -4,8 +4,8 @@
 use serde::Deserialize;
 use utoipa::ToSchema;
 
-use super::error::{ApiError, InputError};
-use super::source::{EarthName, Observer, elevation_mask};
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::request::source::{EarthName, Observer, elevation_mask};
 use crate::frames::Site;
 
 /// The longest station id, characters.

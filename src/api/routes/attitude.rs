@@ -7,11 +7,13 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::body::ApiJson;
-use super::compute::{Encoded, Pool, compute};
-use super::error::ApiError;
-use super::source::{EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request, state_at};
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::problem::ApiError;
+use crate::api::request::source::{
+    EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request, state_at,
+};
+use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::attitude::{Target, attitude};
 use crate::time::Instant;
 use crate::work::Work;
@@ -31,7 +33,7 @@ orbit_request! {
         /// The ground target.
         pub target: Observer,
         /// Elevation mask at the target, degrees in [0, 90].
-        #[serde(default = "crate::api::source::default_min_elevation")]
+        #[serde(default = "crate::api::request::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model: visibility by the WGS84 vertical, or on the sphere the

@@ -1,7 +1,7 @@
 //! Compressed answers: gzip and brotli, negotiated by `Accept-Encoding`.
 //!
 //! The answers of the compute endpoints are compressed where they are
-//! encoded, on the request's own blocking thread in [`super::compute`]
+//! encoded, on the request's own blocking thread in [`crate::api::runtime::compute`]
 //! ([`Compressor`]), under its compute slot: the encoders' CPU is bounded by
 //! the concurrency limit and never taken from the runtime's threads, which
 //! serve every connection and the probes. The rest (the page, the documents,
@@ -24,7 +24,7 @@ use axum::middleware::Next;
 use axum::response::Response;
 use tower_http::compression::{CompressionLayer, CompressionLevel, Predicate, predicate::SizeAbove};
 
-use super::compute::CHUNK_BYTES;
+use crate::api::runtime::compute::CHUNK_BYTES;
 
 /// Smallest answer compressed, bytes: below about one packet, compression saves
 /// no round trip and costs an encoder.
@@ -135,7 +135,7 @@ pub async fn negotiate(request: Request, next: Next) -> Response {
 }
 
 /// The coding negotiated for the request being served on this task: what
-/// [`super::compute`] compresses its answer with (identity outside a request).
+/// [`crate::api::runtime::compute`] compresses its answer with (identity outside a request).
 pub fn negotiated() -> Coding {
     NEGOTIATED.try_with(|coding| *coding).ok().flatten().unwrap_or(Coding::Identity)
 }
@@ -273,7 +273,7 @@ fn compressible(status: StatusCode, _: Version, headers: &HeaderMap, _: &axum::h
 /// KML) and JavaScript; not problem documents.
 fn is_text(essence: &str) -> bool {
     let essence = essence.to_ascii_lowercase();
-    if essence == super::error::PROBLEM_JSON {
+    if essence == crate::api::http::problem::PROBLEM_JSON {
         return false;
     }
     let Some((kind, subtype)) = essence.split_once('/') else {

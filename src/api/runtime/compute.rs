@@ -2,7 +2,7 @@
 //! bounded memory.
 //!
 //! A compute request goes through these steps, in this order:
-//! 1. Its body has been read and parsed (by [`super::body::ApiJson`]) before it
+//! 1. Its body has been read and parsed (by [`crate::api::http::body::ApiJson`]) before it
 //!    asks for anything here, so a slow client holds no compute slot. The
 //!    body's memory is held by the work from then on, until it stops.
 //! 2. [`compute`] takes a compute slot (and for a catalog a catalog slot), or
@@ -36,9 +36,9 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 
-use super::compression::{Coding, Compressor, Started};
-use super::error::ApiError;
-use super::format::{Format, filename};
+use crate::api::http::problem::ApiError;
+use crate::api::request::format::{Format, filename};
+use crate::api::runtime::compression::{Coding, Compressor, Started};
 use crate::cancel::Cancel;
 use crate::config::{Config, Limits};
 use crate::work::Work;
@@ -237,13 +237,13 @@ impl Encoded {
 
     /// `value` as GeoJSON (`application/geo+json`).
     pub fn geojson<T: Serialize + Send + 'static>(value: T) -> Self {
-        Self::with(super::geojson::GEO_JSON, value)
+        Self::with(crate::api::http::geojson::GEO_JSON, value)
     }
 
     /// GeoJSON that `encode` writes itself, for an answer whose serde tokens
     /// would cost more than the work behind it.
     pub fn geojson_written(encode: impl FnOnce(&mut dyn Write) -> std::io::Result<()> + Send + 'static) -> Self {
-        Self { head: Meta::new(super::geojson::GEO_JSON, None), encode: Box::new(encode) }
+        Self { head: Meta::new(crate::api::http::geojson::GEO_JSON, None), encode: Box::new(encode) }
     }
 
     fn with<T: Serialize + Send + 'static>(content_type: &'static str, value: T) -> Self {
@@ -327,8 +327,8 @@ pub async fn compute(
     let limits = state.limits;
     let token = cancel.clone();
     // The request's body memory (its parsed text) lives as long as the work.
-    let body_memory = super::body::BodyMemory::current();
-    let coding = super::compression::negotiated();
+    let body_memory = crate::api::http::body::BodyMemory::current();
+    let coding = crate::api::runtime::compression::negotiated();
     tokio::task::spawn_blocking(move || {
         let _body_memory = body_memory;
         let mut held = vec![slot];
@@ -369,7 +369,11 @@ pub async fn compute(
             }
         };
         // Compressed here, under the request's slot, not on the runtime.
-        let coding = if super::compression::compresses(encoded.head.content_type) { coding } else { Coding::Identity };
+        let coding = if crate::api::runtime::compression::compresses(encoded.head.content_type) {
+            coding
+        } else {
+            Coding::Identity
+        };
         let mut writer = ChunkWriter {
             buffer: Vec::with_capacity(CHUNK_BYTES + 1024),
             head: Some((head_tx, encoded.head)),

@@ -9,15 +9,15 @@ use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::attitude::LatLon;
-use super::body::ApiJson;
-use super::compute::{Encoded, Pool, compute};
-use super::error::{ApiError, InputError};
-use super::geojson::{
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::geojson::{
     Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, Pole, area_geometry, properties,
 };
-use super::source::{Observer, parse_time};
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::request::source::{Observer, parse_time};
+use crate::api::routes::attitude::LatLon;
+use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::geo::footprint::MAX_VERTICES;
 use crate::light::sky::{self, Body, CHECKED_YEARS};

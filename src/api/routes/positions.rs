@@ -12,19 +12,19 @@ use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
-use super::AppState;
-use super::body::ApiJson;
-use super::compute::{Encoded, LazySeq, Pool, compute};
-use super::doppler::{DopplerDto, check_frequency};
-use super::ephemeris::IlluminationName;
-use super::error::{ApiError, InputError};
-use super::format::{Format, file_stamp, offered_formats};
-use super::geojson::{FeatureCollectionType, FeatureType, Point, PointType};
-use super::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
-use super::source::{
+use crate::api::AppState;
+use crate::api::http::body::ApiJson;
+use crate::api::http::geojson::{FeatureCollectionType, FeatureType, Point, PointType};
+use crate::api::http::problem::{ApiError, InputError};
+use crate::api::request::format::{Format, file_stamp, offered_formats};
+use crate::api::request::radio::{DopplerDto, check_frequency};
+use crate::api::request::source::{
     EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
 };
-use super::stations::{CheckedStation, Station, check_stations};
+use crate::api::request::stations::{CheckedStation, Station, check_stations};
+use crate::api::routes::ephemeris::IlluminationName;
+use crate::api::routes::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
+use crate::api::runtime::compute::{Encoded, LazySeq, Pool, compute};
 use crate::cancel::Cancel;
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::config::Limits;
@@ -171,8 +171,8 @@ impl From<CatalogFailure> for CatalogErrorDto {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"positions-TIME.csv\"` (or `.kml`)")),
         content(
             (PositionsResponse = "application/geo+json"),
-            (String = "text/csv", example = json!(super::format::POSITIONS_CSV_EXAMPLE)),
-            (String = "application/vnd.google-earth.kml+xml", example = json!(super::drawings::positions_kml())),
+            (String = "text/csv", example = json!(crate::api::request::format::POSITIONS_CSV_EXAMPLE)),
+            (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::positions_kml())),
         ))))]
 pub async fn compute_positions(
     State(state): State<AppState>,
@@ -199,14 +199,14 @@ pub async fn compute_positions(
         let found = match site {
             None => {
                 let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
-                super::metrics::propagations(results.len());
+                crate::api::http::metrics::propagations(results.len());
                 Found::Positions(results)
             }
             Some(site) => {
                 let overhead = catalog
                     .overhead(time, earth, &site, request.min_elevation_deg)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
-                super::metrics::propagations(catalog.len());
+                crate::api::http::metrics::propagations(catalog.len());
                 Found::Overhead(overhead)
             }
         };
@@ -434,7 +434,7 @@ fn features_json<'a>(
 
 /// Writes the FeatureCollection of the features in `pieces`
 /// ([`features_json`]) with `foreign` members, as serde_json writes a
-/// [`LazyFeatureCollection`](super::geojson::LazyFeatureCollection) of them.
+/// [`LazyFeatureCollection`](crate::api::http::geojson::LazyFeatureCollection) of them.
 fn write_positions(out: &mut dyn Write, pieces: &[Vec<u8>], foreign: &JsonObject) -> std::io::Result<()> {
     out.write_all(br#"{"type":"FeatureCollection","features":["#)?;
     let mut pieces = pieces.iter().filter(|piece| !piece.is_empty());
@@ -531,17 +531,17 @@ catalog_request! {
         /// at most max_stations (64 by default). The answer lists the passes
         /// over them all by AOS, each with its `station_id`, as separate
         /// single-station requests would give them.
-        #[serde(default, deserialize_with = "crate::api::body::stations")]
+        #[serde(default, deserialize_with = "crate::api::http::body::stations")]
         #[schema(min_items = 1)]
         pub observers: Option<Vec<Station>>,
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
-        #[serde(default = "crate::api::source::default_duration")]
+        #[serde(default = "crate::api::request::source::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0, maximum = 86400.0)]
         pub duration_s: f64,
         /// Elevation mask, degrees in [0, 90].
-        #[serde(default = "crate::api::source::default_min_elevation")]
+        #[serde(default = "crate::api::request::source::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model for the station's vertical.
@@ -549,7 +549,7 @@ catalog_request! {
         pub earth: EarthName,
         /// The highest observer's Sun elevation at which a pass counts as
         /// visible, degrees in [−90, 90]; −6 is the end of civil twilight.
-        #[serde(default = "crate::api::passes::default_max_sun_elevation")]
+        #[serde(default = "crate::api::routes::passes::default_max_sun_elevation")]
         #[schema(default = -6.0, minimum = -90.0, maximum = 90.0)]
         pub max_sun_elevation_deg: f64,
         /// Return only the passes whose visibility type is "visible".
@@ -656,8 +656,8 @@ struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"catalog-passes-START.csv\"` (or `.ics`)")),
         content(
             (CatalogPassesResponse = "application/json"),
-            (String = "text/csv", example = json!(super::format::PASSES_CSV_EXAMPLE)),
-            (String = "text/calendar", example = json!(super::format::PASSES_ICS_EXAMPLE)),
+            (String = "text/csv", example = json!(crate::api::request::format::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(crate::api::request::format::PASSES_ICS_EXAMPLE)),
         ))))]
 pub async fn compute_catalog_passes(
     State(state): State<AppState>,
@@ -755,7 +755,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::geojson::LazyFeatureCollection;
+    use crate::api::http::geojson::LazyFeatureCollection;
     use crate::catalog::{CatalogOptions, CatalogSighting};
     use crate::elements::parse_catalog;
     use crate::frames::{Earth, LookAngles};

@@ -4,8 +4,8 @@
 use serde_json::{Value, json};
 use utoipa::OpenApi;
 
-use super::error::{InputError, PROBLEM_JSON, Problem, ProblemKind};
-use super::source::{OMM_SCHEMA, omm_record_schema};
+use crate::api::http::problem::{InputError, PROBLEM_JSON, Problem, ProblemKind};
+use crate::api::request::source::{OMM_SCHEMA, omm_record_schema};
 use crate::config::Limits;
 
 #[derive(OpenApi)]

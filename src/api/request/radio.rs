@@ -3,7 +3,7 @@
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::error::{ApiError, InputError};
+use crate::api::http::problem::{ApiError, InputError};
 use crate::doppler::Doppler;
 
 /// The highest `frequency_hz` accepted, Hz: 1 THz, past every radio and

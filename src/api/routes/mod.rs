@@ -1,0 +1,12 @@
+//! The routes, one file per route family named after its URL: the handler
+//! and its own request and response types.
+
+pub mod attitude;
+pub mod eclipses;
+pub mod elements;
+pub mod ephemeris;
+pub mod ground_track;
+pub mod passes;
+pub mod positions;
+pub mod service;
+pub mod sky;
