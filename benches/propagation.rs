@@ -400,7 +400,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
         b.iter(|| {
             out.clear();
             let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None));
-            serde_json::to_writer(&mut out, &satrack::api::runtime::compute::LazySeq::new(dtos)).unwrap();
+            serde_json::to_writer(&mut out, &satrack::formats::geojson::LazySeq::new(dtos)).unwrap();
             black_box(out.len())
         })
     });

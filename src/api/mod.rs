@@ -6,9 +6,9 @@
 //! the OpenAPI document are put in place.
 
 pub mod http;
-pub mod request;
 pub mod routes;
 pub mod runtime;
+pub mod shared;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -34,10 +34,14 @@ fn routes() -> OpenApiRouter<AppState> {
         .merge(routes::elements::router())
         .merge(routes::ephemeris::router())
         .merge(routes::ground_track::router())
+        .merge(routes::footprint::router())
+        .merge(routes::orbit::router())
         .merge(routes::attitude::router())
         .merge(routes::passes::router())
         .merge(routes::positions::router())
+        .merge(routes::catalog_passes::router())
         .merge(routes::sky::router())
+        .merge(routes::terminator::router())
         .merge(routes::eclipses::router())
 }
 

@@ -7,6 +7,7 @@
 //! as the same `f64`, by [`zmij`], the formatter serde_json uses. A value read
 //! back from any of these three is the JSON answer's to the last digit.
 //!
+//! GeoJSON answers ([`geojson`]) are written as their features are made.
 //! Drawings for map tools: KML for Google Earth ([`kml`]) and CZML for
 //! CesiumJS ([`czml`]). Their coordinates are printed to 1e-7° (about 1 cm)
 //! and their heights and Earth-fixed positions to the millimetre, which map
@@ -14,6 +15,7 @@
 
 pub mod csv;
 pub mod czml;
+pub mod geojson;
 pub mod ics;
 pub mod kml;
 pub mod oem;

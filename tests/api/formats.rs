@@ -602,7 +602,7 @@ async fn the_openapi_document_lists_each_endpoints_formats_and_media_types() {
 
 #[tokio::test]
 async fn the_documented_examples_have_the_headers_the_answers_have() {
-    use satrack::api::request::format::{EPHEMERIS_CSV_EXAMPLE, PASSES_CSV_EXAMPLE, POSITIONS_CSV_EXAMPLE};
+    use satrack::api::http::examples::{EPHEMERIS_CSV_EXAMPLE, PASSES_CSV_EXAMPLE, POSITIONS_CSV_EXAMPLE};
     let first_line = |text: &str| text.split("\r\n").next().unwrap().to_owned();
     let ephemeris = json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-05T00:01:00Z", "step_s": 60,
                            "observer": station(), "format": "csv"});

@@ -1,12 +1,8 @@
 //! GeoJSON (RFC 7946) answers: their media type, the schemas that document
 //! them, and the FeatureCollection written as its features are made.
 
-use geojson::{Geometry, GeometryValue, JsonObject};
 use serde::Serialize;
 use utoipa::ToSchema;
-
-use crate::api::runtime::compute::LazySeq;
-use crate::geo::footprint;
 
 /// The media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
@@ -116,44 +112,4 @@ pub enum Pole {
     South,
     /// Both poles: the area is more than a hemisphere.
     Both,
-}
-
-/// The geometry of an area drawn as polygons (each an exterior ring, closed,
-/// counter-clockwise, then its holes, clockwise): a Polygon for one, a
-/// MultiPolygon for several (an area cut at ±180°), none for none (an empty
-/// area).
-pub fn area_geometry(polygons: &[footprint::Polygon]) -> Option<Geometry> {
-    match polygons {
-        [] => None,
-        [polygon] => Some(Geometry::new(GeometryValue::new_polygon(polygon.clone()))),
-        _ => Some(Geometry::new(GeometryValue::new_multi_polygon(polygons.iter().cloned()))),
-    }
-}
-
-/// A feature's properties from a `json!` object (anything else is none).
-pub fn properties(value: serde_json::Value) -> Option<JsonObject> {
-    match value {
-        serde_json::Value::Object(map) => Some(map),
-        _ => None,
-    }
-}
-
-/// An RFC 7946 FeatureCollection whose features are written as they are made,
-/// with foreign members beside them: the `geojson` crate's features, or
-/// typed ones that write no JSON map of their own.
-#[derive(Serialize)]
-#[serde(bound = "")]
-pub struct LazyFeatureCollection<I: Iterator<Item: Serialize>> {
-    #[serde(rename = "type")]
-    kind: &'static str,
-    features: LazySeq<I>,
-    #[serde(flatten)]
-    foreign: JsonObject,
-}
-
-impl<I: Iterator<Item: Serialize>> LazyFeatureCollection<I> {
-    /// The collection of `features`, with `foreign` members.
-    pub fn new(features: I, foreign: JsonObject) -> Self {
-        Self { kind: "FeatureCollection", features: LazySeq::new(features), foreign }
-    }
 }

@@ -5,7 +5,6 @@ use serde_json::{Value, json};
 use utoipa::OpenApi;
 
 use crate::api::http::problem::{InputError, PROBLEM_JSON, Problem, ProblemKind};
-use crate::api::request::source::{OMM_SCHEMA, omm_record_schema};
 use crate::config::Limits;
 
 #[derive(OpenApi)]
@@ -197,4 +196,95 @@ fn set_limit(document: &mut Value, schema: &str, property: &str, keyword: &str, 
     {
         property.insert(keyword.to_owned(), json!(value));
     }
+}
+
+/// The schema of `omm`: one OMM JSON object, an array of them, or a string of
+/// CCSDS OMM KVN or XML or CelesTrak's OMM CSV (the encodings are told apart
+/// by the text, not by the schema).
+pub fn omm_schema() -> utoipa::openapi::schema::Schema {
+    use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Type};
+    use utoipa::openapi::{Ref, RefOr};
+    let object = || RefOr::from(Ref::from_schema_name(OMM_SCHEMA));
+    OneOfBuilder::new()
+        .item(object())
+        .item(ArrayBuilder::new().items(object()).description(Some("OMM JSON objects")))
+        .item(
+            ObjectBuilder::new()
+                .schema_type(Type::String)
+                .description(Some("CCSDS OMM KVN, CCSDS OMM XML or CelesTrak's OMM CSV")),
+        )
+        .item(ObjectBuilder::new().schema_type(Type::Null))
+        .description(Some(
+            "An OMM instead of `tle`: a CelesTrak OMM JSON object, an array of them, or a string of CCSDS OMM KVN, \
+             CCSDS OMM XML or CelesTrak's OMM CSV, told apart by the text. Exactly one of `tle` and `omm`.",
+        ))
+        .build()
+        .into()
+}
+
+/// The name of the component [`omm_record_schema`] is.
+pub const OMM_SCHEMA: &str = "Omm";
+
+/// The schema of one CelesTrak OMM JSON object, as [`parse_omm`] reads it: its
+/// required keys, and the others with their defaults. Numbers may be strings
+/// holding one (as Space-Track serves them), null is absent, and other keys are
+/// accepted.
+pub fn omm_record_schema() -> serde_json::Value {
+    use serde_json::json;
+    let number = |description: &str| json!({"type": ["number", "string"], "description": description});
+    let whole = |description: &str| json!({"type": ["integer", "string"], "minimum": 0, "description": description});
+    let optional = |mut schema: serde_json::Value, default: serde_json::Value| {
+        if let Some(types) = schema["type"].as_array_mut() {
+            types.push(json!("null"));
+        }
+        schema["default"] = default;
+        schema
+    };
+    let fixed = |value: &str, why: &str| json!({"type": ["string", "null"], "description": format!("{value} where given: {why}")});
+    json!({
+        "type": "object",
+        "description": "A CelesTrak OMM JSON object (the `FORMAT=json` GP data). Numbers may be given as strings \
+            holding one; null is absent; keys this service does not read are accepted, unless one looks like a \
+            misspelling of a key the object lacks.",
+        "required": [
+            "EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION", "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
+            "MEAN_ANOMALY", "NORAD_CAT_ID", "BSTAR",
+        ],
+        "properties": {
+            "OBJECT_NAME": {"type": ["string", "null"], "description": "The satellite's name."},
+            "OBJECT_ID": {"type": ["string", "null"], "description": "The international designator, e.g. 1998-067A."},
+            "EPOCH": {
+                "type": "string",
+                "description": "UTC, `YYYY-MM-DDThh:mm:ss[.ffffff]` with an optional `Z`, in the years 1957-2100.",
+                "example": "2023-07-05T02:37:56.372736",
+            },
+            "MEAN_MOTION": number("Mean motion, revolutions per day."),
+            "ECCENTRICITY": number("Eccentricity, [0, 1)."),
+            "INCLINATION": number("Inclination, degrees."),
+            "RA_OF_ASC_NODE": number("Right ascension of the ascending node, degrees."),
+            "ARG_OF_PERICENTER": number("Argument of perigee, degrees."),
+            "MEAN_ANOMALY": number("Mean anomaly, degrees."),
+            "NORAD_CAT_ID": {
+                "type": ["integer", "string"], "minimum": 0, "maximum": 999_999_999,
+                "description": "The NORAD catalog number, up to nine digits.",
+            },
+            "BSTAR": number("SGP4's drag term, 1/earth radii."),
+            "MEAN_MOTION_DOT": optional(number("First derivative of the mean motion / 2, rev/day²."), json!(0)),
+            "MEAN_MOTION_DDOT": optional(number("Second derivative of the mean motion / 6, rev/day³."), json!(0)),
+            "EPHEMERIS_TYPE": optional(whole("Ephemeris type, [0, 9]."), json!(0)),
+            "ELEMENT_SET_NO": optional(whole("Element set number, [0, 9999]."), json!(0)),
+            "REV_AT_EPOCH": optional(whole("Revolution number at epoch, [0, 99999]."), json!(0)),
+            "CLASSIFICATION_TYPE": {"enum": ["U", "C", "S", null], "default": "U", "description": "Unclassified, classified or secret."},
+            "CENTER_NAME": fixed("EARTH", "SGP4 elements are geocentric."),
+            "REF_FRAME": fixed("TEME", "the frame of SGP4's mean elements."),
+            "TIME_SYSTEM": fixed("UTC", "the time system of SGP4 epochs."),
+            "MEAN_ELEMENT_THEORY": fixed("SGP4", "the only theory this service propagates."),
+        },
+        "example": {
+            "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2023-07-05T02:37:56.372736",
+            "MEAN_MOTION": 15.49533251, "ECCENTRICITY": 0.0000584, "INCLINATION": 51.6388,
+            "RA_OF_ASC_NODE": 239.6867, "ARG_OF_PERICENTER": 94.6274, "MEAN_ANOMALY": 310.4783,
+            "NORAD_CAT_ID": 25544, "BSTAR": -0.0021640, "MEAN_MOTION_DOT": -0.00120065, "MEAN_MOTION_DDOT": 0,
+        },
+    })
 }

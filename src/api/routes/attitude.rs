@@ -10,10 +10,11 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
-use crate::api::request::source::{
-    EarthName, HasOrbitSource, Observer, elevation_mask, optional_time, orbit_request, state_at,
-};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::observer::LatLon;
+use crate::api::shared::observer::{Observer, elevation_mask};
+use crate::api::shared::source::{EarthName, HasOrbitSource, orbit_request, state_at};
+use crate::api::shared::time::optional_time;
 use crate::attitude::{Target, attitude};
 use crate::time::Instant;
 use crate::work::Work;
@@ -33,7 +34,7 @@ orbit_request! {
         /// The ground target.
         pub target: Observer,
         /// Elevation mask at the target, degrees in [0, 90].
-        #[serde(default = "crate::api::request::source::default_min_elevation")]
+        #[serde(default = "crate::api::shared::observer::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model: visibility by the WGS84 vertical, or on the sphere the
@@ -95,15 +96,6 @@ pub struct BodyAxes {
     pub y: [f64; 3],
     /// Body Z.
     pub z: [f64; 3],
-}
-
-/// A latitude and longitude.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct LatLon {
-    /// Latitude, degrees (geodetic on WGS84, geocentric on the sphere).
-    pub lat_deg: f64,
-    /// Longitude, degrees in [−180, 180).
-    pub lon_deg: f64,
 }
 
 /// The attitude solution.

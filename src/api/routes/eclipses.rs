@@ -10,8 +10,9 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
-use crate::api::request::source::{HasOrbitSource, ISS_2023, Window, orbit_request};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::source::{HasOrbitSource, ISS_2023, orbit_request};
+use crate::api::shared::time::Window;
 use crate::config::Limits;
 use crate::light::eclipse::{Eclipse, eclipses};
 use crate::light::sky::SunTrack;
@@ -28,7 +29,7 @@ orbit_request! {
         #[serde(default)]
         pub start: Option<String>,
         /// Length of the window, seconds, at most max_pass_days (14 days by default).
-        #[serde(default = "crate::api::request::source::default_duration")]
+        #[serde(default = "crate::api::shared::time::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0, maximum = 1209600.0)]
         pub duration_s: f64,
     }

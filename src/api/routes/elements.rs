@@ -9,8 +9,8 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
-use crate::api::request::source::{HasOrbitSource, ISS_2008, orbit_request};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::source::{HasOrbitSource, ISS_2008, orbit_request};
 use crate::elements::ElementSet;
 use crate::work::Work;
 

@@ -9,19 +9,22 @@ use utoipa_axum::{router::OpenApiRouter, routes};
 use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::{ApiError, InputError};
-use crate::api::request::format::{Format, now, offered_formats};
-use crate::api::request::radio::{DopplerDto, check_frequency};
-use crate::api::request::source::{
-    EarthName, HasOrbitSource, ISS_2008, ModelName, Observer, count_within, orbit_request, parse_time,
-};
-use crate::api::runtime::compute::{Encoded, LazySeq, Pool, compute};
+use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::runtime::encoding::{Format, now};
+use crate::api::shared::format::offered_formats;
+use crate::api::shared::lighting::IlluminationName;
+use crate::api::shared::lighting::SUN_NODE_BYTES;
+use crate::api::shared::observer::Observer;
+use crate::api::shared::radio::{DopplerDto, check_frequency};
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within, orbit_request};
+use crate::api::shared::time::parse_time;
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
 use crate::formats::csv::{self, EphemerisColumns};
+use crate::formats::geojson::LazySeq;
 use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::Site;
-use crate::light::shadow::Illumination;
 use crate::light::sky::SunTrack;
 use crate::propagate::StateVector;
 use crate::time::{Instant, time_grid};
@@ -96,28 +99,6 @@ offered_formats! {
 /// The range of a standard magnitude: brighter than any satellite to fainter
 /// than any telescope sees.
 const STANDARD_MAGNITUDE: std::ops::RangeInclusive<f64> = -30.0..=30.0;
-
-/// How a satellite is lit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum IlluminationName {
-    /// The whole solar disc is in view (sunlit fraction 1).
-    Sunlit,
-    /// Part of it is (strictly between 0 and 1).
-    Penumbra,
-    /// None of it is (0).
-    Umbra,
-}
-
-impl From<Illumination> for IlluminationName {
-    fn from(state: Illumination) -> Self {
-        match state {
-            Illumination::Sunlit => Self::Sunlit,
-            Illumination::Penumbra => Self::Penumbra,
-            Illumination::Umbra => Self::Umbra,
-        }
-    }
-}
 
 /// One sample.
 #[derive(Debug, Serialize, ToSchema)]
@@ -235,8 +216,6 @@ struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
 /// Working memory per sample, bytes: its time as text and as an instant, and
 /// its TEME state.
 const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
-/// Working memory per node of the Sun's track, bytes.
-pub(crate) const SUN_NODE_BYTES: u64 = 24;
 
 /// An [`EphemerisRequest`] whose fields are checked.
 struct CheckedEphemeris {
@@ -319,8 +298,8 @@ impl EphemerisRequest {
         content(
             (EphemerisResponse = "application/json"),
             (Vec<crate::api::http::examples::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(crate::api::http::examples::ephemeris_czml())),
-            (String = "text/csv", example = json!(crate::api::request::format::EPHEMERIS_CSV_EXAMPLE)),
-            (String = "text/plain", example = json!(crate::api::request::format::EPHEMERIS_OEM_EXAMPLE)),
+            (String = "text/csv", example = json!(crate::api::http::examples::EPHEMERIS_CSV_EXAMPLE)),
+            (String = "text/plain", example = json!(crate::api::http::examples::EPHEMERIS_OEM_EXAMPLE)),
             (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::ephemeris_kml())),
         ))),
 )]

@@ -1,48 +1,38 @@
-//! `POST /v1/ground-track`, `POST /v1/footprint` and `POST /v1/orbit`: the
-//! thesis' View_SSP, View_IAA and View_Orbit.
+//! `POST /v1/ground-track`: the sub-satellite points over time, the thesis'
+//! View_SSP.
 
 use axum::extract::State;
 use axum::response::Response;
 use geojson::{Feature, Geometry, GeometryValue, JsonObject};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::json;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::api::AppState;
 use crate::api::http::body::ApiJson;
-use crate::api::http::geojson::{
-    Area, FeatureCollectionType, FeatureType, LazyFeatureCollection, MultiLineString, Point, Pole, area_geometry,
-    properties,
-};
+use crate::api::http::geojson::{FeatureCollectionType, FeatureType, MultiLineString, Point};
 use crate::api::http::problem::{ApiError, InputError};
-use crate::api::request::format::{Format, offered_formats};
-use crate::api::request::source::{
-    EarthName, HasOrbitSource, ISS_2023, ModelName, elevation_mask, optional_time, orbit_request, state_at, stop_after,
-};
-use crate::api::routes::attitude::LatLon;
-use crate::api::routes::ephemeris::IlluminationName;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::config::Limits;
+use crate::api::runtime::encoding::Format;
+use crate::api::shared::format::{GeometryFormat, drawn};
+use crate::api::shared::lighting::IlluminationName;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, ModelName, orbit_request};
+use crate::api::shared::time::{optional_time, stop_after};
+use crate::formats::geojson::LazyFeatureCollection;
+use crate::formats::geojson::properties;
 use crate::formats::{Satellite, TrackLine, czml, kml};
-use crate::frames::teme_to_ecef;
 use crate::geo::LonLat;
-use crate::geo::footprint::footprint;
 use crate::geo::track::{TrackSample, ground_track, runs_by_state, split_at_antimeridian};
 use crate::light::shadow::Illumination;
 use crate::light::shadow::lit_ground_track;
 use crate::light::sky::SunTrack;
-use crate::orbit::orbit_geometry;
 use crate::time::{Instant, time_grid};
 use crate::work::Work;
 
 fn default_track_step() -> f64 {
     120.0
 }
-fn default_points() -> usize {
-    256
-}
-
 orbit_request! {
     /// A ground-track request.
     #[derive(Debug, Deserialize, ToSchema)]
@@ -52,7 +42,7 @@ orbit_request! {
         #[serde(default)]
         pub start: Option<String>,
         /// Span of the track, seconds (the last sample is at start + duration when it falls on the grid).
-        #[serde(default = "crate::api::request::source::default_duration")]
+        #[serde(default = "crate::api::shared::time::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0)]
         pub duration_s: f64,
         /// Step between samples, seconds (the thesis: 119.6722 s, 720 frames a sidereal day).
@@ -74,16 +64,6 @@ orbit_request! {
         /// the formats this endpoint offers.
         #[serde(default)]
         pub format: GeometryFormat,
-    }
-}
-
-offered_formats! {
-    /// The encodings of a ground track or a footprint (JSON is GeoJSON here).
-    pub enum GeometryFormat {
-        /// KML: placemarks Google Earth draws on the ground.
-        Kml = "kml",
-        /// CZML: polyline or polygon packets CesiumJS draws on the globe.
-        Czml = "czml",
     }
 }
 
@@ -153,7 +133,7 @@ pub async fn compute_ground_track(
             let sun_nodes = SunTrack::node_count(start, stop);
             job.admit(
                 Work::evaluations(sun_nodes),
-                sun_nodes * crate::api::routes::ephemeris::SUN_NODE_BYTES,
+                sun_nodes * crate::api::shared::lighting::SUN_NODE_BYTES,
                 "/duration_s",
                 "ask for a shorter track",
             )?;
@@ -223,7 +203,7 @@ pub async fn compute_ground_track(
             }
             Feature {
                 geometry: Some(Geometry::new(GeometryValue::new_multi_line_string(parts))),
-                properties: crate::api::http::geojson::properties(own),
+                properties: crate::formats::geojson::properties(own),
                 ..Feature::default()
             }
         });
@@ -342,262 +322,7 @@ pub struct TrackPointProperties {
     pub sunlit_fraction: Option<f64>,
 }
 
-orbit_request! {
-    /// An access-area request.
-    #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({"tle": ISS_2023, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
-    pub struct FootprintRequest {
-        /// The time (RFC 3339); the element set's epoch when absent.
-        #[serde(default)]
-        pub time: Option<String>,
-        /// Elevation mask, degrees in [0, 90] (0: the thesis' horizon circle).
-        #[serde(default = "crate::api::request::source::default_min_elevation")]
-        #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
-        pub min_elevation_deg: f64,
-        /// Boundary azimuths before densification, [3, 4096].
-        #[serde(default = "default_points")]
-        #[schema(default = 256, minimum = 3, maximum = 4096)]
-        pub points: usize,
-        /// Earth model: WGS84 (boundary solved on the ellipsoid) or the thesis' sphere.
-        #[serde(default)]
-        pub earth: EarthName,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: GeometryFormat,
-    }
-}
-
-impl FootprintRequest {
-    /// Checks the mask and the number of azimuths; the time, if given.
-    fn check(&self) -> Result<Option<Instant>, ApiError> {
-        elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
-        if !(3..=4096).contains(&self.points) {
-            return Err(ApiError::invalid(InputError::at(
-                "/points",
-                format!("must be in [3, 4096], found {}", self.points),
-            )));
-        }
-        optional_time(self.time.as_deref(), "/time")
-    }
-}
-
-/// Compute an access-area footprint (View_IAA).
-///
-/// The ground area that sees the satellite at or above `min_elevation_deg`, as an
-/// RFC 7946 Feature: a Polygon, or a MultiPolygon when cut at ±180°; an area
-/// containing a pole closes along that pole's latitude; exterior rings are
-/// counter-clockwise. On WGS84 every solved vertex sees the satellite at the mask
-/// to 1e-9°, with vertices added wherever a drawn edge strays more than 0.2°
-/// from it. Properties: time, subpoint {lat_deg, lon_deg}, alt_km,
-/// min_elevation_deg, earth_central_angle_deg, ground_radius_km, earth, pole
-/// ("north", "south" or null), vertices, empty. When no ground point sees the
-/// satellite (a 90° mask) the geometry is null and `empty` is true.
-#[utoipa::path(post, path = "/v1/footprint", tag = "geometry", operation_id = "compute_footprint",
-    request_body = FootprintRequest,
-    responses((status = 200, description = "The access area, in the `format` asked for",
-        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"footprint-NORAD.kml\"` (or `.czml`)")),
-        content(
-        (Footprint = "application/geo+json"),
-        (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::footprint_kml())),
-        (Vec<crate::api::http::examples::CzmlPacket> = "application/vnd.cesium.czml+json", example = json!(crate::api::http::examples::footprint_czml())),
-    ))))]
-pub async fn compute_footprint(
-    State(state): State<AppState>,
-    ApiJson(request): ApiJson<FootprintRequest>,
-) -> Result<Response, ApiError> {
-    compute(&state, Pool::Own, move |job| {
-        let time = request.check()?;
-        let (set, propagator) = request.source().propagator(job)?;
-        let time = time.unwrap_or(set.epoch);
-        // The boundary: `points` azimuths, densified; a few solver steps each.
-        let boundary = Work::evaluations(8 * request.points as u64);
-        let state = state_at(job, &propagator, time, boundary)?;
-        let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
-        let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
-        let own = json!({
-                "name": set.name(),
-                "norad_id": set.norad_id(),
-                "time": time.to_string(),
-                "subpoint": {"lat_deg": area.subpoint.lat_deg, "lon_deg": area.subpoint.lon_deg},
-                "alt_km": area.subpoint.alt_km,
-                "min_elevation_deg": request.min_elevation_deg,
-                "earth_central_angle_deg": area.earth_central_angle_deg,
-                "ground_radius_km": area.ground_radius_km,
-                "earth": request.earth,
-                "pole": area.pole.map(crate::geo::footprint::Pole::name),
-                "vertices": area.boundary.len(),
-                "empty": area.polygons.is_empty(),
-        });
-        if let Some(format) = drawn(request.format) {
-            let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
-            let data = properties(own).unwrap_or_default();
-            return Ok(Encoded::file(format, &format!("footprint-{norad_id}"), move |out| {
-                let satellite = Satellite { name: name.as_deref(), norad_id };
-                if format == Format::Kml {
-                    kml::footprint(out, satellite, &data, time, &area.polygons)
-                } else {
-                    czml::footprint(out, satellite, &data, time, &area.polygons)
-                }
-            }));
-        }
-        Ok(Encoded::geojson(Feature {
-            geometry: area_geometry(&area.polygons),
-            properties: properties(own),
-            ..Feature::default()
-        }))
-    })
-    .await
-}
-
-/// The format of a drawing (KML or CZML), if `format` is one.
-fn drawn(format: GeometryFormat) -> Option<Format> {
-    matches!(format, GeometryFormat::Kml | GeometryFormat::Czml).then(|| format.into())
-}
-
-// The shape of the answer, for the OpenAPI document (as the ground track's).
-
-/// An access area: an RFC 7946 Feature.
-#[derive(ToSchema)]
-pub struct Footprint {
-    /// Always "Feature".
-    pub r#type: FeatureType,
-    /// The area, or null when no ground point sees the satellite.
-    #[schema(required = true)]
-    pub geometry: Option<Area>,
-    /// What the area is of.
-    pub properties: FootprintProperties,
-}
-
-/// The properties of a [`Footprint`].
-#[derive(ToSchema)]
-pub struct FootprintProperties {
-    /// The element set's name, if it has one.
-    #[schema(required = true)]
-    pub name: Option<String>,
-    /// The NORAD catalog number.
-    pub norad_id: u64,
-    /// The time, RFC 3339.
-    #[schema(format = DateTime)]
-    pub time: String,
-    /// The sub-satellite point.
-    pub subpoint: LatLon,
-    /// The satellite's height above the Earth model, km.
-    pub alt_km: f64,
-    /// The elevation mask, degrees.
-    pub min_elevation_deg: f64,
-    /// The largest angle at the Earth's centre between the subpoint and a
-    /// boundary point, degrees.
-    pub earth_central_angle_deg: f64,
-    /// The largest geodesic distance from the subpoint to the boundary, km.
-    pub ground_radius_km: f64,
-    /// The Earth model used.
-    pub earth: EarthName,
-    /// The pole the area contains, if any.
-    #[schema(required = true)]
-    pub pole: Option<Pole>,
-    /// Vertices of the boundary.
-    pub vertices: u64,
-    /// True when no ground point sees the satellite (the geometry is null).
-    pub empty: bool,
-}
-
-orbit_request! {
-    /// An orbit-geometry request.
-    #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({"tle": ISS_2023, "points": 128}))]
-    pub struct OrbitRequest {
-        /// The time (RFC 3339) of `position_km`, and where the sgp4 path starts; the
-        /// element set's epoch when absent.
-        #[serde(default)]
-        pub time: Option<String>,
-        /// Points over one revolution, [2, max_samples].
-        #[serde(default = "default_points")]
-        #[schema(default = 256, minimum = 2)]
-        pub points: usize,
-    }
-}
-
-impl OrbitRequest {
-    /// Checks the number of points against `limits`; the time, if given.
-    fn check(&self, limits: &Limits) -> Result<Option<Instant>, ApiError> {
-        let max = usize::try_from(limits.max_samples).unwrap_or(usize::MAX);
-        if !(2..=max).contains(&self.points) {
-            return Err(ApiError::invalid(InputError::at(
-                "/points",
-                format!("must be in [2, {max}], found {}", self.points),
-            )));
-        }
-        optional_time(self.time.as_deref(), "/time")
-    }
-}
-
-/// One revolution in 3-D.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct OrbitResponse {
-    /// Frame of every vector: "TEME".
-    pub frame: String,
-    /// The model used.
-    pub model: ModelName,
-    /// The time of `position_km`, RFC 3339.
-    #[schema(format = DateTime)]
-    pub time: String,
-    /// Semi-major axis from the mean motion, km.
-    pub semi_major_axis_km: f64,
-    /// Points × [x, y, z] over one revolution, km: kepler samples the true anomaly
-    /// evenly from perigee (as the thesis); sgp4 samples one period evenly in time from `time`.
-    pub path_km: Vec<[f64; 3]>,
-    /// The equatorial circle of the same semi-major axis, km.
-    pub reference_circle_km: Vec<[f64; 3]>,
-    /// Position at `time`, km.
-    pub position_km: [f64; 3],
-    /// Velocity at `time`, km/s.
-    pub velocity_km_s: [f64; 3],
-    /// Greenwich mean sidereal time at `time` (IAU-82, UT1 = UTC), degrees: the
-    /// angle from TEME X to the Greenwich meridian, for drawing the Earth.
-    pub gmst_deg: f64,
-}
-
-/// Compute orbit geometry (View_Orbit).
-///
-/// One revolution of the orbit in TEME, the equatorial reference circle of the
-/// same semi-major axis, the position at `time` and GMST, for a 3-D view.
-#[utoipa::path(post, path = "/v1/orbit", tag = "geometry", operation_id = "compute_orbit",
-    request_body = OrbitRequest, responses((status = 200, description = "The orbit", body = OrbitResponse)))]
-pub async fn compute_orbit(
-    State(state): State<AppState>,
-    ApiJson(request): ApiJson<OrbitRequest>,
-) -> Result<Response, ApiError> {
-    compute(&state, Pool::Own, move |job| {
-        let time = request.check(job.limits())?;
-        let (set, propagator) = request.source().propagator(job)?;
-        let time = time.unwrap_or(set.epoch);
-        let period_later = time.checked_add_seconds(set.period_min() * 60.0).unwrap_or(time);
-        let n = request.points as u64;
-        job.admit(propagator.sampling_work(n + 1, time, period_later), n * 64, "/points", "ask for fewer points")?;
-        let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
-        let geometry = orbit_geometry(&set, &propagator, request.model.into(), time, request.points)
-            .map_err(|e| ApiError::propagation(&e, "/time"))?;
-        crate::api::http::metrics::propagations(geometry.path_km.len() + 1);
-        Ok(Encoded::json(OrbitResponse {
-            frame: "TEME".to_owned(),
-            model: request.model,
-            time: time.to_string(),
-            semi_major_axis_km: set.semi_major_axis_km(),
-            path_km: geometry.path_km.iter().map(|&v| v.into()).collect(),
-            reference_circle_km: geometry.reference_circle_km.iter().map(|&v| v.into()).collect(),
-            position_km: state.position_km.into(),
-            velocity_km_s: state.velocity_km_s.into(),
-            gmst_deg: time.gmst_rad().to_degrees(),
-        }))
-    })
-    .await
-}
-
-/// The routes of these resources.
+/// The routes of this resource.
 pub fn router() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new()
-        .routes(routes!(compute_ground_track))
-        .routes(routes!(compute_footprint))
-        .routes(routes!(compute_orbit))
+    OpenApiRouter::new().routes(routes!(compute_ground_track))
 }

@@ -2,11 +2,15 @@
 //! and its own request and response types.
 
 pub mod attitude;
+pub mod catalog_passes;
 pub mod eclipses;
 pub mod elements;
 pub mod ephemeris;
+pub mod footprint;
 pub mod ground_track;
+pub mod orbit;
 pub mod passes;
 pub mod positions;
 pub mod service;
 pub mod sky;
+pub mod terminator;

@@ -11,21 +11,22 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::InputError;
-use crate::api::request::format::{Format, now, offered_formats};
-use crate::api::request::radio::{DopplerDto, check_frequency};
-use crate::api::request::source::{EarthName, HasOrbitSource, ISS_2023, Observer, Window, orbit_request};
-use crate::api::request::stations::{CheckedStation, Station, check_stations};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::catalog::CatalogFailure;
+use crate::api::shared::lighting::check_lighting;
+use crate::api::shared::lighting::default_max_sun_elevation;
+use crate::api::shared::observer::Observer;
+use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
+use crate::api::shared::radio::check_frequency;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, orbit_request};
+use crate::api::shared::stations::{CheckedStation, Station, check_stations};
+use crate::api::shared::time::Window;
 use crate::config::Limits;
-use crate::formats::csv::{self, PassColumns, PassRecord};
-use crate::formats::ics;
+use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
-    Lighting, MIN_TRACK_STEP_S, Pass, Track, Visibility, VisibilityType, VisibleWindow, search_samples, track,
-    track_sample_count, track_work, visible_passes, visible_search_work,
+    Lighting, MIN_TRACK_STEP_S, Pass, Track, search_samples, track, track_sample_count, track_work, visible_passes,
+    visible_search_work,
 };
-use crate::time::Instant;
 use crate::work::Work;
 
 orbit_request! {
@@ -53,11 +54,11 @@ orbit_request! {
         #[serde(default)]
         pub start: Option<String>,
         /// Length of the window, seconds, at most max_pass_days (14 days by default).
-        #[serde(default = "crate::api::request::source::default_duration")]
+        #[serde(default = "crate::api::shared::time::default_duration")]
         #[schema(default = 86400.0, minimum = 0.0, maximum = 1209600.0)]
         pub duration_s: f64,
         /// Elevation mask, degrees in [0, 90].
-        #[serde(default = "crate::api::request::source::default_min_elevation")]
+        #[serde(default = "crate::api::shared::observer::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
         pub min_elevation_deg: f64,
         /// Earth model for the station's vertical.
@@ -101,46 +102,6 @@ orbit_request! {
         /// the formats this endpoint offers.
         #[serde(default)]
         pub format: PassesFormat,
-    }
-}
-
-offered_formats! {
-    /// The encodings of a pass schedule (`/v1/passes` and `/v1/catalog-passes`).
-    pub enum PassesFormat {
-        /// CSV (RFC 4180), one record per pass, the units in the header's names.
-        Csv = "csv",
-        /// iCalendar (RFC 5545), one event per pass from AOS to LOS.
-        Ics = "ics",
-    }
-}
-
-/// The default Sun limit of a visible pass: civil twilight's end.
-pub(crate) fn default_max_sun_elevation() -> f64 {
-    -6.0
-}
-
-/// The bound on `standard_magnitude`: far beyond any satellite's (the ISS is
-/// −1.8, the faintest catalogued a dozen or so), but finite.
-const STANDARD_MAGNITUDE_LIMIT: f64 = 30.0;
-
-/// Checks a pass request's `max_sun_elevation_deg` and `standard_magnitude`.
-///
-/// # Errors
-/// 422 naming the field.
-pub(crate) fn check_lighting(max_sun_elevation_deg: f64, standard_magnitude: Option<f64>) -> Result<(), ApiError> {
-    if !(-90.0..=90.0).contains(&max_sun_elevation_deg) {
-        return Err(ApiError::invalid(InputError::at(
-            "/max_sun_elevation_deg",
-            format!("must be in [-90, 90] degrees, found {max_sun_elevation_deg}"),
-        )));
-    }
-    let limit = STANDARD_MAGNITUDE_LIMIT;
-    match standard_magnitude {
-        Some(m) if !(-limit..=limit).contains(&m) => Err(ApiError::invalid(InputError::at(
-            "/standard_magnitude",
-            format!("must be in [-{limit}, {limit}], found {m}"),
-        ))),
-        _ => Ok(()),
     }
 }
 
@@ -206,238 +167,6 @@ const SEARCH_SAMPLE_BYTES: u64 = 192;
 /// the time as text.
 const TRACK_SAMPLE_BYTES: u64 = 256;
 
-/// One sample of a pass's tracking table.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct TrackSampleDto {
-    /// The time, RFC 3339 UTC: the first is the pass's `aos` and the last its
-    /// `los`, the same text. Times on the 0.1 ms grid have four decimals of a
-    /// second, as pass times; others all the digits they need.
-    #[schema(format = DateTime)]
-    pub time: String,
-    /// Azimuth from north through east, degrees in [0, 360).
-    pub azimuth_deg: f64,
-    /// Elevation above the local horizontal, degrees.
-    pub elevation_deg: f64,
-    /// Distance, km.
-    pub range_km: f64,
-    /// Rate of change of the distance, km/s (positive receding).
-    pub range_rate_km_s: f64,
-    /// With `frequency_hz`: the Doppler of the link.
-    #[serde(flatten)]
-    pub doppler: DopplerDto,
-}
-
-/// One pass.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct PassDto {
-    /// With `observers`: the `id` of the station the pass is over.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub station_id: Option<String>,
-    /// Acquisition of signal (elevation rising through the mask), RFC 3339 to
-    /// 0.1 ms (four decimals of a second), as are `tca` and `los`; the window
-    /// start for a pass in progress then.
-    #[schema(format = DateTime)]
-    pub aos: String,
-    /// Time of the greatest elevation.
-    #[schema(format = DateTime)]
-    pub tca: String,
-    /// Loss of signal (elevation falling through the mask); the window end for a
-    /// pass still in progress then.
-    #[schema(format = DateTime)]
-    pub los: String,
-    /// The greatest elevation, degrees.
-    pub max_elevation_deg: f64,
-    /// Azimuth at AOS, degrees from north through east.
-    pub aos_azimuth_deg: f64,
-    /// Azimuth at TCA, degrees.
-    pub tca_azimuth_deg: f64,
-    /// Azimuth at LOS, degrees.
-    pub los_azimuth_deg: f64,
-    /// LOS − AOS, seconds.
-    pub duration_s: f64,
-    /// The pass was already in progress at the window start.
-    pub aos_at_window_start: bool,
-    /// The pass was still in progress at the window end.
-    pub los_at_window_end: bool,
-    /// How it can be seen by eye (every pass of `/v1/passes` and
-    /// `/v1/catalog-passes` has it).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(required = true, nullable = false)]
-    pub visibility: Option<VisibilityDto>,
-    /// With `track_step_s`: the largest |dA/dt| of the azimuth A over the pass,
-    /// degrees per second. It is analytic, (n·ė − e·ṅ)/(e² + n²) from the line
-    /// of sight's east and north components and their rates, and its maximum is
-    /// refined between samples (Brent's search around the fastest sample and
-    /// around TCA, to 1e-3 s), so it does not depend on the step. It grows
-    /// without bound as a pass nears the zenith: an az-el rotator slewing
-    /// slower than this loses the satellite there.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_azimuth_rate_deg_s: Option<f64>,
-    /// With `track_step_s`: the tracking table, from `aos` to `los` at the
-    /// step, both ends included (the last interval the shorter).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub track: Option<Vec<TrackSampleDto>>,
-}
-
-impl PassDto {
-    /// The pass with its tracking table, the Doppler at `frequency_hz` on each sample.
-    fn with_track(mut self, table: &Track, frequency_hz: Option<f64>) -> Self {
-        self.max_azimuth_rate_deg_s = Some(table.max_azimuth_rate_deg_s);
-        let sample = |s: &crate::passes::TrackSample| TrackSampleDto {
-            // As the pass's own times where the instant allows, so that the
-            // ends read as `aos` and `los` do.
-            time: if s.time == s.time.rounded_to_tenth_millis() {
-                s.time.to_rfc3339_tenth_millis()
-            } else {
-                s.time.to_string()
-            },
-            azimuth_deg: s.look.azimuth_deg,
-            elevation_deg: s.look.elevation_deg,
-            range_km: s.look.range_km,
-            range_rate_km_s: s.look.range_rate_km_s,
-            doppler: DopplerDto::new(frequency_hz, s.look.range_rate_km_s),
-        };
-        self.track = Some(table.samples.iter().map(sample).collect());
-        self
-    }
-}
-
-/// How a pass can be seen by eye (Heavens-Above's convention): above the
-/// mask, lit (the sunlit fraction of the Sun's disc, as the satellite sees it,
-/// at least 0.5) and the observer's Sun at or below `max_sun_elevation_deg`.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct VisibilityDto {
-    /// "visible": at least one window; "daylight": the observer's Sun is above
-    /// the limit throughout; "eclipsed": the satellite is in shadow throughout
-    /// the part of the pass the Sun allows.
-    #[serde(rename = "type")]
-    pub kind: VisibilityTypeDto,
-    /// The observer's Sun elevation (topocentric, geometric, no refraction) at
-    /// AOS, TCA and LOS, degrees.
-    pub sun_elevation_deg: SunElevationsDto,
-    /// The maximal intervals in which the satellite can be seen, in time order.
-    pub windows: Vec<VisibleWindowDto>,
-    /// The first time inside the pass the sunlit fraction falls through 0.5
-    /// (Heavens-Above's "enters shadow", a few seconds before the umbra);
-    /// null when none.
-    #[schema(format = DateTime)]
-    pub shadow_entry: Option<String>,
-    /// The first time inside the pass the sunlit fraction rises through 0.5; null when none.
-    #[schema(format = DateTime)]
-    pub shadow_exit: Option<String>,
-}
-
-/// The visibility type of a pass.
-#[derive(Debug, Serialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum VisibilityTypeDto {
-    /// At least one window.
-    Visible,
-    /// The observer's Sun too high throughout.
-    Daylight,
-    /// In shadow throughout the part the Sun allows.
-    Eclipsed,
-}
-
-/// The observer's Sun elevation at the three times of a pass, degrees.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct SunElevationsDto {
-    /// At AOS.
-    pub aos: f64,
-    /// At TCA.
-    pub tca: f64,
-    /// At LOS.
-    pub los: f64,
-}
-
-/// A maximal interval of a pass in which the satellite can be seen; times
-/// RFC 3339 to 0.1 ms, ends found to 0.01 s.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct VisibleWindowDto {
-    /// Its start.
-    #[schema(format = DateTime)]
-    pub start: String,
-    /// The highest point inside it (TCA only when TCA is inside).
-    #[schema(format = DateTime)]
-    pub highest: String,
-    /// Its end.
-    #[schema(format = DateTime)]
-    pub end: String,
-    /// Elevation at the start, degrees.
-    pub start_elevation_deg: f64,
-    /// Elevation at the highest point, degrees.
-    pub highest_elevation_deg: f64,
-    /// Elevation at the end, degrees.
-    pub end_elevation_deg: f64,
-    /// Azimuth at the start, degrees from north through east.
-    pub start_azimuth_deg: f64,
-    /// Azimuth at the highest point, degrees.
-    pub highest_azimuth_deg: f64,
-    /// Azimuth at the end, degrees.
-    pub end_azimuth_deg: f64,
-    /// The least (brightest) visual magnitude inside the window; null without
-    /// a `standard_magnitude`.
-    pub brightest_magnitude: Option<f64>,
-}
-
-impl From<&VisibleWindow> for VisibleWindowDto {
-    fn from(w: &VisibleWindow) -> Self {
-        Self {
-            start: w.start.to_rfc3339_tenth_millis(),
-            highest: w.highest.to_rfc3339_tenth_millis(),
-            end: w.end.to_rfc3339_tenth_millis(),
-            start_elevation_deg: w.start_elevation_deg,
-            highest_elevation_deg: w.highest_elevation_deg,
-            end_elevation_deg: w.end_elevation_deg,
-            start_azimuth_deg: w.start_azimuth_deg,
-            highest_azimuth_deg: w.highest_azimuth_deg,
-            end_azimuth_deg: w.end_azimuth_deg,
-            brightest_magnitude: w.brightest_magnitude,
-        }
-    }
-}
-
-impl From<&Visibility> for VisibilityDto {
-    fn from(v: &Visibility) -> Self {
-        Self {
-            kind: match v.kind {
-                VisibilityType::Visible => VisibilityTypeDto::Visible,
-                VisibilityType::Daylight => VisibilityTypeDto::Daylight,
-                VisibilityType::Eclipsed => VisibilityTypeDto::Eclipsed,
-            },
-            sun_elevation_deg: SunElevationsDto {
-                aos: v.sun_elevation_aos_deg,
-                tca: v.sun_elevation_tca_deg,
-                los: v.sun_elevation_los_deg,
-            },
-            windows: v.windows.iter().map(VisibleWindowDto::from).collect(),
-            shadow_entry: v.shadow_entry.map(Instant::to_rfc3339_tenth_millis),
-            shadow_exit: v.shadow_exit.map(Instant::to_rfc3339_tenth_millis),
-        }
-    }
-}
-
-impl From<&Pass> for PassDto {
-    fn from(p: &Pass) -> Self {
-        Self {
-            station_id: None,
-            aos: p.aos.to_rfc3339_tenth_millis(),
-            tca: p.tca.to_rfc3339_tenth_millis(),
-            los: p.los.to_rfc3339_tenth_millis(),
-            max_elevation_deg: p.max_elevation_deg,
-            aos_azimuth_deg: p.aos_azimuth_deg,
-            tca_azimuth_deg: p.tca_azimuth_deg,
-            los_azimuth_deg: p.los_azimuth_deg,
-            duration_s: p.los.seconds_since(p.aos),
-            aos_at_window_start: p.aos_at_window_start,
-            los_at_window_end: p.los_at_window_end,
-            visibility: p.visibility.as_ref().map(VisibilityDto::from),
-            max_azimuth_rate_deg_s: None,
-            track: None,
-        }
-    }
-}
-
 /// The passes in the window.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct PassesResponse {
@@ -478,8 +207,8 @@ pub struct PassesResponse {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"passes-NORAD.csv\"` (or `.ics`)")),
         content(
             (PassesResponse = "application/json"),
-            (String = "text/csv", example = json!(crate::api::request::format::PASSES_CSV_EXAMPLE)),
-            (String = "text/calendar", example = json!(crate::api::request::format::PASSES_ICS_EXAMPLE)),
+            (String = "text/csv", example = json!(crate::api::http::examples::PASSES_CSV_EXAMPLE)),
+            (String = "text/calendar", example = json!(crate::api::http::examples::PASSES_ICS_EXAMPLE)),
         ))))]
 pub async fn compute_passes(
     State(state): State<AppState>,
@@ -556,30 +285,6 @@ pub async fn compute_passes(
         }))
     })
     .await
-}
-
-/// A pass schedule in a format other than JSON, saved as `stem`: the passes
-/// `records`, then in CSV (a catalog's) the sets that failed; a calendar has
-/// no place for them. (The handlers answer `json` themselves, with their own
-/// shapes; it never comes here.)
-pub(crate) fn pass_schedule(
-    format: PassesFormat,
-    stem: &str,
-    columns: PassColumns,
-    observer: Option<&Observer>,
-    records: impl Iterator<Item = PassRecord> + Send + 'static,
-    failures: Vec<CatalogFailure>,
-) -> Encoded {
-    match format {
-        PassesFormat::Ics => {
-            // The single observer has no id: its place names it.
-            let station = observer.map(|o| format!("{},{}", o.lat_deg, o.lon_deg)).unwrap_or_default();
-            Encoded::file(Format::Ics, stem, move |out| ics::passes(out, now(), &station, records))
-        }
-        PassesFormat::Json | PassesFormat::Csv => {
-            Encoded::file(Format::Csv, stem, move |out| csv::passes(out, columns, records, &failures))
-        }
-    }
 }
 
 /// The tracking tables of the passes `found` (each with its station's index),

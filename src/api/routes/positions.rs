@@ -1,12 +1,9 @@
-//! `POST /v1/positions` (a whole catalog at one time) and
-//! `POST /v1/catalog-passes` (a whole catalog's passes over a station).
-
-use std::io::Write;
+//! `POST /v1/positions`: a whole catalog at one time, and what a station sees
+//! of it.
 
 use axum::extract::State;
 use axum::response::Response;
 use geojson::JsonObject;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use utoipa::ToSchema;
@@ -16,35 +13,22 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::geojson::{FeatureCollectionType, FeatureType, Point, PointType};
 use crate::api::http::problem::{ApiError, InputError};
-use crate::api::request::format::{Format, file_stamp, offered_formats};
-use crate::api::request::radio::{DopplerDto, check_frequency};
-use crate::api::request::source::{
-    EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, Observer, Window, catalog_request, parse_time,
-};
-use crate::api::request::stations::{CheckedStation, Station, check_stations};
-use crate::api::routes::ephemeris::IlluminationName;
-use crate::api::routes::passes::{PassDto, PassesFormat, check_lighting, pass_schedule};
-use crate::api::runtime::compute::{Encoded, LazySeq, Pool, compute};
-use crate::cancel::Cancel;
+use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::runtime::encoding::{Format, file_stamp};
+use crate::api::shared::format::offered_formats;
+use crate::api::shared::lighting::IlluminationName;
+use crate::api::shared::observer::Observer;
+use crate::api::shared::radio::{DopplerDto, check_frequency};
+use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
+use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, catalog_request};
+use crate::api::shared::time::parse_time;
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
-use crate::config::Limits;
-use crate::doppler::Doppler;
-use crate::elements::CatalogEntry;
-use crate::formats::csv::{self, PassColumns, PassRecord, PositionColumns, PositionRecord};
+use crate::formats::csv::{self, PositionColumns, PositionRecord};
+use crate::formats::geojson::{features_json, features_json_bytes, write_positions};
 use crate::formats::kml::{self, Mark};
-use crate::formats::{illumination_name, push_f64};
 use crate::frames::{Geodetic, Site};
 use crate::light::shadow::Illumination;
-use crate::light::sky::SunTrack;
-use crate::passes::Lighting;
 use crate::time::Instant;
-
-/// Working memory per set of a catalog, bytes: its text, parsed set and propagator.
-const CATALOG_SET_BYTES: u64 = 4 * 1024;
-/// Working memory per pass found in a catalog, bytes: a pass with its
-/// visibility and a window or two takes about 350, and the bound it multiplies
-/// ([`Catalog::passes_bound`]) is 2.8 times the passes a day really has.
-const PASS_BYTES: u64 = 512;
 
 catalog_request! {
     /// A whole catalog at one time, and optionally what a station sees of it.
@@ -129,25 +113,6 @@ impl PositionsRequest {
     }
 }
 
-/// A set of a catalog that gave no answer.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct CatalogErrorDto {
-    /// 0-based index of the set in the catalog.
-    pub index: usize,
-    /// 1-based line of the set's first line in `tle` or in `omm` text (absent
-    /// for a record of a JSON array).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub line: Option<usize>,
-    /// Why: the parse error, or the propagation error (decay, divergence, span).
-    pub reason: String,
-}
-
-impl From<CatalogFailure> for CatalogErrorDto {
-    fn from(failure: CatalogFailure) -> Self {
-        Self { index: failure.index, line: failure.line, reason: failure.reason }
-    }
-}
-
 /// Locate a whole catalog (Orbitron's 20 000 at once), or see what is above a
 /// station (N2YO's "above").
 ///
@@ -171,7 +136,7 @@ impl From<CatalogFailure> for CatalogErrorDto {
         headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"positions-TIME.csv\"` (or `.kml`)")),
         content(
             (PositionsResponse = "application/geo+json"),
-            (String = "text/csv", example = json!(crate::api::request::format::POSITIONS_CSV_EXAMPLE)),
+            (String = "text/csv", example = json!(crate::api::http::examples::POSITIONS_CSV_EXAMPLE)),
             (String = "application/vnd.google-earth.kml+xml", example = json!(crate::api::http::examples::positions_kml())),
         ))))]
 pub async fn compute_positions(
@@ -384,381 +349,22 @@ impl PositionFeature {
     }
 }
 
-/// Features of a positions answer one catalog thread writes at a time:
-/// pieces of 25–50 KB, 64 for the whole catalog.
-const FEATURES_PER_PIECE: usize = 128;
-
-/// An upper bound on a position feature's JSON but for its name's: its keys,
-/// two integers of at most 20 characters and twelve numbers of at most 24
-/// come to 643 bytes.
-const FEATURE_JSON_BYTES: u64 = 1024;
-
-/// At most the bytes [`features_json`] writes of `entries`: each feature's,
-/// and its name escaped, at most six bytes for each of its bytes.
-fn features_json_bytes(entries: &[CatalogEntry]) -> u64 {
-    let name_bytes = |entry: &CatalogEntry| entry.result.as_ref().ok().and_then(|set| set.name()).map_or(0, str::len);
-    entries.iter().map(|entry| FEATURE_JSON_BYTES + 6 * name_bytes(entry) as u64).sum()
-}
-
-/// The JSON of the features of `record(0..places)` (those that have one), on
-/// the catalog's threads, each piece [`FEATURES_PER_PIECE`] places of the
-/// answer, each feature preceded by a comma; none once `cancel` is raised.
-///
-/// Each feature is what serde_json writes of its [`PositionFeature`] but
-/// with the keys and punctuation copied as the constants they are: serde's
-/// key escaping and token writes, on the one thread that writes the answer,
-/// cost the overhead answer (twice the fields) more than its look angles.
-fn features_json<'a>(
-    places: usize,
-    record: impl Fn(usize) -> Option<PositionRecord<'a>> + Sync,
-    frequency_hz: Option<f64>,
-    cancel: &Cancel,
-) -> Vec<Vec<u8>> {
-    (0..places.div_ceil(FEATURES_PER_PIECE))
-        .into_par_iter()
-        .map(|piece| {
-            if cancel.is_cancelled() {
-                return Vec::new();
-            }
-            let mut json = Vec::with_capacity(FEATURES_PER_PIECE * 512);
-            for place in piece * FEATURES_PER_PIECE..places.min((piece + 1) * FEATURES_PER_PIECE) {
-                if let Some(record) = record(place) {
-                    json.push(b',');
-                    push_feature(&mut json, record, frequency_hz);
-                }
-            }
-            json
-        })
-        .collect()
-}
-
-/// Writes the FeatureCollection of the features in `pieces`
-/// ([`features_json`]) with `foreign` members, as serde_json writes a
-/// [`LazyFeatureCollection`](crate::api::http::geojson::LazyFeatureCollection) of them.
-fn write_positions(out: &mut dyn Write, pieces: &[Vec<u8>], foreign: &JsonObject) -> std::io::Result<()> {
-    out.write_all(br#"{"type":"FeatureCollection","features":["#)?;
-    let mut pieces = pieces.iter().filter(|piece| !piece.is_empty());
-    if let Some(first) = pieces.next() {
-        out.write_all(&first[1..])?;
-    }
-    for piece in pieces {
-        out.write_all(piece)?;
-    }
-    let mut json = vec![b']'];
-    for (key, value) in foreign {
-        json.push(b',');
-        push_json(&mut json, key);
-        json.push(b':');
-        push_json(&mut json, value);
-    }
-    json.push(b'}');
-    out.write_all(&json)
-}
-
-/// Appends what serde_json writes of `PositionFeature::new(record, frequency_hz)`.
-fn push_feature(json: &mut Vec<u8>, record: PositionRecord<'_>, frequency_hz: Option<f64>) {
-    let (position, seen) = record.parts();
-    let Geodetic { lat_deg, lon_deg, alt_km } = position.subpoint;
-    json.extend_from_slice(br#"{"type":"Feature","geometry":{"type":"Point","coordinates":["#);
-    push_number(json, lon_deg);
-    json.push(b',');
-    push_number(json, lat_deg);
-    json.extend_from_slice(br#"]},"properties":{"index":"#);
-    json.extend_from_slice(itoa::Buffer::new().format(position.index).as_bytes());
-    json.extend_from_slice(br#","name":"#);
-    push_json(json, &position.name);
-    json.extend_from_slice(br#","norad_id":"#);
-    json.extend_from_slice(itoa::Buffer::new().format(position.norad_id).as_bytes());
-    push_field(json, br#","alt_km":"#, alt_km);
-    if let Some(seen) = seen {
-        let look = &seen.look;
-        push_field(json, br#","azimuth_deg":"#, look.azimuth_deg);
-        push_field(json, br#","elevation_deg":"#, look.elevation_deg);
-        push_field(json, br#","range_km":"#, look.range_km);
-        push_field(json, br#","range_rate_km_s":"#, look.range_rate_km_s);
-        push_field(json, br#","sunlit_fraction":"#, seen.sunlit_fraction);
-        json.extend_from_slice(br#","illumination":""#);
-        json.extend_from_slice(illumination_name(Illumination::of(seen.sunlit_fraction)).as_bytes());
-        json.push(b'"');
-        if let Some(frequency_hz) = frequency_hz {
-            let doppler = Doppler::new(frequency_hz, look.range_rate_km_s);
-            push_field(json, br#","doppler_factor":"#, doppler.factor);
-            push_field(json, br#","doppler_shift_hz":"#, doppler.shift_hz);
-            push_field(json, br#","received_frequency_hz":"#, doppler.received_frequency_hz);
-            push_field(json, br#","uplink_frequency_hz":"#, doppler.uplink_frequency_hz);
-        }
-    }
-    json.extend_from_slice(b"}}");
-}
-
-/// Appends `key` (its comma, quotes and colon included) and `value`.
-fn push_field(json: &mut Vec<u8>, key: &[u8], value: f64) {
-    json.extend_from_slice(key);
-    push_number(json, value);
-}
-
-/// Appends `value` as serde_json does: [`push_f64`]'s text, `null` for a
-/// value that is not finite.
-fn push_number(json: &mut Vec<u8>, value: f64) {
-    if value.is_finite() {
-        push_f64(json, value);
-    } else {
-        json.extend_from_slice(b"null");
-    }
-}
-
-/// Appends `value` as serde_json writes it (strings escaped).
-fn push_json(json: &mut Vec<u8>, value: &impl Serialize) {
-    // A string, a name or a JSON value goes into a Vec without an error.
-    let _ = serde_json::to_writer(json, value);
-}
-
-catalog_request! {
-    /// A whole catalog's pass search over one station.
-    #[derive(Debug, Deserialize, ToSchema)]
-    #[schema(example = json!({
-        "tle": format!("{ISS_2023}\n{MERIDIAN_7_2023}"),
-        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10},
-        "start": "2023-07-05T00:00:00Z", "duration_s": 86400, "min_elevation_deg": 10,
-        "max_sun_elevation_deg": -6, "visible_only": true
-    }))]
-    pub struct CatalogPassesRequest {
-        /// The ground station; or `observers` for several (exactly one of the two).
-        #[serde(default)]
-        pub observer: Option<Observer>,
-        /// Several ground stations instead of `observer`, as in `/v1/passes`:
-        /// each with a unique `id` and optionally its own `min_elevation_deg`,
-        /// at most max_stations (64 by default). The answer lists the passes
-        /// over them all by AOS, each with its `station_id`, as separate
-        /// single-station requests would give them.
-        #[serde(default, deserialize_with = "crate::api::http::body::stations")]
-        #[schema(min_items = 1)]
-        pub observers: Option<Vec<Station>>,
-        /// Start of the window, RFC 3339.
-        pub start: String,
-        /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
-        #[serde(default = "crate::api::request::source::default_duration")]
-        #[schema(default = 86400.0, minimum = 0.0, maximum = 86400.0)]
-        pub duration_s: f64,
-        /// Elevation mask, degrees in [0, 90].
-        #[serde(default = "crate::api::request::source::default_min_elevation")]
-        #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
-        pub min_elevation_deg: f64,
-        /// Earth model for the station's vertical.
-        #[serde(default)]
-        pub earth: EarthName,
-        /// The highest observer's Sun elevation at which a pass counts as
-        /// visible, degrees in [−90, 90]; −6 is the end of civil twilight.
-        #[serde(default = "crate::api::routes::passes::default_max_sun_elevation")]
-        #[schema(default = -6.0, minimum = -90.0, maximum = 90.0)]
-        pub max_sun_elevation_deg: f64,
-        /// Return only the passes whose visibility type is "visible".
-        #[serde(default)]
-        #[schema(default = false)]
-        pub visible_only: bool,
-        /// The standard magnitude (at 1,000 km and 90° phase angle) given to
-        /// every satellite of the catalog, in [−30, 30]; when given, each
-        /// visible window has its brightest magnitude.
-        #[serde(default)]
-        #[schema(minimum = -30.0, maximum = 30.0, example = -1.8)]
-        pub standard_magnitude: Option<f64>,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: PassesFormat,
-    }
-}
-
-/// A [`CatalogPassesRequest`] whose fields are checked.
-struct CheckedCatalogPasses {
-    stations: Vec<CheckedStation>,
-    start: Instant,
-    stop: Instant,
-}
-
-impl CatalogPassesRequest {
-    /// Checks the stations, the masks and the window against `limits`.
-    fn check(&self, limits: &Limits) -> Result<CheckedCatalogPasses, ApiError> {
-        let stations = check_stations(
-            self.observer.as_ref(),
-            self.observers.as_deref(),
-            self.earth,
-            self.min_elevation_deg,
-            limits.max_stations,
-        )?;
-        check_lighting(self.max_sun_elevation_deg, self.standard_magnitude)?;
-        let (start, stop) = Window::check_from(&self.start, self.duration_s, limits.max_catalog_pass_days)?;
-        Ok(CheckedCatalogPasses { stations, start, stop })
-    }
-}
-
-/// One pass of one satellite of the catalog.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct CatalogPassDto {
-    /// 0-based index of the set in the catalog.
-    pub index: usize,
-    /// The satellite's name, if the set had one.
-    pub name: Option<String>,
-    /// NORAD catalog number.
-    pub norad_id: u64,
-    /// The pass.
-    #[serde(flatten)]
-    pub pass: PassDto,
-}
-
-/// Every pass of the catalog in the window.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct CatalogPassesResponse {
-    /// Window start.
-    #[schema(format = DateTime)]
-    pub start: String,
-    /// Window end.
-    #[schema(format = DateTime)]
-    pub stop: String,
-    /// The elevation mask, degrees.
-    pub min_elevation_deg: f64,
-    /// The passes of every satellite, by AOS (then by index).
-    pub passes: Vec<CatalogPassDto>,
-    /// The sets that gave no answer (parse errors, decay inside the window, a
-    /// window too far from their epoch), by index; with `observers`, each set
-    /// once, with the reason of the first station it failed over.
-    pub errors: Vec<CatalogErrorDto>,
-}
-
-/// What [`CatalogPassesResponse`] documents, written as its passes are.
-#[derive(Serialize)]
-#[serde(bound = "")]
-struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
-    start: String,
-    stop: String,
-    min_elevation_deg: f64,
-    passes: LazySeq<I>,
-    errors: Vec<CatalogErrorDto>,
-}
-
-/// Predict the passes of a whole catalog over a station, or several.
-///
-/// The search of `/v1/passes` for every set, on all cores: the 8,109-object
-/// catalog for a day takes about a second. The search grids of all the sets
-/// together (each window divided by its set's search step, 1–300 s), with the
-/// resonance integrator's walks out to the window, are bounded by max_work
-/// before any search starts. Sets that fail are listed in `errors` with their
-/// index, line and reason; the rest are still answered. Each pass has its
-/// `visibility` as in `/v1/passes`, under one Sun track for the whole catalog;
-/// with `visible_only`, daylight passes are dropped before any shadow work.
-/// With `observers` (several stations, as in `/v1/passes`) every set is
-/// searched over each station, the work bound counts each station's search,
-/// and the passes over them all come in one list by AOS (then index, then the
-/// order of `observers`), each with its `station_id`.
-#[utoipa::path(post, path = "/v1/catalog-passes", tag = "propagation", operation_id = "compute_catalog_passes",
-    request_body = CatalogPassesRequest,
-    responses((status = 200, description = "The passes, in the `format` asked for",
-        headers(("Content-Disposition" = String, description = "With a format other than json: `attachment; filename=\"catalog-passes-START.csv\"` (or `.ics`)")),
-        content(
-            (CatalogPassesResponse = "application/json"),
-            (String = "text/csv", example = json!(crate::api::request::format::PASSES_CSV_EXAMPLE)),
-            (String = "text/calendar", example = json!(crate::api::request::format::PASSES_ICS_EXAMPLE)),
-        ))))]
-pub async fn compute_catalog_passes(
-    State(state): State<AppState>,
-    ApiJson(request): ApiJson<CatalogPassesRequest>,
-) -> Result<Response, ApiError> {
-    compute(&state, Pool::Catalog, move |job| {
-        let CheckedCatalogPasses { stations, start, stop } = request.check(job.limits())?;
-        let source = request.catalog_source();
-        let entries = source.entries(job)?;
-        let options = source.options(job);
-        let catalog = Catalog::new(&entries, &options);
-        // Each station has its own search of every set, and its own passes.
-        let n = stations.len();
-        job.admit(
-            catalog.visible_passes_over_work(n, start, stop),
-            catalog.len() as u64 * CATALOG_SET_BYTES
-                + catalog.passes_bound(start, stop).saturating_mul(n as u64) * PASS_BYTES,
-            source.pointer(),
-            if request.observers.is_some() {
-                "shorten the window, split the catalog or the stations, or drop the sets far from their epochs"
-            } else {
-                "shorten the window, split the catalog, or drop the sets far from their epochs"
-            },
-        )?;
-        let mut found = Vec::new();
-        let mut errors = std::collections::BTreeMap::new();
-        let sun = SunTrack::new(start, stop);
-        let lighting = Lighting {
-            sun: &sun,
-            max_sun_elevation_deg: request.max_sun_elevation_deg,
-            standard_magnitude: request.standard_magnitude,
-            visible_only: request.visible_only,
-        };
-        let sites: Vec<(Site, f64)> = stations.iter().map(|s| (s.site, s.min_elevation_deg)).collect();
-        let results = catalog
-            .visible_passes_over(&sites, start, stop, &lighting)
-            .map_err(|e| ApiError::propagation(&e, "/start"))?;
-        for (station, results) in stations.iter().zip(results) {
-            for result in results {
-                match result {
-                    Ok(satellite) => found.extend(satellite.passes.into_iter().map(|pass| PassRecord {
-                        index: Some(satellite.index),
-                        name: satellite.name.clone(),
-                        norad_id: satellite.norad_id,
-                        station_id: station.id.clone(),
-                        pass,
-                    })),
-                    Err(failure) => {
-                        errors.entry(failure.index).or_insert(failure);
-                    }
-                }
-            }
-        }
-        // Stable: a tie of AOS and index keeps the stations' order.
-        found.sort_by_key(|record| (record.pass.aos, record.index));
-        let errors: Vec<CatalogFailure> = errors.into_values().collect();
-        if request.format != PassesFormat::Json {
-            let columns = PassColumns {
-                catalog: true,
-                station: request.observers.is_some(),
-                magnitude: request.standard_magnitude.is_some(),
-            };
-            let stem = format!("catalog-passes-{}", file_stamp(start));
-            return Ok(pass_schedule(
-                request.format,
-                &stem,
-                columns,
-                request.observer.as_ref(),
-                found.into_iter(),
-                errors,
-            ));
-        }
-        let passes = found.into_iter().map(|record| CatalogPassDto {
-            index: record.index.unwrap_or_default(),
-            name: record.name,
-            norad_id: record.norad_id,
-            pass: PassDto { station_id: record.station_id, ..PassDto::from(&record.pass) },
-        });
-        Ok(Encoded::json(CatalogPassesBody {
-            start: start.to_string(),
-            stop: stop.to_string(),
-            min_elevation_deg: request.min_elevation_deg,
-            passes: LazySeq::new(passes),
-            errors: errors.into_iter().map(CatalogErrorDto::from).collect(),
-        }))
-    })
-    .await
-}
-
-/// The routes of these resources.
+/// The routes of this resource.
 pub fn router() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new().routes(routes!(compute_positions)).routes(routes!(compute_catalog_passes))
+    OpenApiRouter::new().routes(routes!(compute_positions))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::http::geojson::LazyFeatureCollection;
+    use crate::cancel::Cancel;
+    use crate::catalog::CatalogPosition;
     use crate::catalog::{CatalogOptions, CatalogSighting};
     use crate::elements::parse_catalog;
+    use crate::formats::csv::PositionRecord;
+    use crate::formats::geojson::{FEATURE_JSON_BYTES, FEATURES_PER_PIECE, LazyFeatureCollection, push_feature};
     use crate::frames::{Earth, LookAngles};
+    use geojson::JsonObject;
 
     /// The hand-written collection and serde_json's of the same features,
     /// with the same foreign members.

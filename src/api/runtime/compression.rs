@@ -24,7 +24,8 @@ use axum::middleware::Next;
 use axum::response::Response;
 use tower_http::compression::{CompressionLayer, CompressionLevel, Predicate, predicate::SizeAbove};
 
-use crate::api::runtime::compute::CHUNK_BYTES;
+/// The brotli encoder's buffer, bytes: an answer's chunk.
+const BROTLI_BUFFER_BYTES: usize = 64 * 1024;
 
 /// Smallest answer compressed, bytes: below about one packet, compression saves
 /// no round trip and costs an encoder.
@@ -182,9 +183,12 @@ impl<W: Write + Started> Compressor<W> {
         let level = u32::try_from(LEVEL).unwrap_or(1);
         let mut encoder = match self.coding {
             Coding::Gzip => Encoder::Gzip(flate2::write::GzEncoder::new(out, flate2::Compression::new(level))),
-            Coding::Brotli => {
-                Encoder::Brotli(Box::new(brotli::CompressorWriter::new(out, CHUNK_BYTES, level, BROTLI_WINDOW_LOG2)))
-            }
+            Coding::Brotli => Encoder::Brotli(Box::new(brotli::CompressorWriter::new(
+                out,
+                BROTLI_BUFFER_BYTES,
+                level,
+                BROTLI_WINDOW_LOG2,
+            ))),
             Coding::Identity => {
                 out.write_all(&self.first)?;
                 self.first = Vec::new();

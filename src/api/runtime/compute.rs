@@ -37,8 +37,8 @@ use serde::Serialize;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 
 use crate::api::http::problem::ApiError;
-use crate::api::request::format::{Format, filename};
 use crate::api::runtime::compression::{Coding, Compressor, Started};
+use crate::api::runtime::encoding::{Format, filename};
 use crate::cancel::Cancel;
 use crate::config::{Config, Limits};
 use crate::work::Work;
@@ -535,30 +535,6 @@ impl HttpBody for Streamed {
 
     fn is_end_stream(&self) -> bool {
         self.done && self.first.is_none()
-    }
-}
-
-/// A sequence serialised from an iterator as it is written, so that an answer's
-/// items never all exist at once.
-pub struct LazySeq<I>(std::cell::RefCell<Option<I>>);
-
-impl<I> LazySeq<I> {
-    /// The items of `iter`, in order.
-    pub fn new(iter: I) -> Self {
-        Self(std::cell::RefCell::new(Some(iter)))
-    }
-}
-
-impl<I> Serialize for LazySeq<I>
-where
-    I: Iterator,
-    I::Item: Serialize,
-{
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        match self.0.borrow_mut().take() {
-            Some(iter) => serializer.collect_seq(iter),
-            None => Err(serde::ser::Error::custom("a lazy sequence is written once")),
-        }
     }
 }
 

@@ -4,3 +4,4 @@
 
 pub mod compression;
 pub mod compute;
+pub mod encoding;

@@ -1,11 +1,12 @@
 //! The orbit source every compute request carries: `tle` or `omm`, `model` and
 //! `strict`, and the shared DTOs for times and Earth models.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::Job;
+use crate::catalog::CatalogFailure;
 use crate::catalog::CatalogOptions;
 use crate::elements::{
     CatalogEntry, CatalogError, ElementSet, OmmSource, ReadLimits, parse_memory_bytes, parse_omm, parse_tle,
@@ -90,16 +91,6 @@ pub(crate) fn default_strict() -> bool {
     true
 }
 
-/// The default elevation mask, degrees: the horizon.
-pub(crate) fn default_min_elevation() -> f64 {
-    0.0
-}
-
-/// The default length of a window or a track, seconds: a day.
-pub(crate) fn default_duration() -> f64 {
-    86_400.0
-}
-
 /// Declares a request struct with the orbit-source fields first.
 ///
 /// The fields are written out in every request (rather than `#[serde(flatten)]`)
@@ -125,28 +116,28 @@ macro_rules! orbit_request {
             /// looks like a misspelling of a key it reads. A key given twice is refused.
             /// MEAN_ELEMENT_THEORY, where given, must be SGP4.
             #[serde(default)]
-            #[schema(schema_with = crate::api::request::source::omm_schema)]
-            pub omm: Option<$crate::api::request::source::OmmField>,
+            #[schema(schema_with = crate::api::http::openapi::omm_schema)]
+            pub omm: Option<$crate::api::shared::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
-            pub model: $crate::api::request::source::ModelName,
+            pub model: $crate::api::shared::source::ModelName,
             /// `true`: column-exact TLE lines with valid checksums. `false`: fields split on
             /// white space and checksums not enforced (the thesis' hand-written sets need it).
             /// Value checks (ranges, NaN, matching catalog numbers) apply either way.
-            #[serde(default = "crate::api::request::source::default_strict")]
+            #[serde(default = "crate::api::shared::source::default_strict")]
             #[schema(default = true)]
             pub strict: bool,
             /// SGP4 operation mode: `"a"` (AFSPC, the default) or `"i"` (improved). They
             /// differ only for deep-space orbits below 0.2 rad inclination whose node
             /// crosses 0; ignored by the kepler model.
             #[serde(default)]
-            pub opsmode: $crate::api::request::source::OpsmodeName,
+            pub opsmode: $crate::api::shared::source::OpsmodeName,
             $($body)*
         }
 
-        impl $crate::api::request::source::HasOrbitSource for $name {
-            fn source(&self) -> $crate::api::request::source::SourceRef<'_> {
-                $crate::api::request::source::SourceRef {
+        impl $crate::api::shared::source::HasOrbitSource for $name {
+            fn source(&self) -> $crate::api::shared::source::SourceRef<'_> {
+                $crate::api::shared::source::SourceRef {
                     tle: self.tle.as_deref(),
                     omm: self.omm.as_ref(),
                     model: self.model,
@@ -178,24 +169,24 @@ macro_rules! catalog_request {
             /// CelesTrak's OMM CSV, told apart from the text. A document that cannot be
             /// read is refused; a record whose values are wrong is listed in `errors`.
             #[serde(default)]
-            #[schema(schema_with = crate::api::request::source::omm_schema)]
-            pub omm: Option<$crate::api::request::source::OmmField>,
+            #[schema(schema_with = crate::api::http::openapi::omm_schema)]
+            pub omm: Option<$crate::api::shared::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
-            pub model: $crate::api::request::source::ModelName,
+            pub model: $crate::api::shared::source::ModelName,
             /// Strict column-exact parsing (see the other operations).
-            #[serde(default = "crate::api::request::source::default_strict")]
+            #[serde(default = "crate::api::shared::source::default_strict")]
             #[schema(default = true)]
             pub strict: bool,
             /// SGP4 operation mode.
             #[serde(default)]
-            pub opsmode: $crate::api::request::source::OpsmodeName,
+            pub opsmode: $crate::api::shared::source::OpsmodeName,
             $($body)*
         }
 
-        impl $crate::api::request::source::HasCatalogSource for $name {
-            fn catalog_source(&self) -> $crate::api::request::source::CatalogRef<'_> {
-                $crate::api::request::source::CatalogRef {
+        impl $crate::api::shared::source::HasCatalogSource for $name {
+            fn catalog_source(&self) -> $crate::api::shared::source::CatalogRef<'_> {
+                $crate::api::shared::source::CatalogRef {
                     tle: self.tle.as_deref(),
                     omm: self.omm.as_ref(),
                     model: self.model,
@@ -263,97 +254,6 @@ impl SourceRef<'_> {
             .with_cancel(job.cancel());
         Ok((set, propagator))
     }
-}
-
-/// The schema of `omm`: one OMM JSON object, an array of them, or a string of
-/// CCSDS OMM KVN or XML or CelesTrak's OMM CSV (the encodings are told apart
-/// by the text, not by the schema).
-pub fn omm_schema() -> utoipa::openapi::schema::Schema {
-    use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Type};
-    use utoipa::openapi::{Ref, RefOr};
-    let object = || RefOr::from(Ref::from_schema_name(OMM_SCHEMA));
-    OneOfBuilder::new()
-        .item(object())
-        .item(ArrayBuilder::new().items(object()).description(Some("OMM JSON objects")))
-        .item(
-            ObjectBuilder::new()
-                .schema_type(Type::String)
-                .description(Some("CCSDS OMM KVN, CCSDS OMM XML or CelesTrak's OMM CSV")),
-        )
-        .item(ObjectBuilder::new().schema_type(Type::Null))
-        .description(Some(
-            "An OMM instead of `tle`: a CelesTrak OMM JSON object, an array of them, or a string of CCSDS OMM KVN, \
-             CCSDS OMM XML or CelesTrak's OMM CSV, told apart by the text. Exactly one of `tle` and `omm`.",
-        ))
-        .build()
-        .into()
-}
-
-/// The name of the component [`omm_record_schema`] is.
-pub const OMM_SCHEMA: &str = "Omm";
-
-/// The schema of one CelesTrak OMM JSON object, as [`parse_omm`] reads it: its
-/// required keys, and the others with their defaults. Numbers may be strings
-/// holding one (as Space-Track serves them), null is absent, and other keys are
-/// accepted.
-pub fn omm_record_schema() -> serde_json::Value {
-    use serde_json::json;
-    let number = |description: &str| json!({"type": ["number", "string"], "description": description});
-    let whole = |description: &str| json!({"type": ["integer", "string"], "minimum": 0, "description": description});
-    let optional = |mut schema: serde_json::Value, default: serde_json::Value| {
-        if let Some(types) = schema["type"].as_array_mut() {
-            types.push(json!("null"));
-        }
-        schema["default"] = default;
-        schema
-    };
-    let fixed = |value: &str, why: &str| json!({"type": ["string", "null"], "description": format!("{value} where given: {why}")});
-    json!({
-        "type": "object",
-        "description": "A CelesTrak OMM JSON object (the `FORMAT=json` GP data). Numbers may be given as strings \
-            holding one; null is absent; keys this service does not read are accepted, unless one looks like a \
-            misspelling of a key the object lacks.",
-        "required": [
-            "EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION", "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
-            "MEAN_ANOMALY", "NORAD_CAT_ID", "BSTAR",
-        ],
-        "properties": {
-            "OBJECT_NAME": {"type": ["string", "null"], "description": "The satellite's name."},
-            "OBJECT_ID": {"type": ["string", "null"], "description": "The international designator, e.g. 1998-067A."},
-            "EPOCH": {
-                "type": "string",
-                "description": "UTC, `YYYY-MM-DDThh:mm:ss[.ffffff]` with an optional `Z`, in the years 1957-2100.",
-                "example": "2023-07-05T02:37:56.372736",
-            },
-            "MEAN_MOTION": number("Mean motion, revolutions per day."),
-            "ECCENTRICITY": number("Eccentricity, [0, 1)."),
-            "INCLINATION": number("Inclination, degrees."),
-            "RA_OF_ASC_NODE": number("Right ascension of the ascending node, degrees."),
-            "ARG_OF_PERICENTER": number("Argument of perigee, degrees."),
-            "MEAN_ANOMALY": number("Mean anomaly, degrees."),
-            "NORAD_CAT_ID": {
-                "type": ["integer", "string"], "minimum": 0, "maximum": 999_999_999,
-                "description": "The NORAD catalog number, up to nine digits.",
-            },
-            "BSTAR": number("SGP4's drag term, 1/earth radii."),
-            "MEAN_MOTION_DOT": optional(number("First derivative of the mean motion / 2, rev/day²."), json!(0)),
-            "MEAN_MOTION_DDOT": optional(number("Second derivative of the mean motion / 6, rev/day³."), json!(0)),
-            "EPHEMERIS_TYPE": optional(whole("Ephemeris type, [0, 9]."), json!(0)),
-            "ELEMENT_SET_NO": optional(whole("Element set number, [0, 9999]."), json!(0)),
-            "REV_AT_EPOCH": optional(whole("Revolution number at epoch, [0, 99999]."), json!(0)),
-            "CLASSIFICATION_TYPE": {"enum": ["U", "C", "S", null], "default": "U", "description": "Unclassified, classified or secret."},
-            "CENTER_NAME": fixed("EARTH", "SGP4 elements are geocentric."),
-            "REF_FRAME": fixed("TEME", "the frame of SGP4's mean elements."),
-            "TIME_SYSTEM": fixed("UTC", "the time system of SGP4 epochs."),
-            "MEAN_ELEMENT_THEORY": fixed("SGP4", "the only theory this service propagates."),
-        },
-        "example": {
-            "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2023-07-05T02:37:56.372736",
-            "MEAN_MOTION": 15.49533251, "ECCENTRICITY": 0.0000584, "INCLINATION": 51.6388,
-            "RA_OF_ASC_NODE": 239.6867, "ARG_OF_PERICENTER": 94.6274, "MEAN_ANOMALY": 310.4783,
-            "NORAD_CAT_ID": 25544, "BSTAR": -0.0021640, "MEAN_MOTION_DOT": -0.00120065, "MEAN_MOTION_DDOT": 0,
-        },
-    })
 }
 
 /// The one record of an `omm` that must hold one element set, from its JSON
@@ -500,15 +400,6 @@ pub fn count_within(len: usize, max: u64, pointer: &str, counted: &str, none: &s
     Ok(())
 }
 
-/// An optional RFC 3339 time field (the element set's epoch stands in for an
-/// absent one once it is known).
-///
-/// # Errors
-/// 422 at `pointer`.
-pub fn optional_time(text: Option<&str>, pointer: &str) -> Result<Option<Instant>, ApiError> {
-    text.map(|t| parse_time(t, pointer)).transpose()
-}
-
 /// The state at `time` (`/time`), admitted as one propagation plus `extra` work.
 ///
 /// # Errors
@@ -518,151 +409,6 @@ pub fn state_at(job: &mut Job, propagator: &Propagator, time: Instant, extra: Wo
     let state = propagator.at(time).map_err(|e| ApiError::propagation(&e, "/time"))?;
     crate::api::http::metrics::propagations(1);
     Ok(state)
-}
-
-/// `duration_s` after `start`.
-///
-/// # Errors
-/// 422 at `/duration_s` when the end lies past the last representable time.
-pub fn stop_after(start: Instant, duration_s: f64) -> Result<Instant, ApiError> {
-    start.checked_add_seconds(duration_s).ok_or_else(|| {
-        ApiError::invalid(InputError::at(
-            "/duration_s",
-            format!(
-                "{start} + {duration_s} s lies past {}, the last time this service represents (nanoseconds \
-                 since 1970 in 64 bits)",
-                Instant::MAX
-            ),
-        ))
-    })
-}
-
-/// A search window, `start` and `duration_s`, checked against its limit in days.
-#[derive(Debug, Clone, Copy)]
-pub struct Window {
-    start: Option<Instant>,
-    duration_s: f64,
-}
-
-impl Window {
-    /// Checks the length against `max_days`, then parses `start` (at `/start`).
-    ///
-    /// # Errors
-    /// 422 at `/duration_s` or `/start`.
-    pub fn check(start: Option<&str>, duration_s: f64, max_days: u64) -> Result<Self, ApiError> {
-        Self::check_length(duration_s, max_days)?;
-        Ok(Self { start: optional_time(start, "/start")?, duration_s })
-    }
-
-    /// As [`Window::check`] for a window whose start is required: its start and stop.
-    ///
-    /// # Errors
-    /// 422 at `/duration_s` or `/start`.
-    pub fn check_from(start: &str, duration_s: f64, max_days: u64) -> Result<(Instant, Instant), ApiError> {
-        Self::check_length(duration_s, max_days)?;
-        let start = parse_time(start, "/start")?;
-        Ok((start, stop_after(start, duration_s)?))
-    }
-
-    fn check_length(duration_s: f64, max_days: u64) -> Result<(), ApiError> {
-        let max_s = max_days as f64 * 86_400.0;
-        if (0.0..=max_s).contains(&duration_s) {
-            return Ok(());
-        }
-        Err(ApiError::invalid(InputError::at(
-            "/duration_s",
-            format!("must be in [0, {max_s}] s ({max_days} days), found {duration_s}"),
-        )))
-    }
-
-    /// The window's start and stop; `epoch` is the start when the request gave none.
-    ///
-    /// # Errors
-    /// As [`stop_after`].
-    pub fn bounds(&self, epoch: Instant) -> Result<(Instant, Instant), ApiError> {
-        let start = self.start.unwrap_or(epoch);
-        Ok((start, stop_after(start, self.duration_s)?))
-    }
-
-    /// The window's length, seconds.
-    pub fn duration_s(&self) -> f64 {
-        self.duration_s
-    }
-}
-
-/// An elevation mask in degrees, which must lie in [0, 90].
-///
-/// # Errors
-/// 422 at `pointer`.
-pub fn elevation_mask(value: f64, pointer: &str) -> Result<f64, ApiError> {
-    if (0.0..=90.0).contains(&value) {
-        Ok(value)
-    } else {
-        Err(ApiError::invalid(InputError::at(pointer, format!("must be in [0, 90] degrees, found {value}"))))
-    }
-}
-
-/// Parses an RFC 3339 time field.
-///
-/// # Errors
-/// 422 at `pointer`.
-pub fn parse_time(text: &str, pointer: &str) -> Result<Instant, ApiError> {
-    Instant::parse_rfc3339(text).map_err(|e| ApiError::invalid(InputError::at(pointer, e.to_string())))
-}
-
-/// An observer on the ground (or above it).
-#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
-pub struct Observer {
-    /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
-    #[schema(minimum = -90.0, maximum = 90.0)]
-    pub lat_deg: f64,
-    /// Longitude, degrees east in [−180, 360].
-    #[schema(minimum = -180.0, maximum = 360.0)]
-    pub lon_deg: f64,
-    /// Height above the ellipsoid (or sphere), metres in [−1000, 100000].
-    #[serde(default)]
-    #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
-    pub alt_m: f64,
-}
-
-impl Observer {
-    /// The observer of a pass search (`/observer`) as a site on `earth`, with its
-    /// elevation mask (`/min_elevation_deg`) checked too.
-    ///
-    /// # Errors
-    /// 422 naming the field.
-    pub fn station(&self, earth: EarthName, min_elevation_deg: f64) -> Result<crate::frames::Site, ApiError> {
-        self.validate("/observer")?;
-        elevation_mask(min_elevation_deg, "/min_elevation_deg")?;
-        Ok(self.site(earth.into()))
-    }
-
-    /// The observer as a site on `earth`.
-    pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
-        crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
-    }
-
-    /// Checks the ranges.
-    ///
-    /// # Errors
-    /// 422 naming the field under `pointer`.
-    pub fn validate(&self, pointer: &str) -> Result<(), ApiError> {
-        for (name, value, min, max) in [
-            ("lat_deg", self.lat_deg, -90.0, 90.0),
-            ("lon_deg", self.lon_deg, -180.0, 360.0),
-            ("alt_m", self.alt_m, -1_000.0, 100_000.0),
-        ] {
-            if !(min..=max).contains(&value) {
-                return Err(ApiError::invalid(InputError::at(
-                    format!("{pointer}/{name}"),
-                    format!("{name} must be in [{min}, {max}], found {value}"),
-                )));
-            }
-        }
-        Ok(())
-    }
 }
 
 /// A request's `omm` as it is read from the body: an object's JSON text, an
@@ -772,5 +518,27 @@ impl<'de> serde::de::Visitor<'de> for OmmVisitor {
         }
         object.push('}');
         Ok(OmmField::Object(object.into_boxed_str()))
+    }
+}
+
+/// Working memory per set of a catalog, bytes: its text, parsed set and propagator.
+pub const CATALOG_SET_BYTES: u64 = 4 * 1024;
+
+/// A set of a catalog that gave no answer.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct CatalogErrorDto {
+    /// 0-based index of the set in the catalog.
+    pub index: usize,
+    /// 1-based line of the set's first line in `tle` or in `omm` text (absent
+    /// for a record of a JSON array).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
+    /// Why: the parse error, or the propagation error (decay, divergence, span).
+    pub reason: String,
+}
+
+impl From<CatalogFailure> for CatalogErrorDto {
+    fn from(failure: CatalogFailure) -> Self {
+        Self { index: failure.index, line: failure.line, reason: failure.reason }
     }
 }

@@ -5,7 +5,8 @@ use serde::Deserialize;
 use utoipa::ToSchema;
 
 use crate::api::http::problem::{ApiError, InputError};
-use crate::api::request::source::{EarthName, Observer, elevation_mask};
+use crate::api::shared::observer::{Observer, elevation_mask};
+use crate::api::shared::source::EarthName;
 use crate::frames::Site;
 
 /// The longest station id, characters.

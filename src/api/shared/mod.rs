@@ -1,0 +1,11 @@
+//! What requests and answers share: the orbit and catalog sources, times and
+//! windows, observers and stations, lighting, the radio fields, the format.
+
+pub mod format;
+pub mod lighting;
+pub mod observer;
+pub mod passes;
+pub mod radio;
+pub mod source;
+pub mod stations;
+pub mod time;
