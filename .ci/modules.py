@@ -16,6 +16,25 @@ import re
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent / "src"
+ARCHITECTURE = ROOT.parent / "ARCHITECTURE.md"
+
+
+def layers():
+    """{module path: layer} from ARCHITECTURE.md's text blocks."""
+    found = {}
+    block = None
+    for line in ARCHITECTURE.read_text().splitlines():
+        if line.strip() in ("layers", "api layers"):
+            block = () if line.strip() == "layers" else ("api",)
+            continue
+        if line.startswith("```"):
+            block = None
+            continue
+        m = re.match(r"\s+(\d+)\s+([\w, ]+?)(?:\s{2,}|$)", line) if block is not None else None
+        if m:
+            for name in m.group(2).split(","):
+                found[block + (name.strip(),)] = int(m.group(1))
+    return found
 
 
 def module_of(path):
@@ -143,8 +162,20 @@ def main():
             for b in graph.get(a, ()):
                 if b in scc:
                     print("   ", "::".join(a), "->", "::".join(b))
-    print(f"{len(modules)} modules, {len(edges)} uses, {len(sccs)} circles")
-    return 1 if sccs else 0
+    level = layers()
+    upward = 0
+    for a in sorted(graph):
+        for b in sorted(graph[a]):
+            if a in level and b in level and level[a] <= level[b]:
+                print("up:", "::".join(a), f"(layer {level[a]}) ->", "::".join(b), f"(layer {level[b]})")
+                upward += 1
+    missing = [m for m in sorted(modules) if len(m) == 1 and m not in level] + [
+        m for m in sorted(modules) if len(m) == 2 and m[0] == "api" and m not in level and m != ("api",)
+    ]
+    for m in missing:
+        print("not in ARCHITECTURE.md's layers:", "::".join(m))
+    print(f"{len(modules)} modules, {len(edges)} uses, {len(sccs)} circles, {upward} upward uses")
+    return 1 if sccs or upward or missing else 0
 
 
 if __name__ == "__main__":

@@ -13,13 +13,14 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::{Observer, elevation_mask};
-use crate::api::shared::source::{EarthName, HasOrbitSource, orbit_request, state_at};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{EarthName, HasOrbitSource, state_at};
 use crate::api::shared::time::optional_time;
 use crate::attitude::{Target, attitude};
 use crate::time::Instant;
 use crate::work::Work;
 
-orbit_request! {
+request! {
     /// An attitude request: point body X at a ground target.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
@@ -28,6 +29,8 @@ orbit_request! {
         "time": "2009-11-10T02:00:00Z", "target": {"lat_deg": 40.0, "lon_deg": 60.0, "alt_m": 0}
     }))]
     pub struct AttitudeRequest {
+        source: orbit,
+        groups: [],
         /// The time (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub time: Option<String>,

@@ -12,11 +12,11 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::file_stamp;
 use crate::api::shared::lighting::check_lighting;
-use crate::api::shared::observer::Observer;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
+use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
-use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, catalog_request};
-use crate::api::shared::stations::{CheckedStation, Station, check_stations};
+use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023};
+use crate::api::shared::stations::{CheckedStation, check_stations};
 use crate::api::shared::time::Window;
 use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
@@ -31,7 +31,7 @@ use crate::time::Instant;
 /// visibility and a window or two takes about 350, and the bound it multiplies
 /// ([`Catalog::passes_bound`]) is 2.8 times the passes a day really has.
 const PASS_BYTES: u64 = 512;
-catalog_request! {
+request! {
     /// A whole catalog's pass search over one station.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
@@ -41,17 +41,8 @@ catalog_request! {
         "max_sun_elevation_deg": -6, "visible_only": true
     }))]
     pub struct CatalogPassesRequest {
-        /// The ground station; or `observers` for several (exactly one of the two).
-        #[serde(default)]
-        pub observer: Option<Observer>,
-        /// Several ground stations instead of `observer`, as in `/v1/passes`:
-        /// each with a unique `id` and optionally its own `min_elevation_deg`,
-        /// at most max_stations (64 by default). The answer lists the passes
-        /// over them all by AOS, each with its `station_id`, as separate
-        /// single-station requests would give them.
-        #[serde(default, deserialize_with = "crate::api::http::body::stations")]
-        #[schema(min_items = 1)]
-        pub observers: Option<Vec<Station>>,
+        source: catalog,
+        groups: [stations, visibility, magnitude, format(PassesFormat)],
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
@@ -65,25 +56,6 @@ catalog_request! {
         /// Earth model for the station's vertical.
         #[serde(default)]
         pub earth: EarthName,
-        /// The highest observer's Sun elevation at which a pass counts as
-        /// visible, degrees in [−90, 90]; −6 is the end of civil twilight.
-        #[serde(default = "crate::api::shared::lighting::default_max_sun_elevation")]
-        #[schema(default = -6.0, minimum = -90.0, maximum = 90.0)]
-        pub max_sun_elevation_deg: f64,
-        /// Return only the passes whose visibility type is "visible".
-        #[serde(default)]
-        #[schema(default = false)]
-        pub visible_only: bool,
-        /// The standard magnitude (at 1,000 km and 90° phase angle) given to
-        /// every satellite of the catalog, in [−30, 30]; when given, each
-        /// visible window has its brightest magnitude.
-        #[serde(default)]
-        #[schema(minimum = -30.0, maximum = 30.0, example = -1.8)]
-        pub standard_magnitude: Option<f64>,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: PassesFormat,
     }
 }
 

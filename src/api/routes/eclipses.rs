@@ -11,7 +11,8 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::api::shared::source::{HasOrbitSource, ISS_2023, orbit_request};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{HasOrbitSource, ISS_2023};
 use crate::api::shared::time::Window;
 use crate::config::Limits;
 use crate::light::eclipse::{Eclipse, eclipses};
@@ -20,11 +21,13 @@ use crate::passes::search_samples;
 use crate::time::Instant;
 use crate::work::Work;
 
-orbit_request! {
+request! {
     /// An eclipse search.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 86400}))]
     pub struct EclipsesRequest {
+        source: orbit,
+        groups: [],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,

@@ -10,17 +10,21 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::api::shared::source::{HasOrbitSource, ISS_2008, orbit_request};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{HasOrbitSource, ISS_2008};
 use crate::elements::ElementSet;
 use crate::work::Work;
 
-orbit_request! {
+request! {
     /// An element set to read.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
         "tle": ISS_2008
     }))]
-    pub struct ElementsRequest {}
+    pub struct ElementsRequest {
+        source: orbit,
+        groups: [],
+    }
 }
 
 /// The element set's mean elements and the quantities derived from them.

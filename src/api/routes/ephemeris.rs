@@ -16,7 +16,8 @@ use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
 use crate::api::shared::observer::Observer;
 use crate::api::shared::radio::{DopplerDto, check_frequency};
-use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within, orbit_request};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within};
 use crate::api::shared::time::parse_time;
 use crate::config::Limits;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
@@ -30,7 +31,7 @@ use crate::propagate::StateVector;
 use crate::time::{Instant, time_grid};
 use crate::work::Work;
 
-orbit_request! {
+request! {
     /// An ephemeris request: a time grid (`start`, `stop`, `step_s`) or a list of `times`.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
@@ -39,6 +40,8 @@ orbit_request! {
         "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}
     }))]
     pub struct EphemerisRequest {
+        source: orbit,
+        groups: [magnitude, radio, format(EphemerisFormat)],
         /// First time of the grid (RFC 3339). With `stop` and `step_s`; not with `times`.
         #[serde(default)]
         pub start: Option<String>,
@@ -58,27 +61,6 @@ orbit_request! {
         /// Earth model for latitude, longitude and height (and the observer's vertical).
         #[serde(default)]
         pub earth: EarthName,
-        /// The satellite's standard magnitude (at 1,000 km and 90° phase angle, as
-        /// Heavens-Above and McCants' lists give it), in [−30, 30]; with an observer
-        /// (required) every point gets its `magnitude`.
-        #[serde(default)]
-        #[schema(minimum = -30.0, maximum = 30.0)]
-        pub standard_magnitude: Option<f64>,
-        /// The link's nominal frequency, Hz, in (0, 1e12]; with an observer
-        /// (required) every point gets its Doppler: doppler_factor = 1 − ṙ/c,
-        /// doppler_shift_hz = −f·ṙ/c, received_frequency_hz = f + shift (a
-        /// downlink transmitted at f) and uplink_frequency_hz = f / (1 − ṙ/c)
-        /// (what to transmit for the satellite to hear f), with ṙ =
-        /// range_rate_km_s (the observer's rotating frame, positive receding)
-        /// and c = 299792.458 km/s. An approaching satellite (ṙ < 0) is received
-        /// higher than it transmits, and is sent to lower.
-        #[serde(default)]
-        #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
-        pub frequency_hz: Option<f64>,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: EphemerisFormat,
     }
 }
 

@@ -18,7 +18,8 @@ use crate::api::runtime::encoding::Format;
 use crate::api::shared::format::{GeometryFormat, drawn};
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::elevation_mask;
-use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, orbit_request, state_at};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, state_at};
 use crate::api::shared::time::optional_time;
 use crate::formats::geojson::area_geometry;
 use crate::formats::geojson::properties;
@@ -31,11 +32,13 @@ use crate::work::Work;
 fn default_points() -> usize {
     256
 }
-orbit_request! {
+request! {
     /// An access-area request.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({"tle": ISS_2023, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
     pub struct FootprintRequest {
+        source: orbit,
+        groups: [format(GeometryFormat)],
         /// The time (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub time: Option<String>,
@@ -50,10 +53,6 @@ orbit_request! {
         /// Earth model: WGS84 (boundary solved on the ellipsoid) or the thesis' sphere.
         #[serde(default)]
         pub earth: EarthName,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: GeometryFormat,
     }
 }
 

@@ -17,7 +17,8 @@ use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::Format;
 use crate::api::shared::format::{GeometryFormat, drawn};
 use crate::api::shared::lighting::IlluminationName;
-use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, ModelName, orbit_request};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, ModelName};
 use crate::api::shared::time::{optional_time, stop_after};
 use crate::formats::geojson::LazyFeatureCollection;
 use crate::formats::geojson::properties;
@@ -33,11 +34,13 @@ use crate::work::Work;
 fn default_track_step() -> f64 {
     120.0
 }
-orbit_request! {
+request! {
     /// A ground-track request.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
     pub struct GroundTrackRequest {
+        source: orbit,
+        groups: [format(GeometryFormat)],
         /// First sample (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -60,10 +63,6 @@ orbit_request! {
         /// present ("sunlit", "penumbra", "umbra"), instead of one feature.
         #[serde(default)]
         pub split_by_illumination: bool,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: GeometryFormat,
     }
 }
 

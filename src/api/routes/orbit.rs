@@ -10,7 +10,8 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::api::shared::source::{HasOrbitSource, ISS_2023, ModelName, orbit_request};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{HasOrbitSource, ISS_2023, ModelName};
 use crate::api::shared::time::optional_time;
 use crate::config::Limits;
 use crate::orbit::orbit_geometry;
@@ -19,11 +20,13 @@ use crate::time::Instant;
 fn default_points() -> usize {
     256
 }
-orbit_request! {
+request! {
     /// An orbit-geometry request.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({"tle": ISS_2023, "points": 128}))]
     pub struct OrbitRequest {
+        source: orbit,
+        groups: [],
         /// The time (RFC 3339) of `position_km`, and where the sgp4 path starts; the
         /// element set's epoch when absent.
         #[serde(default)]

@@ -13,12 +13,11 @@ use crate::api::http::problem::ApiError;
 use crate::api::http::problem::InputError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::lighting::check_lighting;
-use crate::api::shared::lighting::default_max_sun_elevation;
-use crate::api::shared::observer::Observer;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
 use crate::api::shared::radio::check_frequency;
-use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, orbit_request};
-use crate::api::shared::stations::{CheckedStation, Station, check_stations};
+use crate::api::shared::request::request;
+use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
+use crate::api::shared::stations::{CheckedStation, check_stations};
 use crate::api::shared::time::Window;
 use crate::config::Limits;
 use crate::formats::csv::{PassColumns, PassRecord};
@@ -29,7 +28,7 @@ use crate::passes::{
 };
 use crate::work::Work;
 
-orbit_request! {
+request! {
     /// A pass search.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
@@ -39,17 +38,8 @@ orbit_request! {
         "max_sun_elevation_deg": -6, "visible_only": false, "standard_magnitude": -1.8
     }))]
     pub struct PassesRequest {
-        /// The ground station; or `observers` for several (exactly one of the two).
-        #[serde(default)]
-        pub observer: Option<Observer>,
-        /// Several ground stations instead of `observer`, each with a unique
-        /// `id` and optionally its own `min_elevation_deg`; at most
-        /// max_stations (64 by default). The answer lists the passes of them
-        /// all by AOS, each with its `station_id`, as separate single-station
-        /// requests would give them.
-        #[serde(default, deserialize_with = "crate::api::http::body::stations")]
-        #[schema(min_items = 1)]
-        pub observers: Option<Vec<Station>>,
+        source: orbit,
+        groups: [stations, visibility, magnitude, radio, format(PassesFormat)],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -64,21 +54,6 @@ orbit_request! {
         /// Earth model for the station's vertical.
         #[serde(default)]
         pub earth: EarthName,
-        /// The highest observer's Sun elevation at which a pass counts as
-        /// visible, degrees in [−90, 90]; −6 is the end of civil twilight.
-        #[serde(default = "default_max_sun_elevation")]
-        #[schema(default = -6.0, minimum = -90.0, maximum = 90.0)]
-        pub max_sun_elevation_deg: f64,
-        /// Return only the passes whose visibility type is "visible".
-        #[serde(default)]
-        #[schema(default = false)]
-        pub visible_only: bool,
-        /// The satellite's standard magnitude (at 1,000 km and 90° phase angle,
-        /// as Heavens-Above and McCants' lists give it), in [−30, 30]; when
-        /// given, each visible window has its brightest magnitude.
-        #[serde(default)]
-        #[schema(minimum = -30.0, maximum = 30.0, example = -1.8)]
-        pub standard_magnitude: Option<f64>,
         /// The step of each pass's tracking table (`track`), seconds, at least
         /// 0.1: samples from AOS to LOS at this step, both included (the last
         /// interval the shorter). The tables' samples together count against
@@ -87,21 +62,6 @@ orbit_request! {
         #[serde(default)]
         #[schema(minimum = 0.1, example = 10.0)]
         pub track_step_s: Option<f64>,
-        /// With `track_step_s`: the link's nominal frequency, Hz, in (0, 1e12];
-        /// every track sample then gets doppler_factor = 1 − ṙ/c,
-        /// doppler_shift_hz = −f·ṙ/c, received_frequency_hz = f + shift (a
-        /// downlink transmitted at f) and uplink_frequency_hz = f / (1 − ṙ/c)
-        /// (what to transmit for the satellite to hear f), with ṙ =
-        /// range_rate_km_s (the station's rotating frame, positive receding)
-        /// and c = 299792.458 km/s. An approaching satellite (ṙ < 0) is
-        /// received higher than it transmits, and is sent to lower.
-        #[serde(default)]
-        #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
-        pub frequency_hz: Option<f64>,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: PassesFormat,
     }
 }
 

@@ -19,8 +19,9 @@ use crate::api::shared::format::offered_formats;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::observer::Observer;
 use crate::api::shared::radio::{DopplerDto, check_frequency};
+use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
-use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023, catalog_request};
+use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023};
 use crate::api::shared::time::parse_time;
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
 use crate::formats::csv::{self, PositionColumns, PositionRecord};
@@ -30,7 +31,7 @@ use crate::frames::{Geodetic, Site};
 use crate::light::shadow::Illumination;
 use crate::time::Instant;
 
-catalog_request! {
+request! {
     /// A whole catalog at one time, and optionally what a station sees of it.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
@@ -38,6 +39,8 @@ catalog_request! {
         "time": "2023-07-05T00:00:00Z"
     }))]
     pub struct PositionsRequest {
+        source: catalog,
+        groups: [radio, format(PositionsFormat)],
         /// The time, RFC 3339.
         pub time: String,
         /// Earth model for the sub-satellite points (and the station's vertical).
@@ -53,15 +56,6 @@ catalog_request! {
         #[serde(default)]
         #[schema(minimum = -90.0, maximum = 90.0, example = 10.0)]
         pub min_elevation_deg: Option<f64>,
-        /// With `observer`: the satellites' transmit frequency, Hz in (0, 1e12];
-        /// every feature then has the Doppler of that link.
-        #[serde(default)]
-        #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.8e6)]
-        pub frequency_hz: Option<f64>,
-        /// The encoding of the answer: `json` (the default) or another of
-        /// the formats this endpoint offers.
-        #[serde(default)]
-        pub format: PositionsFormat,
     }
 }
 

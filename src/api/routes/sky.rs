@@ -12,22 +12,26 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::Observer;
+use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::light::sky::{self, Body};
 use crate::time::Instant;
 use crate::work::Work;
 
-/// A Sun and Moon request.
-#[derive(Debug, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"time": "2023-07-05T03:00:00Z", "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}}))]
-pub struct SkyRequest {
-    /// The time (RFC 3339), in the years 1950–2050.
-    pub time: String,
-    /// A ground observer (WGS84): adds each body's azimuth and elevation.
-    #[serde(default)]
-    pub observer: Option<Observer>,
+request! {
+    /// A Sun and Moon request.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({"time": "2023-07-05T03:00:00Z", "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}}))]
+    pub struct SkyRequest {
+        source: none,
+        groups: [],
+        /// The time (RFC 3339), in the years 1950–2050.
+        pub time: String,
+        /// A ground observer (WGS84): adds each body's azimuth and elevation.
+        #[serde(default)]
+        pub observer: Option<Observer>,
+    }
 }
 
 impl SkyRequest {

@@ -14,6 +14,7 @@ use crate::api::http::geojson::{Area, FeatureCollectionType, FeatureType, Pole};
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
+use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
 use crate::formats::geojson::LazyFeatureCollection;
 use crate::formats::geojson::area_geometry;
@@ -29,21 +30,24 @@ fn default_points() -> usize {
     256
 }
 
-/// A night-side request.
-#[derive(Debug, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"time": "2023-06-21T12:00:00Z", "twilight": true}))]
-pub struct TerminatorRequest {
-    /// The time (RFC 3339), in the years 1950–2050.
-    pub time: String,
-    /// Add the regions where the Sun's centre is below −6°, −12° and −18°
-    /// (the ends of civil, nautical and astronomical twilight).
-    #[serde(default)]
-    pub twilight: bool,
-    /// Boundary azimuths of each region before densification, [3, 4096].
-    #[serde(default = "default_points")]
-    #[schema(default = 256, minimum = 3, maximum = 4096)]
-    pub points: usize,
+request! {
+    /// A night-side request.
+    #[derive(Debug, Deserialize, ToSchema)]
+    #[schema(example = json!({"time": "2023-06-21T12:00:00Z", "twilight": true}))]
+    pub struct TerminatorRequest {
+        source: none,
+        groups: [],
+        /// The time (RFC 3339), in the years 1950–2050.
+        pub time: String,
+        /// Add the regions where the Sun's centre is below −6°, −12° and −18°
+        /// (the ends of civil, nautical and astronomical twilight).
+        #[serde(default)]
+        pub twilight: bool,
+        /// Boundary azimuths of each region before densification, [3, 4096].
+        #[serde(default = "default_points")]
+        #[schema(default = 256, minimum = 3, maximum = 4096)]
+        pub points: usize,
+    }
 }
 
 /// The Sun elevations bounding the regions, degrees: night, then the ends of

@@ -6,6 +6,7 @@ pub mod lighting;
 pub mod observer;
 pub mod passes;
 pub mod radio;
+pub mod request;
 pub mod source;
 pub mod stations;
 pub mod time;
