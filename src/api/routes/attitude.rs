@@ -11,6 +11,7 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::{Observer, elevation_mask};
 use crate::api::shared::request::request;
@@ -104,6 +105,9 @@ pub struct BodyAxes {
 /// The attitude solution.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct AttitudeResponse {
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
     /// The time, RFC 3339.
     #[schema(format = DateTime)]
     pub time: String,
@@ -181,6 +185,7 @@ pub async fn compute_attitude(
         });
         let pointing = solution.pointing;
         Ok(Encoded::json(AttitudeResponse {
+            satellite: SatelliteHeader::of(&set),
             time: time.to_string(),
             visible: solution.visible,
             reason,

@@ -11,6 +11,7 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{HasOrbitSource, ISS_2023};
 use crate::api::shared::time::Window;
@@ -100,16 +101,12 @@ impl From<&Eclipse> for EclipseDto {
 /// The eclipses in the window.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct EclipsesResponse {
-    /// The satellite's name, if known.
-    pub name: Option<String>,
-    /// NORAD catalog number.
-    pub norad_id: u64,
-    /// Window start.
-    #[schema(format = DateTime)]
-    pub start: String,
-    /// Window end.
-    #[schema(format = DateTime)]
-    pub stop: String,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
+    /// The window.
+    #[serde(flatten)]
+    pub window: Span,
     /// The eclipses, in time order; one in progress at either end of the
     /// window is cut there (its events outside are null).
     pub eclipses: Vec<EclipseDto>,
@@ -149,10 +146,8 @@ pub async fn compute_eclipses(
         let found =
             eclipses(&set, &propagator, |t| sun.at(t), start, stop).map_err(|e| ApiError::propagation(&e, "/start"))?;
         Ok(Encoded::json(EclipsesResponse {
-            name: set.name().map(str::to_owned),
-            norad_id: set.norad_id(),
-            start: start.to_string(),
-            stop: stop.to_string(),
+            satellite: SatelliteHeader::of(&set),
+            window: Span::new(start, stop),
             eclipses: found.iter().map(EclipseDto::from).collect(),
         }))
     })

@@ -10,6 +10,7 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{HasOrbitSource, ISS_2008};
 use crate::elements::ElementSet;
@@ -30,10 +31,9 @@ request! {
 /// The element set's mean elements and the quantities derived from them.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct ElementsResponse {
-    /// The satellite's name (3LE name line or OMM OBJECT_NAME).
-    pub name: Option<String>,
-    /// NORAD catalog number (Alpha-5 numbers decoded: T0000 = 270000).
-    pub norad_id: u64,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
     /// U, C or S.
     pub classification: String,
     /// COSPAR international designator, e.g. 1998-067A.
@@ -88,8 +88,7 @@ impl From<&ElementSet> for ElementsResponse {
     fn from(set: &ElementSet) -> Self {
         let e = &set.elements;
         Self {
-            name: set.name().map(str::to_owned),
-            norad_id: e.norad_id,
+            satellite: SatelliteHeader::of(set),
             classification: set.classification().to_string(),
             international_designator: e.international_designator.clone(),
             epoch: set.epoch.to_string(),

@@ -12,6 +12,7 @@ use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::{Format, now};
 use crate::api::shared::format::offered_formats;
+use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
 use crate::api::shared::observer::Observer;
@@ -169,10 +170,9 @@ impl EphemerisPointDto {
 /// The ephemeris.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct EphemerisResponse {
-    /// The satellite's name, if known.
-    pub name: Option<String>,
-    /// NORAD catalog number.
-    pub norad_id: u64,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
     /// The model used.
     pub model: ModelName,
     /// The Earth model used.
@@ -187,8 +187,8 @@ pub struct EphemerisResponse {
 #[derive(Serialize)]
 #[serde(bound = "")]
 struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
-    name: Option<String>,
-    norad_id: u64,
+    #[serde(flatten)]
+    satellite: SatelliteHeader,
     model: ModelName,
     earth: EarthName,
     frame: &'static str,
@@ -328,8 +328,7 @@ pub async fn compute_ephemeris(
         };
         Ok(match request.format {
             EphemerisFormat::Json => Encoded::json(EphemerisBody {
-                name: set.name().map(str::to_owned),
-                norad_id: set.norad_id(),
+                satellite: SatelliteHeader::of(&set),
                 model: request.model,
                 earth: request.earth,
                 frame: "TEME",

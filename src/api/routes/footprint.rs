@@ -16,6 +16,7 @@ use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::Format;
 use crate::api::shared::format::{GeometryFormat, drawn};
+use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::elevation_mask;
 use crate::api::shared::request::request;
@@ -155,11 +156,9 @@ pub struct Footprint {
 /// The properties of a [`Footprint`].
 #[derive(ToSchema)]
 pub struct FootprintProperties {
-    /// The element set's name, if it has one.
-    #[schema(required = true)]
-    pub name: Option<String>,
-    /// The NORAD catalog number.
-    pub norad_id: u64,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
     /// The time, RFC 3339.
     #[schema(format = DateTime)]
     pub time: String,

@@ -16,6 +16,7 @@ use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::Format;
 use crate::api::shared::format::{GeometryFormat, drawn};
+use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, ModelName};
@@ -270,17 +271,12 @@ pub struct TrackFeature {
 /// The properties of a [`TrackFeature`].
 #[derive(ToSchema)]
 pub struct TrackProperties {
-    /// The element set's name, if it has one.
-    #[schema(required = true)]
-    pub name: Option<String>,
-    /// The NORAD catalog number.
-    pub norad_id: u64,
-    /// The first sample's time, RFC 3339.
-    #[schema(format = DateTime)]
-    pub start: String,
-    /// The last sample's time, RFC 3339.
-    #[schema(format = DateTime)]
-    pub stop: String,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
+    /// The first sample's time and the last's.
+    #[serde(flatten)]
+    pub span: Span,
     /// Step between samples, seconds.
     pub step_s: f64,
     /// Samples in the track (with `split_by_illumination`, in this state).

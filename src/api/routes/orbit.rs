@@ -10,6 +10,7 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{HasOrbitSource, ISS_2023, ModelName};
 use crate::api::shared::time::optional_time;
@@ -55,6 +56,9 @@ impl OrbitRequest {
 /// One revolution in 3-D.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct OrbitResponse {
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
     /// Frame of every vector: "TEME".
     pub frame: String,
     /// The model used.
@@ -100,6 +104,7 @@ pub async fn compute_orbit(
             .map_err(|e| ApiError::propagation(&e, "/time"))?;
         crate::api::http::metrics::propagations(geometry.path_km.len() + 1);
         Ok(Encoded::json(OrbitResponse {
+            satellite: SatelliteHeader::of(&set),
             frame: "TEME".to_owned(),
             model: request.model,
             time: time.to_string(),

@@ -12,6 +12,7 @@ use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::InputError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::check_lighting;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
 use crate::api::shared::radio::check_frequency;
@@ -130,16 +131,12 @@ const TRACK_SAMPLE_BYTES: u64 = 256;
 /// The passes in the window.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct PassesResponse {
-    /// The satellite's name, if known.
-    pub name: Option<String>,
-    /// NORAD catalog number.
-    pub norad_id: u64,
-    /// Window start.
-    #[schema(format = DateTime)]
-    pub start: String,
-    /// Window end.
-    #[schema(format = DateTime)]
-    pub stop: String,
+    /// Which satellite.
+    #[serde(flatten)]
+    pub satellite: SatelliteHeader,
+    /// The window.
+    #[serde(flatten)]
+    pub window: Span,
     /// The elevation mask, degrees (of the stations without their own).
     pub min_elevation_deg: f64,
     /// The passes, by AOS (with `observers`, of every station; those with the
@@ -236,10 +233,8 @@ pub async fn compute_passes(
             })
             .collect();
         Ok(Encoded::json(PassesResponse {
-            name: set.name().map(str::to_owned),
-            norad_id: set.norad_id(),
-            start: start.to_string(),
-            stop: stop.to_string(),
+            satellite: SatelliteHeader::of(&set),
+            window: Span::new(start, stop),
             min_elevation_deg: request.min_elevation_deg,
             passes,
         }))

@@ -2,6 +2,7 @@
 //! windows, observers and stations, lighting, the radio fields, the format.
 
 pub mod format;
+pub mod header;
 pub mod lighting;
 pub mod observer;
 pub mod passes;
