@@ -72,11 +72,9 @@ pub struct Config {
     pub max_stations: u64,
 
     /// Most work one request may ask for, in propagations (one model evaluation
-    /// with its frames, about 0.3 µs): estimated from its samples, pass-search
-    /// grids and SDP4 resonance-integrator steps before any of it is done; past
-    /// it the request is refused with 422. The default is about 15 CPU-seconds at
-    /// most; the real 8,109-object catalog's passes for a day are estimated at
-    /// 25 million and take 2 CPU-seconds.
+    /// with its frames): estimated from its samples, pass-search grids and SDP4
+    /// resonance-integrator steps before any of it is done; past it the request
+    /// is refused with 422. What a propagation costs is in benches/README.md.
     #[arg(long, env = "SATRACK_MAX_WORK", default_value_t = Limits::DEFAULT.max_work,
           value_parser = clap::value_parser!(u64).range(1_000..=100_000_000_000))]
     pub max_work: u64,

@@ -65,9 +65,10 @@ pub const ENTRY_BYTES: u64 = 1024;
 /// 17 (`CCSDS_OMM_VERS=1` and its line end).
 pub const MIN_ENTRY_TEXT_BYTES: u64 = 2;
 
-/// Bytes of text a parse reads for the cost of one propagation (about 0.3 µs):
-/// the real catalog parses at 5–8 ns a byte in every encoding, and the
-/// misspelling check of an unknown key costs less than its text.
+/// Bytes of text a parse reads for the cost of one propagation: the ratio of
+/// the catalog parse benchmarks (in every encoding) to a propagation's
+/// (benches/README.md), rounded down; the misspelling check of an unknown key
+/// costs less than its text.
 pub const TEXT_BYTES_PER_PROPAGATION: u64 = 16;
 
 /// The most memory the parse of `text_len` bytes may hold, bytes: an entry
