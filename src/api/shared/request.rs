@@ -128,9 +128,7 @@ macro_rules! request {
         }
     };
     (@group [$(#[$meta:meta])* pub struct $name:ident] orbit [$($body:tt)*] [$($fields:tt)*] []) => {
-        $(#[$meta])*
-        #[serde(deny_unknown_fields)]
-        pub struct $name {
+        $crate::api::shared::request::request!(@group [$(#[$meta])* pub struct $name] none [
             /// A TLE: two lines, or three with a name line first (a `0 ` prefix on the
             /// name is dropped). `\n` or `\r\n` line ends; blank lines around the set and
             /// trailing spaces are ignored. Exactly one of `tle` and `omm` is required.
@@ -162,25 +160,11 @@ macro_rules! request {
             #[serde(default)]
             pub opsmode: $crate::api::shared::source::OpsmodeName,
             $($body)*
-            $($fields)*
-        }
-
-        impl $crate::api::shared::source::HasOrbitSource for $name {
-            fn source(&self) -> $crate::api::shared::source::SourceRef<'_> {
-                $crate::api::shared::source::SourceRef {
-                    tle: self.tle.as_deref(),
-                    omm: self.omm.as_ref(),
-                    model: self.model,
-                    strict: self.strict,
-                    opsmode: self.opsmode,
-                }
-            }
-        }
+        ] [$($fields)*] []);
+        $crate::api::shared::request::request!(@impl $name HasOrbitSource source SourceRef);
     };
     (@group [$(#[$meta:meta])* pub struct $name:ident] catalog [$($body:tt)*] [$($fields:tt)*] []) => {
-        $(#[$meta])*
-        #[serde(deny_unknown_fields)]
-        pub struct $name {
+        $crate::api::shared::request::request!(@group [$(#[$meta])* pub struct $name] none [
             /// A catalog: any number of 2LE and 3LE sets, mixed (at most max_catalog_sets,
             /// 20000 by default). Exactly one of `tle` and `omm` is required.
             #[serde(default)]
@@ -204,12 +188,14 @@ macro_rules! request {
             #[serde(default)]
             pub opsmode: $crate::api::shared::source::OpsmodeName,
             $($body)*
-            $($fields)*
-        }
-
-        impl $crate::api::shared::source::HasCatalogSource for $name {
-            fn catalog_source(&self) -> $crate::api::shared::source::CatalogRef<'_> {
-                $crate::api::shared::source::CatalogRef {
+        ] [$($fields)*] []);
+        $crate::api::shared::request::request!(@impl $name HasCatalogSource catalog_source CatalogRef);
+    };
+    // A source's trait: its fields, borrowed.
+    (@impl $name:ident $trait:ident $method:ident $ref:ident) => {
+        impl $crate::api::shared::source::$trait for $name {
+            fn $method(&self) -> $crate::api::shared::source::$ref<'_> {
+                $crate::api::shared::source::$ref {
                     tle: self.tle.as_deref(),
                     omm: self.omm.as_ref(),
                     model: self.model,
