@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::json;
 
-use crate::process::{Server, request};
+use crate::process::{Server, metrics, request};
 
 const MERIDIAN_7: &str = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
                           2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585\n";
@@ -206,20 +206,22 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
             std::thread::spawn(move || request(port, "POST", "/v1/catalog-passes", &body).0)
         })
         .collect();
-    // Both catalogs are at work on the catalog pool. Until they are (their
-    // bodies read and parsed, which on a loaded machine takes a while in a
-    // debug build), a third is answered; the wait is generous because it is
-    // not what the test is about.
+    // Both catalogs are at work on the catalog pool once the gauge says so
+    // (their bodies read and parsed, which on a loaded machine takes a while
+    // in a debug build). A probe before then could take a slot one of them
+    // needs, so the wait watches the gauge and sends nothing to the pool.
     let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        let (status, _) =
-            request(port, "POST", "/v1/positions", &json!({"tle": ISS, "time": "2023-07-05T00:00:00Z"}).to_string());
-        if status == 503 {
-            break;
+    while !metrics(port).lines().any(|line| line == r#"satrack_work_in_progress{pool="catalog"} 2"#) {
+        if let Some(done) = heavy.iter().position(std::thread::JoinHandle::is_finished) {
+            let status = heavy.into_iter().nth(done).unwrap().join().unwrap();
+            panic!("catalog {done} was answered {status} before both were at work");
         }
-        assert!(Instant::now() < deadline, "a third catalog request was never refused: the last answer was {status}");
+        assert!(Instant::now() < deadline, "the two catalogs were never at work together");
         std::thread::sleep(Duration::from_millis(50));
     }
+    let (status, _) =
+        request(port, "POST", "/v1/positions", &json!({"tle": ISS, "time": "2023-07-05T00:00:00Z"}).to_string());
+    assert_eq!(status, 503, "a third request for the catalog pool was not refused");
     // A third catalog is refused at once rather than queued behind them, and
     // the other requests are still answered promptly.
     let started = Instant::now();
@@ -233,6 +235,8 @@ fn catalogs_cannot_queue_up_or_starve_the_other_requests() {
     for catalog in heavy {
         assert_eq!(catalog.join().unwrap(), 200);
     }
+    let text = metrics(port);
+    assert!(text.lines().any(|line| line == r#"satrack_work_in_progress{pool="catalog"} 0"#), "{text}");
 }
 
 #[test]

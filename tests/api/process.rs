@@ -79,7 +79,7 @@ pub fn request(port: u16, method: &str, path: &str, body: &str) -> (u16, usize) 
 }
 
 /// The server's /metrics text.
-fn metrics(port: u16) -> String {
+pub(crate) fn metrics(port: u16) -> String {
     let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
     write!(stream, "GET /metrics HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").unwrap();
     let mut response = String::new();

@@ -1,5 +1,6 @@
 //! `GET /metrics`: Prometheus text — requests by route and status, their
-//! latency, requests in flight, and propagations computed.
+//! latency, requests in flight, work in progress by pool, and propagations
+//! computed.
 
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -57,6 +58,27 @@ fn method_label(method: &Method) -> &'static str {
     }
 }
 
+/// One request's work under way, counted in `satrack_work_in_progress` by its
+/// pool ("own" or "catalog") while it lives: with the limits
+/// (`--concurrency-limit`, `--catalog-concurrency`) it tells how close the
+/// service is to refusing work.
+#[derive(Debug)]
+pub struct AtWork(&'static str);
+
+impl AtWork {
+    /// Counts one more request at work in `pool`.
+    pub fn start(pool: &'static str) -> Self {
+        metrics::gauge!("satrack_work_in_progress", "pool" => pool).increment(1.0);
+        Self(pool)
+    }
+}
+
+impl Drop for AtWork {
+    fn drop(&mut self) {
+        metrics::gauge!("satrack_work_in_progress", "pool" => self.0).decrement(1.0);
+    }
+}
+
 /// The status label of a request whose client went away before its response.
 pub const DISCONNECTED: &str = "disconnected";
 
@@ -99,8 +121,9 @@ pub async fn record(request: Request, next: Next) -> Response {
 /// (histogram) by route (template, or "unmatched"), method (GET, HEAD, POST,
 /// PUT, DELETE, PATCH, OPTIONS or "other") and status (the code, or
 /// "disconnected" when the client left before the answer);
-/// `satrack_http_requests_in_flight`; `satrack_propagations_total` (samples
-/// propagated).
+/// `satrack_http_requests_in_flight`; `satrack_work_in_progress` by pool ("own"
+/// or "catalog": the requests holding a slot, from admission to their last
+/// chunk); `satrack_propagations_total` (samples propagated).
 #[utoipa::path(get, path = "/metrics", tag = "service", operation_id = "get_metrics",
     responses((status = 200, description = "Prometheus text format", content_type = "text/plain", body = String)))]
 pub async fn get_metrics() -> impl IntoResponse {

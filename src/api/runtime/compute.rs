@@ -36,6 +36,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc, oneshot};
 
+use crate::api::http::metrics::AtWork;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compression::{Coding, Compressor, Started};
 use crate::api::runtime::encoding::{Format, filename};
@@ -318,6 +319,10 @@ pub async fn compute(
         Pool::Own => None,
         Pool::Catalog => Some(runner.catalog_slots.clone().try_acquire_owned().map_err(busy)?),
     };
+    let counted = AtWork::start(match pool {
+        Pool::Own => "own",
+        Pool::Catalog => "catalog",
+    });
     let timeout = runner.timeout;
     let cancel = Cancel::with_deadline(std::time::Instant::now() + timeout);
     let _stop_when_dropped = CancelOnDrop(cancel.clone());
@@ -331,8 +336,8 @@ pub async fn compute(
     let coding = crate::api::runtime::compression::negotiated();
     tokio::task::spawn_blocking(move || {
         let _body_memory = body_memory;
-        let mut held = vec![slot];
-        held.extend(catalog_slot);
+        let mut held = Held { permits: vec![slot], counted: Some(counted) };
+        held.permits.extend(catalog_slot);
         let mut job = Job {
             cancel: token.clone(),
             limits,
@@ -358,7 +363,7 @@ pub async fn compute(
         // been) stopped.
         // The work is over: what it held is released before its answer goes
         // out, so that a client's next request finds it free.
-        held.extend(job.reserved.take());
+        held.permits.extend(job.reserved.take());
         let result = if token.timed_out() { Err(timed_out(timeout)) } else { result };
         let encoded = match result {
             Ok(encoded) => encoded,
@@ -429,7 +434,21 @@ struct ChunkWriter {
     handle: tokio::runtime::Handle,
     write_timeout: Duration,
     /// The slots and the memory, held until the last chunk is handed over.
-    held: Vec<OwnedSemaphorePermit>,
+    held: Held,
+}
+
+/// What a request's work holds: its slots and memory, and its place in the
+/// work gauge, let go of together.
+struct Held {
+    permits: Vec<OwnedSemaphorePermit>,
+    counted: Option<AtWork>,
+}
+
+impl Held {
+    fn release(&mut self) {
+        self.permits.clear();
+        self.counted = None;
+    }
 }
 
 impl ChunkWriter {
@@ -456,14 +475,14 @@ impl ChunkWriter {
     fn finish(&mut self) -> std::io::Result<()> {
         if let Some((head, meta)) = self.head.take() {
             let body = std::mem::take(&mut self.buffer);
-            self.held.clear();
+            self.held.release();
             let _ = head.send(Ok(Head::Complete(meta, body)));
             return Ok(());
         }
         if !self.buffer.is_empty() {
             self.flush_chunk()?;
         }
-        self.held.clear();
+        self.held.release();
         self.send(Chunk::Done)
     }
 }
