@@ -138,7 +138,40 @@ mod tests {
     use super::*;
     use crate::elements::parse_tle;
     use crate::light::shadow::sunlit_fraction;
-    use crate::propagate::Model;
+    use crate::propagate::{Model, PropagationError, Sampler, StateVector};
+    use std::cell::RefCell;
+
+    /// The states along a scan that steps forward and bisects within its
+    /// last step: the resonance integrator walks out from the epoch once a
+    /// scan rather than at every call, as `Propagator::at` does.
+    struct Walk<'a> {
+        propagator: &'a Propagator,
+        /// The sampler at the scan's front, and that front's time.
+        ahead: (Sampler<'a>, Instant),
+        /// The sampler before the last step forward, and its time.
+        behind: (Sampler<'a>, Instant),
+    }
+
+    impl<'a> Walk<'a> {
+        fn new(propagator: &'a Propagator) -> Self {
+            let origin = Instant::parse_rfc3339("1957-10-04T00:00:00Z").unwrap();
+            Self { propagator, ahead: (propagator.sampler(), origin), behind: (propagator.sampler(), origin) }
+        }
+
+        fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
+            if time >= self.ahead.1 {
+                self.behind = self.ahead.clone();
+                self.ahead.1 = time;
+                self.ahead.0.at(time)
+            } else if time >= self.behind.1 {
+                self.behind.0.clone().at(time)
+            } else {
+                // A new scan from its start.
+                *self = Self::new(self.propagator);
+                self.at(time)
+            }
+        }
+    }
 
     /// Times where `lit(t)` changes over [0, span], by a 1 s scan and bisection
     /// to 1 ms: the reference the search is held to.
@@ -200,9 +233,10 @@ mod tests {
         let start = Instant::parse_rfc3339(start).unwrap();
         let span = days * 86_400.0;
         let found = eclipses(&set, &propagator, &sun, start, start.checked_add_seconds(span).unwrap()).unwrap();
+        let walk = RefCell::new(Walk::new(&propagator));
         let fraction = |t: f64| {
             let time = start.checked_add_seconds(t).unwrap();
-            sunlit_fraction(&propagator.at(time).unwrap().position_km, &sun(time))
+            sunlit_fraction(&walk.borrow_mut().at(time).unwrap().position_km, &sun(time))
         };
         let offset = |i: Option<Instant>| i.map(|i| i.seconds_since(start));
         let reference: Vec<(f64, bool)> =
@@ -273,9 +307,10 @@ mod tests {
             .par_iter()
             .filter_map(|set| {
                 let propagator = Propagator::new(set, Model::Sgp4).ok()?;
+                let walk = RefCell::new(Walk::new(&propagator));
                 let fraction = |t: f64| -> Option<f64> {
                     let time = start.checked_add_seconds(t).unwrap();
-                    Some(sunlit_fraction(&propagator.at(time).ok()?.position_km, &sun.at(time)))
+                    Some(sunlit_fraction(&walk.borrow_mut().at(time).ok()?.position_km, &sun.at(time)))
                 };
                 // Decayed or failing objects are not what this test is about.
                 fraction(0.0)?;
