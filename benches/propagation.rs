@@ -43,7 +43,7 @@ use satrack::ephemeris::{ephemeris, lighting, point, point_from_state};
 use satrack::frames::{Earth, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::light::sky::SunTrack;
-use satrack::passes::{Lighting, passes, track, track_times};
+use satrack::passes::{Horizon, HorizonMask, Lighting, Refraction, passes, track, track_times};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::{Instant, time_grid};
 
@@ -200,7 +200,18 @@ fn catalog_passes_24h(c: &mut Criterion) {
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
     group.throughput(Throughput::Elements(catalog.len() as u64));
     group.bench_function("porto_alegre_0deg", |b| {
-        b.iter(|| black_box(catalog.passes(&site, start, stop, 0.0).unwrap()))
+        b.iter(|| black_box(catalog.passes(&site, start, stop, &Horizon::flat(0.0)).unwrap()))
+    });
+    // Hills all round (a 360-point mask from 0° to 8°), with radio refraction.
+    let hills: Vec<(f64, f64)> =
+        (0..360).map(|a| (f64::from(a), 4.0 + 4.0 * (3.0 * f64::from(a).to_radians()).sin())).collect();
+    let masked = Horizon {
+        min_elevation_deg: 0.0,
+        mask: Some(HorizonMask::new(&hills).unwrap()),
+        refraction: Refraction::Radio { height_km: 0.01 },
+    };
+    group.bench_function("porto_alegre_masked", |b| {
+        b.iter(|| black_box(catalog.passes(&site, start, stop, &masked).unwrap()))
     });
     group.finish();
 }
@@ -220,14 +231,14 @@ fn catalog_passes_12h(c: &mut Criterion) {
     group.sample_size(10).measurement_time(std::time::Duration::from_secs(15));
     group.throughput(Throughput::Elements(catalog.len() as u64));
     group.bench_function("porto_alegre_night_plain", |b| {
-        b.iter(|| black_box(catalog.passes(&site, start, stop, 0.0).unwrap()))
+        b.iter(|| black_box(catalog.passes(&site, start, stop, &Horizon::flat(0.0)).unwrap()))
     });
     group.bench_function("porto_alegre_night_visible_only", |b| {
         b.iter(|| {
             let sun = SunTrack::new(start, stop);
             let lighting =
                 Lighting { sun: &sun, max_sun_elevation_deg: -6.0, standard_magnitude: None, visible_only: true };
-            black_box(catalog.visible_passes(&site, start, stop, 0.0, &lighting).unwrap())
+            black_box(catalog.visible_passes(&site, start, stop, &Horizon::flat(0.0), &lighting).unwrap())
         })
     });
     group.finish();
@@ -251,7 +262,7 @@ fn catalog_overhead(c: &mut Criterion) {
         b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, None).unwrap()))
     });
     group.bench_function("overhead_above_0deg", |b| {
-        b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(0.0)).unwrap()))
+        b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0))).unwrap()))
     });
     group.finish();
 }
@@ -318,7 +329,7 @@ fn track_14d_1s(c: &mut Criterion) {
     let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let stop = set.epoch.checked_add_seconds(14.0 * 86_400.0).unwrap();
-    let found = passes(&set, &propagator, &site, set.epoch, stop, 0.0).unwrap();
+    let found = passes(&set, &propagator, &site, set.epoch, stop, &Horizon::flat(0.0)).unwrap();
     let times: Vec<Instant> = found.iter().flat_map(|p| track_times(p.aos, p.los, 1.0)).collect();
     let mut group = c.benchmark_group("track_14d_1s");
     group.sample_size(20);

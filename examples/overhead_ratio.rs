@@ -19,6 +19,7 @@ use tower::ServiceExt;
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::parse_catalog;
 use satrack::frames::{Earth, Site};
+use satrack::passes::Horizon;
 use satrack::time::Instant;
 
 const TIME: &str = "2023-07-05T12:00:00Z";
@@ -56,7 +57,8 @@ fn library(tle: &str, rounds: usize) {
     for _ in 0..rounds {
         positions = positions.min(time_of(|| drop(black_box(catalog.positions(time, Earth::Wgs84)))));
         all = all.min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, None)))));
-        above = above.min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(0.0))))));
+        above = above
+            .min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)))))));
     }
     println!(
         "best of {rounds}: positions {:.3} ms, overhead {:.3} ms ({:.3}×), at or above 0° {:.3} ms ({:.3}×)",

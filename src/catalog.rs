@@ -9,7 +9,7 @@ use crate::elements::CatalogEntry;
 use crate::elements::ElementSet;
 use crate::frames::{Earth, EarthRotation, Geodetic, LookAngles, Site};
 use crate::light::shadow::sunlit_fraction;
-use crate::passes::{Lighting, Pass};
+use crate::passes::{Horizon, Lighting, Pass};
 use crate::propagate::{Model, Opsmode, PropagationError, Propagator};
 use crate::time::Instant;
 use crate::work::Work;
@@ -185,16 +185,22 @@ impl<'a> Catalog<'a> {
     /// The work of [`Catalog::visible_passes`] from `start` to `stop`: every
     /// set's search with visibility, and the one Sun track they share.
     pub fn visible_passes_work(&self, start: Instant, stop: Instant) -> Work {
-        self.visible_passes_over_work(1, start, stop)
+        self.visible_passes_over_work(&[(Site::new(Earth::Wgs84, 0.0, 0.0, 0.0), Horizon::flat(0.0))], start, stop)
     }
 
     /// The work of [`Catalog::visible_passes_over`] `stations` from `start` to
-    /// `stop`: every set's search with visibility over each station, and the
-    /// one Sun track they all share.
-    pub fn visible_passes_over_work(&self, stations: usize, start: Instant, stop: Instant) -> Work {
-        let searches: Work =
-            self.ready().map(|m| crate::passes::visible_search_work(m.set, &m.propagator, start, stop)).sum();
-        Work(searches.0.saturating_mul(stations as u64)) + Lighting::sun_work(start, stop)
+    /// `stop`: every set's search with visibility over each station (with its
+    /// horizon: [`Horizon::search_work`]), and the one Sun track they all share.
+    pub fn visible_passes_over_work(&self, stations: &[(Site, Horizon)], start: Instant, stop: Instant) -> Work {
+        let searches: Work = self
+            .ready()
+            .map(|m| {
+                let bare = crate::passes::visible_search_work(m.set, &m.propagator, start, stop);
+                let revolutions = crate::passes::revolutions(m.set, start, stop);
+                stations.iter().map(|(_, horizon)| horizon.search_work(bare, revolutions)).sum::<Work>()
+            })
+            .sum();
+        searches + Lighting::sun_work(start, stop)
     }
 
     /// About how many passes [`Catalog::passes`] from `start` to `stop` can find:
@@ -203,8 +209,7 @@ impl<'a> Catalog<'a> {
     /// splits in two; over the real catalog for a day this is 2.8 times the
     /// passes found (132,810 against 47,057 over Porto Alegre).
     pub fn passes_bound(&self, start: Instant, stop: Instant) -> u64 {
-        let span_min = stop.seconds_since(start).max(0.0) / 60.0;
-        self.ready().map(|m| (span_min / m.set.period_min()).ceil() as u64 + 2).sum()
+        self.ready().map(|m| crate::passes::revolutions(m.set, start, stop)).sum()
     }
 
     /// Every entry's position at `time`, in catalog order, over `earth`; the
@@ -232,7 +237,7 @@ impl<'a> Catalog<'a> {
 
     /// Every entry as `site` sees it at `time` (N2YO's "above"): its position
     /// over `earth`, look angles and sunlit fraction, with the Sun computed once
-    /// for all of them. With `min_elevation_deg`, only the sets at or above it
+    /// for all of them. With a `horizon`, only the sets at or above its threshold
     /// are kept, and the others cost no more than their propagation. The
     /// sightings come highest first, ties by index; the sets that fail are
     /// listed and the rest are still answered.
@@ -243,7 +248,7 @@ impl<'a> Catalog<'a> {
     /// # Example
     /// ```
     /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
-    /// use satrack::time::Instant;
+    /// use satrack::{passes::Horizon, time::Instant};
     /// let entries = parse_catalog("ISS (ZARYA)\n\
     ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
     ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
@@ -252,7 +257,7 @@ impl<'a> Catalog<'a> {
     /// let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z")?;
     /// let all = catalog.overhead(time, Earth::Wgs84, &site, None)?;
     /// assert_eq!(all.len(), 1);
-    /// let above = catalog.overhead(time, Earth::Wgs84, &site, Some(0.0))?;
+    /// let above = catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)))?;
     /// assert_eq!(above.len(), usize::from(all.get(0).unwrap().look.elevation_deg >= 0.0));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -261,7 +266,7 @@ impl<'a> Catalog<'a> {
         time: Instant,
         earth: Earth,
         site: &Site,
-        min_elevation_deg: Option<f64>,
+        horizon: Option<&Horizon>,
     ) -> Result<Overhead, PropagationError> {
         let gmst = time.gmst_rad();
         let rotation = EarthRotation::new(gmst);
@@ -270,7 +275,9 @@ impl<'a> Catalog<'a> {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             let (r, v) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);
             let look = site.look_angles(&r, &v);
-            if min_elevation_deg.is_some_and(|mask| look.elevation_deg < mask) {
+            if horizon
+                .is_some_and(|h| h.refraction.apparent_deg(look.elevation_deg) < h.threshold_deg(look.azimuth_deg))
+            {
                 return Ok(None);
             }
             Ok(Some(CatalogSighting {
@@ -296,7 +303,7 @@ impl<'a> Catalog<'a> {
     }
 
     /// Every entry's passes over `site` between `start` and `stop` at or above
-    /// `min_elevation_deg`, in catalog order; the sets that fail (parse or
+    /// the `horizon`'s threshold, in catalog order; the sets that fail (parse or
     /// propagation, e.g. a decay inside the window) come back as failures and
     /// the rest are still answered.
     ///
@@ -306,6 +313,7 @@ impl<'a> Catalog<'a> {
     /// # Example
     /// ```
     /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
+    /// use satrack::passes::Horizon;
     /// let entries = parse_catalog("ISS (ZARYA)\n\
     ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
     ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
@@ -313,7 +321,7 @@ impl<'a> Catalog<'a> {
     /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     /// let start = entries[0].result.as_ref().unwrap().epoch;
     /// let stop = start.checked_add_seconds(86_400.0).unwrap();
-    /// let found = catalog.passes(&site, start, stop, 10.0)?;
+    /// let found = catalog.passes(&site, start, stop, &Horizon::flat(10.0))?;
     /// assert!(!found[0].as_ref().unwrap().passes.is_empty());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -322,9 +330,9 @@ impl<'a> Catalog<'a> {
         site: &Site,
         start: Instant,
         stop: Instant,
-        min_elevation_deg: f64,
+        horizon: &Horizon,
     ) -> Result<Vec<Result<CatalogPasses, CatalogFailure>>, PropagationError> {
-        Ok(self.search(&[(*site, min_elevation_deg)], start, stop, None)?.into_iter().next().unwrap_or_default())
+        Ok(self.search(&[(*site, horizon.clone())], start, stop, None)?.into_iter().next().unwrap_or_default())
     }
 
     /// As [`Catalog::passes`], each pass with its visibility under `lighting`
@@ -338,10 +346,10 @@ impl<'a> Catalog<'a> {
         site: &Site,
         start: Instant,
         stop: Instant,
-        min_elevation_deg: f64,
+        horizon: &Horizon,
         lighting: &Lighting<'_>,
     ) -> Result<Vec<Result<CatalogPasses, CatalogFailure>>, PropagationError> {
-        self.visible_passes_over(&[(*site, min_elevation_deg)], start, stop, lighting)
+        self.visible_passes_over(&[(*site, horizon.clone())], start, stop, lighting)
             .map(|found| found.into_iter().next().unwrap_or_default())
     }
 
@@ -355,7 +363,7 @@ impl<'a> Catalog<'a> {
     /// [`PropagationError::Cancelled`] when the catalog's token was raised.
     pub fn visible_passes_over(
         &self,
-        stations: &[(Site, f64)],
+        stations: &[(Site, Horizon)],
         start: Instant,
         stop: Instant,
         lighting: &Lighting<'_>,
@@ -366,19 +374,19 @@ impl<'a> Catalog<'a> {
     /// The search over every station, transposed to one list per station.
     fn search(
         &self,
-        stations: &[(Site, f64)],
+        stations: &[(Site, Horizon)],
         start: Instant,
         stop: Instant,
         lighting: Option<&Lighting<'_>>,
     ) -> Result<Vec<Vec<Result<CatalogPasses, CatalogFailure>>>, PropagationError> {
         let found = self.each(|member| {
             let (set, propagator) = (member.set, &member.propagator);
-            let over = |(site, min_elevation_deg): &(Site, f64)| {
+            let over = |(site, horizon): &(Site, Horizon)| {
                 let found = match lighting {
                     Some(lighting) => {
-                        crate::passes::visible_passes(set, propagator, site, start, stop, *min_elevation_deg, lighting)
+                        crate::passes::visible_passes(set, propagator, site, start, stop, horizon, lighting)
                     }
-                    None => crate::passes::passes(set, propagator, site, start, stop, *min_elevation_deg),
+                    None => crate::passes::passes(set, propagator, site, start, stop, horizon),
                 }
                 .map_err(|e| member.failure(&e))?;
                 Ok(CatalogPasses {

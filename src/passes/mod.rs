@@ -1,6 +1,8 @@
 //! Passes over a ground station: AOS, TCA and LOS by root finding on elevation.
 //!
-//! The elevation e(t) above the mask is sampled on a grid whose step comes from
+//! The elevation e(t) above the threshold (the station's [`Horizon`]: its
+//! least elevation, its mask at the satellite's azimuth, and the refraction of
+//! the elevation compared with them) is sampled on a grid whose step comes from
 //! the orbit's geometry: two degrees of mean anomaly, divided by the ratio of
 //! the angular rate at perigee to the mean rate, (1 + e)² / (1 − e²)^{3/2}, so
 //! that even a Molniya's perigee passage is sampled every two degrees of true
@@ -25,9 +27,14 @@ use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 use crate::work::Work;
 
+mod horizon;
 mod track;
 mod visibility;
 use crate::search::{bracketed_root, brent_maximum, search_step_s};
+pub use horizon::{
+    Horizon, HorizonMask, LOWEST_REFRACTED_DEG, MASK_ELEVATION_RANGE_DEG, MAX_MASK_POINTS, MaskError, Refraction,
+    VERTEX_EVALUATIONS,
+};
 pub use track::{
     MIN_TRACK_STEP_S, TRACK_REFINEMENT_EVALUATIONS, Track, TrackSample, track, track_sample_count, track_times,
     track_work,
@@ -38,17 +45,20 @@ pub use visibility::{Lighting, Visibility, VisibilityType, VisibleWindow, visibl
 const ROOT_TOLERANCE_S: f64 = 1e-4;
 /// TCA is refined to this many seconds.
 const MAXIMUM_TOLERANCE_S: f64 = 1e-3;
+/// Mask points this far below the satellite's elevation at both ends of a
+/// step, degrees, cannot hide it within the step, and are not sampled.
+const MASK_NEAR_DEG: f64 = 2.0;
 
 /// One pass of a satellite over a site.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pass {
-    /// Acquisition of signal: the elevation rises through the mask (or the window start).
+    /// Acquisition of signal: the elevation rises through the threshold (or the window start).
     pub aos: Instant,
     /// The time of greatest elevation.
     pub tca: Instant,
-    /// Loss of signal: the elevation falls through the mask (or the window end).
+    /// Loss of signal: the elevation falls through the threshold (or the window end).
     pub los: Instant,
-    /// The greatest elevation, degrees.
+    /// The greatest elevation, degrees (apparent, with refraction).
     pub max_elevation_deg: f64,
     /// Azimuth at AOS, degrees.
     pub aos_azimuth_deg: f64,
@@ -62,6 +72,24 @@ pub struct Pass {
     pub los_at_window_end: bool,
     /// How it can be seen by eye: found by [`visible_passes`], `None` from [`passes`].
     pub visibility: Option<Visibility>,
+}
+
+/// Which passes to keep: those whose highest elevation reaches
+/// `min_max_elevation_deg`, and that last at least `min_duration_s`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PassFilter {
+    /// The least greatest elevation, degrees.
+    pub min_max_elevation_deg: Option<f64>,
+    /// The least LOS − AOS, seconds.
+    pub min_duration_s: Option<f64>,
+}
+
+impl PassFilter {
+    /// Whether `pass` is kept.
+    pub fn keeps(&self, pass: &Pass) -> bool {
+        self.min_max_elevation_deg.is_none_or(|least| pass.max_elevation_deg >= least)
+            && self.min_duration_s.is_none_or(|least| pass.los.seconds_since(pass.aos) >= least)
+    }
 }
 
 /// How long a satellite far from a site stays out of its view: it can only be
@@ -151,11 +179,21 @@ pub fn search_work(set: &ElementSet, propagator: &Propagator, start: Instant, st
     propagator.sampling_work(grid + grid / 4, start, stop)
 }
 
+/// The revolutions of the satellite from `start` to `stop`, rounded up, and
+/// two more: a station sees it at most once a revolution, but for the passes
+/// a Molniya's slow apogee splits in two.
+pub fn revolutions(set: &ElementSet, start: Instant, stop: Instant) -> u64 {
+    let span_min = stop.seconds_since(start).max(0.0) / 60.0;
+    (span_min / set.period_min()).ceil() as u64 + 2
+}
+
 /// What a site sees of the satellite at one time.
 #[derive(Debug, Clone, Copy)]
 struct Look {
-    /// Elevation above the mask, degrees.
+    /// Elevation above the threshold, degrees.
     above_deg: f64,
+    /// The elevation (apparent, with refraction), degrees.
+    elevation_deg: f64,
     /// East and north components of the line of sight, km (for the azimuth).
     east_north_km: (f64, f64),
     /// Cosine of the angle at the Earth's centre between the satellite and the site.
@@ -174,7 +212,9 @@ impl Look {
 struct Elevation<'a> {
     site: &'a Site,
     site_radius_km: f64,
-    mask_deg: f64,
+    horizon: &'a Horizon,
+    /// The threshold when it is the same all round.
+    flat_threshold_deg: Option<f64>,
     start: Instant,
 }
 
@@ -192,32 +232,56 @@ impl Elevation<'_> {
         // As in `Site::look_angles`, without the azimuth (most looks never report
         // it) and the range rate.
         let rho = self.site.east_north_up(&(r - self.site.position_km));
+        let geometric_deg = libm::atan2(rho.z, (rho.x * rho.x + rho.y * rho.y).sqrt()).to_degrees();
+        let elevation_deg = self.horizon.refraction.apparent_deg(geometric_deg);
+        let threshold_deg = match self.flat_threshold_deg {
+            Some(threshold) => threshold,
+            None => self.horizon.threshold_deg(azimuth_deg(rho.x, rho.y)),
+        };
         Ok(Look {
-            above_deg: libm::atan2(rho.z, (rho.x * rho.x + rho.y * rho.y).sqrt()).to_degrees() - self.mask_deg,
+            above_deg: elevation_deg - threshold_deg,
+            elevation_deg,
             east_north_km: (rho.x, rho.y),
             cos_central: r.dot(&self.site.position_km) / (r.norm() * self.site_radius_km),
             teme_km: state.position_km,
         })
     }
 
-    /// The time in [a, b] where the elevation crosses the mask, given the
+    /// The time in [a, b] where the elevation crosses the threshold, given the
     /// elevations above it at both ends (of opposite signs).
     fn crossing(&self, sampler: &Sampler<'_>, a: (f64, f64), b: (f64, f64)) -> Result<f64, PropagationError> {
         let mut sampler = sampler.clone();
         bracketed_root(|t| Ok(self.look(&mut sampler, t)?.above_deg), a, b, ROOT_TOLERANCE_S)
     }
 
-    /// The peak (`maximum`) or dip of the elevation in [a, b]: its time and look.
+    /// The peak (`maximum`) or dip of the elevation above the threshold in
+    /// [a, b]: its time and look.
     fn extremum(&self, sampler: &Sampler<'_>, a: f64, b: f64, maximum: bool) -> Result<(f64, Look), PropagationError> {
-        let mut sampler = sampler.clone();
         let sign = if maximum { 1.0 } else { -1.0 };
-        let (t, _) = brent_maximum(|t| Ok(sign * self.look(&mut sampler, t)?.above_deg), a, b, MAXIMUM_TOLERANCE_S)?;
+        self.extremum_of(sampler, a, b, |look| sign * look.above_deg)
+    }
+
+    /// The peak of the elevation itself in [a, b]: its time and look.
+    fn peak(&self, sampler: &Sampler<'_>, a: f64, b: f64) -> Result<(f64, Look), PropagationError> {
+        self.extremum_of(sampler, a, b, |look| look.elevation_deg)
+    }
+
+    fn extremum_of(
+        &self,
+        sampler: &Sampler<'_>,
+        a: f64,
+        b: f64,
+        key: impl Fn(&Look) -> f64,
+    ) -> Result<(f64, Look), PropagationError> {
+        let mut sampler = sampler.clone();
+        let (t, _) = brent_maximum(|t| Ok(key(&self.look(&mut sampler, t)?)), a, b, MAXIMUM_TOLERANCE_S)?;
         Ok((t, self.look(&mut sampler, t)?))
     }
 }
 
-/// The passes of the satellite over `site` between `start` and `stop` with the
-/// elevation at or above `min_elevation_deg`.
+/// The passes of the satellite over `site` between `start` and `stop`: the
+/// intervals in which its elevation is at or above the `horizon`'s threshold
+/// at its azimuth.
 ///
 /// # Errors
 /// A [`PropagationError`] met while sampling (e.g. the satellite decays).
@@ -227,9 +291,9 @@ pub fn passes(
     site: &Site,
     start: Instant,
     stop: Instant,
-    min_elevation_deg: f64,
+    horizon: &Horizon,
 ) -> Result<Vec<Pass>, PropagationError> {
-    search(set, propagator, site, start, stop, min_elevation_deg, None)
+    search(set, propagator, site, start, stop, horizon, None)
 }
 
 fn search(
@@ -238,12 +302,18 @@ fn search(
     site: &Site,
     start: Instant,
     stop: Instant,
-    min_elevation_deg: f64,
+    horizon: &Horizon,
     lighting: Option<&Lighting<'_>>,
 ) -> Result<Vec<Pass>, PropagationError> {
-    let elevation = Elevation { site, site_radius_km: site.position_km.norm(), mask_deg: min_elevation_deg, start };
-    let (near, out_of_view) = NearEnd::walk_out(propagator, site, start, stop, min_elevation_deg)?;
-    let search = Search::sample(set, propagator, elevation, stop.seconds_since(start).max(0.0), near, &out_of_view)?;
+    let flat_threshold_deg = (!horizon.varies_with_azimuth()).then_some(horizon.min_elevation_deg);
+    let elevation = Elevation { site, site_radius_km: site.position_km.norm(), horizon, flat_threshold_deg, start };
+    let lowest = horizon.lowest_geometric_deg();
+    let (near, out_of_view) = NearEnd::walk_out(propagator, site, start, stop, lowest)?;
+    let mut search =
+        Search::sample(set, propagator, elevation, stop.seconds_since(start).max(0.0), near, &out_of_view)?;
+    if flat_threshold_deg.is_none() {
+        search.sample_mask_vertices()?;
+    }
     let crossings = search.crossings()?;
     let mut found = Vec::new();
     for interval in search.intervals(crossings) {
@@ -392,6 +462,87 @@ impl<'a> Search<'a> {
         Ok(states)
     }
 
+    /// Adds to the grid, between two samples from which the satellite may be
+    /// near the mask, a sample where its azimuth crosses each of the mask's
+    /// points that stands within [`MASK_NEAR_DEG`] of its elevation there.
+    /// Between two samples the threshold is then linear in azimuth, so the
+    /// elevation above it is smooth, and the search treats its turns as it
+    /// treats a bare horizon's: a hill that hides the satellite for less than
+    /// a step is not stepped over.
+    fn sample_mask_vertices(&mut self) -> Result<(), PropagationError> {
+        let Some(mask) = self.elevation.horizon.mask.as_ref() else { return Ok(()) };
+        let lowest = self.elevation.horizon.lowest_threshold_deg();
+        let n = self.grid.len();
+        let mut added: Vec<(usize, f64, Look)> = Vec::new();
+        for i in 0..n.saturating_sub(1) {
+            let (Some(a), Some(b)) = (self.looks[i], self.looks[i + 1]) else { continue };
+            if a.elevation_deg.max(b.elevation_deg) < lowest - MASK_NEAR_DEG {
+                continue;
+            }
+            let (az0, az1) = (a.azimuth_deg(), b.azimuth_deg());
+            let sweep = (az1 - az0 + 540.0).rem_euclid(360.0) - 180.0;
+            let low = a.elevation_deg.min(b.elevation_deg) - MASK_NEAR_DEG;
+            let (t0, t1) = (self.grid[i], self.grid[i + 1]);
+            let state = self.state_between(i, i + 1).clone();
+            let mut here = Vec::new();
+            for &(vertex, height) in mask.points() {
+                let into =
+                    if sweep >= 0.0 { (vertex - az0).rem_euclid(360.0) } else { (az0 - vertex).rem_euclid(360.0) };
+                if height < low || into <= 0.0 || into >= sweep.abs() {
+                    continue;
+                }
+                // The azimuth's signed distance past the vertex, continuous
+                // over a step that sweeps less than half a turn.
+                let past =
+                    |look: &Look| ((look.azimuth_deg() - vertex + 540.0).rem_euclid(360.0) - 180.0) * sweep.signum();
+                let mut sampler = state.clone();
+                let t = bracketed_root(
+                    |t| Ok(past(&self.elevation.look(&mut sampler, t)?)),
+                    (t0, past(&a)),
+                    (t1, past(&b)),
+                    MAXIMUM_TOLERANCE_S,
+                )?;
+                if t > t0 && t < t1 {
+                    here.push((i, t, self.elevation.look(&mut state.clone(), t)?));
+                }
+            }
+            here.sort_by(|x, y| x.1.total_cmp(&y.1));
+            here.dedup_by(|x, y| x.1 == y.1);
+            added.extend(here);
+        }
+        if added.is_empty() {
+            return Ok(());
+        }
+        let stateful = !self.states.is_empty();
+        let mut grid = Vec::with_capacity(n + added.len());
+        let mut looks = Vec::with_capacity(n + added.len());
+        let mut states = Vec::with_capacity(if stateful { n + added.len() } else { 0 });
+        let mut split = self.split;
+        let mut next = added.into_iter().peekable();
+        for i in 0..n {
+            grid.push(self.grid[i]);
+            looks.push(self.looks[i]);
+            if stateful {
+                states.push(self.states[i].clone());
+            }
+            while let Some(&(_, t, look)) = next.peek().filter(|x| x.0 == i) {
+                // Before the epoch, or in the step across it (whose state is
+                // a fresh one, good on both sides).
+                if i < self.split {
+                    split += 1;
+                }
+                grid.push(t);
+                looks.push(Some(look));
+                if stateful {
+                    states.push(self.state_between(i, i + 1).clone());
+                }
+                next.next();
+            }
+        }
+        (self.grid, self.looks, self.states, self.split) = (grid, looks, states, split);
+        Ok(())
+    }
+
     /// The state valid throughout [grid[i], grid[j]] (i ≤ j): the one taken at
     /// the end nearer the epoch, or a fresh one when the interval straddles it.
     fn state_between(&self, i: usize, j: usize) -> &Sampler<'a> {
@@ -502,25 +653,27 @@ impl<'a> Search<'a> {
         let inside = self.grid.partition_point(|&g| g < aos)..self.grid.partition_point(|&g| g <= los);
         let best = inside
             .filter_map(|i| self.looks[i].map(|look| (i, look)))
-            .max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg));
+            .max_by(|a, b| a.1.elevation_deg.total_cmp(&b.1.elevation_deg));
         if let Some((i, here)) = best {
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
             let (a, b) = (self.grid[lo].max(aos), self.grid[hi].min(los));
             if b > a {
-                candidates.push(self.elevation.extremum(self.state_between(lo, hi), a, b, true)?);
+                candidates.push(self.elevation.peak(self.state_between(lo, hi), a, b)?);
             }
             candidates.push((self.grid[i], here));
         } else if los > aos {
             let lo = self.grid.partition_point(|&g| g <= aos).saturating_sub(1);
-            candidates.push(self.elevation.extremum(self.state_between(lo, (lo + 1).min(last)), aos, los, true)?);
+            candidates.push(self.elevation.peak(self.state_between(lo, (lo + 1).min(last)), aos, los)?);
         }
-        let (tca, peak) =
-            candidates.into_iter().max_by(|a, b| a.1.above_deg.total_cmp(&b.1.above_deg)).unwrap_or((aos, aos_look));
+        let (tca, peak) = candidates
+            .into_iter()
+            .max_by(|a, b| a.1.elevation_deg.total_cmp(&b.1.elevation_deg))
+            .unwrap_or((aos, aos_look));
         let pass = Pass {
             aos: self.elevation.time(aos),
             tca: self.elevation.time(tca),
             los: self.elevation.time(los),
-            max_elevation_deg: peak.above_deg + self.elevation.mask_deg,
+            max_elevation_deg: peak.elevation_deg,
             aos_azimuth_deg: aos_look.azimuth_deg(),
             tca_azimuth_deg: peak.azimuth_deg(),
             los_azimuth_deg: los_look.azimuth_deg(),
@@ -535,6 +688,173 @@ impl<'a> Search<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                       2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
+    /// The mask at `azimuth`, written again here: linear between the points
+    /// on either side, through north.
+    fn mask_at(points: &[(f64, f64)], azimuth: f64) -> f64 {
+        let mut sorted = points.to_vec();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let n = sorted.len();
+        for k in 0..n {
+            let (a, b) = (sorted[k], sorted[(k + 1) % n]);
+            let span = (b.0 - a.0).rem_euclid(360.0);
+            let into = (azimuth - a.0).rem_euclid(360.0);
+            if into < span || n == 1 {
+                return a.1 + (b.1 - a.1) * into / span;
+            }
+        }
+        unreachable!()
+    }
+
+    /// The passes of a 1 s scan of the apparent elevation less the
+    /// threshold, each change of sign bisected to 1e-5 s: (AOS, LOS) in
+    /// seconds from `start`, for passes that start and end inside the window.
+    fn scanned(
+        propagator: &Propagator,
+        site: &Site,
+        start: Instant,
+        span_s: f64,
+        horizon: &Horizon,
+    ) -> Vec<(f64, f64)> {
+        let points: Vec<(f64, f64)> = horizon.mask.as_ref().map(|m| m.points().to_vec()).unwrap_or_default();
+        let margin = |t: f64| {
+            let time = start.checked_add_seconds(t).unwrap();
+            let state = propagator.at(time).unwrap();
+            let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+            let look = site.look_angles(&r, &v);
+            let mask = if points.is_empty() { f64::NEG_INFINITY } else { mask_at(&points, look.azimuth_deg) };
+            horizon.refraction.apparent_deg(look.elevation_deg) - horizon.min_elevation_deg.max(mask)
+        };
+        let mut crossings = Vec::new();
+        let mut previous = margin(0.0) >= 0.0;
+        for k in 1..=span_s as usize {
+            let t = k as f64;
+            let now = margin(t) >= 0.0;
+            if now != previous {
+                let (mut a, mut b) = (t - 1.0, t);
+                while b - a > 1e-5 {
+                    let m = 0.5 * (a + b);
+                    if (margin(m) >= 0.0) == previous { a = m } else { b = m }
+                }
+                crossings.push((0.5 * (a + b), now));
+                previous = now;
+            }
+        }
+        let first_rise = crossings.iter().position(|c| c.1).unwrap_or(crossings.len());
+        crossings[first_rise..].chunks(2).filter(|pair| pair.len() == 2).map(|pair| (pair[0].0, pair[1].0)).collect()
+    }
+
+    /// The search's passes against [`scanned`]'s: the same ones, AOS and LOS
+    /// within 10 ms.
+    fn matches_the_scan(horizon: &Horizon, days: f64) -> Vec<Pass> {
+        let set = crate::elements::parse_tle(ISS, true).unwrap();
+        let propagator = Propagator::new(&set, crate::propagate::Model::Sgp4).unwrap();
+        let site = Site::new(crate::frames::Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let start = set.epoch;
+        let stop = start.checked_add_seconds(days * 86_400.0).unwrap();
+        let found = passes(&set, &propagator, &site, start, stop, horizon).unwrap();
+        let inside: Vec<&Pass> = found.iter().filter(|p| !p.aos_at_window_start && !p.los_at_window_end).collect();
+        let theirs = scanned(&propagator, &site, start, days * 86_400.0, horizon);
+        assert_eq!(
+            inside.len(),
+            theirs.len(),
+            "{:?} against {theirs:?}",
+            inside.iter().map(|p| p.aos).collect::<Vec<_>>()
+        );
+        for (pass, (aos, los)) in inside.iter().zip(&theirs) {
+            let (ours_aos, ours_los) = (pass.aos.seconds_since(start), pass.los.seconds_since(start));
+            assert!((ours_aos - aos).abs() < 0.01, "AOS {ours_aos} against {aos}");
+            assert!((ours_los - los).abs() < 0.01, "LOS {ours_los} against {los}");
+        }
+        found
+    }
+
+    #[test]
+    fn masked_passes_match_a_scan_and_a_hill_splits_a_pass() {
+        let bare = matches_the_scan(&Horizon::flat(5.0), 2.0);
+        // A hill in front of a pass's culmination, higher than it: the pass
+        // whose highest elevation is nearest 40°.
+        let highest = bare
+            .iter()
+            .filter(|p| !p.aos_at_window_start && !p.los_at_window_end)
+            .min_by(|a, b| (a.max_elevation_deg - 40.0).abs().total_cmp(&(b.max_elevation_deg - 40.0).abs()))
+            .unwrap();
+        let hill = highest.tca_azimuth_deg;
+        let mut points: Vec<(f64, f64)> = (0..36)
+            .map(|k| f64::from(k) * 10.0 + 5.0)
+            .filter(|a| (a - hill).rem_euclid(360.0).min((hill - a).rem_euclid(360.0)) > 8.0)
+            .map(|a| (a, 3.0 + 4.0 * (3.0 * a.to_radians()).sin()))
+            .collect();
+        points.extend([
+            ((hill - 6.0).rem_euclid(360.0), 2.0),
+            (hill, highest.max_elevation_deg + 10.0),
+            ((hill + 6.0).rem_euclid(360.0), 2.0),
+        ]);
+        let mask = HorizonMask::new(&points).unwrap();
+        let horizon = Horizon { min_elevation_deg: 5.0, mask: Some(mask), refraction: Refraction::None };
+        let masked = matches_the_scan(&horizon, 2.0);
+        // The highest pass is now two, one on either side of the hill.
+        let within = |p: &&Pass| p.aos >= highest.aos && p.los <= highest.los;
+        let split: Vec<&Pass> = masked.iter().filter(within).collect();
+        assert_eq!(split.len(), 2, "{split:?}");
+        assert!(split[0].los < highest.tca && split[1].aos > highest.tca);
+        // The mask only ever takes time away.
+        for pass in &masked {
+            assert!(bare.iter().any(|b| b.aos <= pass.aos && pass.los <= b.los), "{pass:?}");
+            assert!(pass.max_elevation_deg >= 5.0);
+        }
+        // With refraction, the same against the same scan.
+        let refracted =
+            Horizon { refraction: Refraction::Optical { pressure_hpa: 1010.0, temperature_c: 10.0 }, ..horizon };
+        matches_the_scan(&refracted, 2.0);
+    }
+
+    /// With refraction a pass starts earlier and ends later, where the
+    /// geometric elevation plus the formula's bending there is the threshold.
+    #[test]
+    fn refraction_moves_aos_earlier_by_what_the_formula_says() {
+        let set = crate::elements::parse_tle(ISS, true).unwrap();
+        let propagator = Propagator::new(&set, crate::propagate::Model::Sgp4).unwrap();
+        let site = Site::new(crate::frames::Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let (start, stop) = (set.epoch, set.epoch.checked_add_seconds(86_400.0).unwrap());
+        let geometric = |time: Instant| {
+            let state = propagator.at(time).unwrap();
+            let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+            site.look_angles(&r, &v).elevation_deg
+        };
+        for (threshold, refraction) in [
+            (0.0, Refraction::Optical { pressure_hpa: 1010.0, temperature_c: 10.0 }),
+            (3.0, Refraction::Optical { pressure_hpa: 900.0, temperature_c: -20.0 }),
+            (0.0, Refraction::Radio { height_km: 0.01 }),
+        ] {
+            let plain = passes(&set, &propagator, &site, start, stop, &Horizon::flat(threshold)).unwrap();
+            let bent = Horizon { refraction, ..Horizon::flat(threshold) };
+            let found = passes(&set, &propagator, &site, start, stop, &bent).unwrap();
+            // Refraction may add grazing passes; every plain one is inside one of them.
+            assert!(found.len() >= plain.len());
+            for p in plain.iter().filter(|p| !p.aos_at_window_start && !p.los_at_window_end) {
+                let r = found.iter().find(|r| r.aos <= p.tca && p.tca <= r.los).unwrap();
+                assert!(r.aos < p.aos && r.los > p.los, "{refraction:?}: {r:?} against {p:?}");
+                for (time, at) in [(r.aos, "AOS"), (r.los, "LOS")] {
+                    let h = geometric(time);
+                    // Within the 0.1 ms the root is found to, at ISS's rates.
+                    assert!((refraction.apparent_deg(h) - threshold).abs() < 1e-4, "{at}: {h}° + R ≠ {threshold}°");
+                }
+                // Earlier by about the bending at the threshold over the rate of climb.
+                let bending = refraction.apparent_deg(geometric(r.aos)) - geometric(r.aos);
+                let rate = (geometric(p.aos.checked_add_seconds(0.5).unwrap())
+                    - geometric(p.aos.checked_add_seconds(-0.5).unwrap()))
+                    / 1.0;
+                let predicted = bending / rate;
+                let earlier = p.aos.seconds_since(r.aos);
+                assert!((earlier - predicted).abs() < 0.05 * predicted, "{earlier} s earlier, predicted {predicted}");
+                assert!(p.max_elevation_deg < r.max_elevation_deg);
+            }
+        }
+    }
 
     /// The out-of-view bound's premise, on the real catalog: within a window, the
     /// distance and the angular rate stay under the margins put on the

@@ -109,13 +109,13 @@ fn sample(sampler: &mut Sampler<'_>, site: &Site, time: Instant) -> Result<(Look
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, frames::{Earth, Site}, propagate::{Model, Propagator}};
-/// use satrack::passes::{passes, track};
+/// use satrack::passes::{Horizon, passes, track};
 /// let set = parse_tle("1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
 ///                      2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
 /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
 /// let stop = set.epoch.checked_add_seconds(86_400.0).unwrap();
-/// let pass = &passes(&set, &propagator, &site, set.epoch, stop, 10.0)?[0];
+/// let pass = &passes(&set, &propagator, &site, set.epoch, stop, &Horizon::flat(10.0))?[0];
 /// let table = track(&propagator, &site, pass.aos, pass.tca, pass.los, 10.0)?;
 /// assert_eq!((table.samples[0].time, table.samples.last().unwrap().time), (pass.aos, pass.los));
 /// assert!(table.max_azimuth_rate_deg_s > 0.0);
@@ -255,7 +255,9 @@ mod tests {
         for (lat, lon) in [(-30.0346, -51.2177), (-27.9, -40.9)] {
             let site = Site::new(Earth::Wgs84, lat, lon, 10.0);
             let stop = set.epoch.checked_add_seconds(3.0 * 86_400.0).unwrap();
-            let found = super::super::passes(&set, &propagator, &site, set.epoch, stop, 0.0).unwrap();
+            let found =
+                super::super::passes(&set, &propagator, &site, set.epoch, stop, &super::super::Horizon::flat(0.0))
+                    .unwrap();
             assert!(found.len() > 10);
             for pass in &found {
                 highest = highest.max(pass.max_elevation_deg);

@@ -21,7 +21,7 @@
 //! A pass whose Sun margin stays negative throughout is daylight and, when only
 //! visible passes are asked for, is dropped before any shadow work.
 
-use super::{Look, Pass, PassEnds, Search};
+use super::{Horizon, Look, Pass, PassEnds, Search};
 use crate::elements::ElementSet;
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
 use crate::light::magnitude::{magnitude, phase_angle_deg};
@@ -134,7 +134,7 @@ pub struct VisibleWindow {
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, frames::{Earth, Site}, propagate::{Model, Propagator}, time::Instant};
-/// use satrack::{light::sky::SunTrack, passes::{Lighting, visible_passes}};
+/// use satrack::{light::sky::SunTrack, passes::{Horizon, Lighting, visible_passes}};
 /// let set = parse_tle("1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
 ///                      2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
@@ -143,7 +143,7 @@ pub struct VisibleWindow {
 /// let stop = start.checked_add_seconds(86_400.0).unwrap();
 /// let sun = SunTrack::new(start, stop);
 /// let lighting = Lighting { sun: &sun, max_sun_elevation_deg: -6.0, standard_magnitude: Some(-1.8), visible_only: true };
-/// let found = visible_passes(&set, &propagator, &site, start, stop, 10.0, &lighting)?;
+/// let found = visible_passes(&set, &propagator, &site, start, stop, &Horizon::flat(10.0), &lighting)?;
 /// assert!(found.iter().all(|p| !p.visibility.as_ref().unwrap().windows.is_empty()));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -153,10 +153,10 @@ pub fn visible_passes(
     site: &Site,
     start: Instant,
     stop: Instant,
-    min_elevation_deg: f64,
+    horizon: &Horizon,
     lighting: &Lighting<'_>,
 ) -> Result<Vec<Pass>, PropagationError> {
-    super::search(set, propagator, site, start, stop, min_elevation_deg, Some(lighting))
+    super::search(set, propagator, site, start, stop, horizon, Some(lighting))
 }
 
 /// The work of [`visible_passes`] from `start` to `stop`: that of the search
@@ -364,7 +364,7 @@ impl Search<'_> {
         let highest = if (start..=end).contains(&tca.0) {
             tca
         } else {
-            self.best_in(nodes, (start, end), ends, |_, look| look.above_deg)?
+            self.best_in(nodes, (start, end), ends, |_, look| look.elevation_deg)?
         };
         let brightest_magnitude = match lighting.standard_magnitude {
             Some(standard) => {
@@ -378,15 +378,14 @@ impl Search<'_> {
             }
             None => None,
         };
-        let mask = self.elevation.mask_deg;
         let [(_, first), (_, last)] = ends;
         Ok(VisibleWindow {
             start: self.elevation.time(start),
             highest: self.elevation.time(highest.0),
             end: self.elevation.time(end),
-            start_elevation_deg: first.above_deg + mask,
-            highest_elevation_deg: highest.1.above_deg + mask,
-            end_elevation_deg: last.above_deg + mask,
+            start_elevation_deg: first.elevation_deg,
+            highest_elevation_deg: highest.1.elevation_deg,
+            end_elevation_deg: last.elevation_deg,
             start_azimuth_deg: first.azimuth_deg(),
             highest_azimuth_deg: highest.1.azimuth_deg(),
             end_azimuth_deg: last.azimuth_deg(),

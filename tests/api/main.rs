@@ -12,6 +12,7 @@ mod elements;
 mod formats;
 mod formats_kml;
 mod geometry;
+mod horizon;
 mod hostile;
 mod land;
 mod lighting;

@@ -7,7 +7,7 @@ use serde_json::{Value, json};
 use satrack::elements::{ElementSet, parse_tle};
 use satrack::ephemeris::ephemeris;
 use satrack::frames::{Earth, Site};
-use satrack::passes::passes;
+use satrack::passes::{Horizon, passes};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::{Instant, time_grid};
 
@@ -107,7 +107,7 @@ fn multi_peaked_molniya_passes_have_their_highest_peak_as_tca() {
     let stop = start.checked_add_seconds(86_400.0).unwrap();
     for lon in [-150.0, -120.0, -90.0, -60.0] {
         let site = Site::new(Earth::Wgs84, 0.0, lon, 0.0);
-        let found = passes(&set, &propagator, &site, start, stop, 5.0).unwrap();
+        let found = passes(&set, &propagator, &site, start, stop, &Horizon::flat(5.0)).unwrap();
         let times = time_grid(start, stop, 1.0, 100_000).unwrap();
         let scan = ephemeris(&propagator, &times, Earth::Wgs84, Some(&site)).unwrap();
         let above: Vec<bool> = scan.iter().map(|p| p.look.unwrap().elevation_deg >= 5.0).collect();
@@ -151,7 +151,7 @@ fn assert_no_pass_lost(set: &ElementSet, site: &Site, start: Instant, days: f64,
     let Ok(scan) = ephemeris(&propagator, &times, Earth::Wgs84, Some(site)) else {
         return false;
     };
-    let found = passes(set, &propagator, site, start, stop, 0.0).unwrap();
+    let found = passes(set, &propagator, site, start, stop, &Horizon::flat(0.0)).unwrap();
     for point in scan.iter().filter(|p| p.look.unwrap().elevation_deg > 0.0) {
         assert!(
             found.iter().any(|p| p.aos <= point.time && point.time <= p.los),
@@ -198,7 +198,7 @@ fn passes_shorter_than_a_step_have_their_peak() {
         let set = catalog.iter().filter_map(|e| e.result.as_ref().ok()).find(|s| s.norad_id() == norad_id).unwrap();
         let propagator = Propagator::new(set, Model::Sgp4).unwrap();
         let step = satrack::search::search_step_s(set);
-        for pass in passes(set, &propagator, &site, start, stop, 0.0).unwrap() {
+        for pass in passes(set, &propagator, &site, start, stop, &Horizon::flat(0.0)).unwrap() {
             if pass.los.seconds_since(pass.aos) >= step {
                 continue;
             }
@@ -261,7 +261,9 @@ async fn pass_times_are_printed_to_the_tenth_of_a_millisecond() {
     let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
     let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
-    let found = passes(&set, &propagator, &site, start, start.checked_add_seconds(259_200.0).unwrap(), 0.0).unwrap();
+    let found =
+        passes(&set, &propagator, &site, start, start.checked_add_seconds(259_200.0).unwrap(), &Horizon::flat(0.0))
+            .unwrap();
     assert_eq!(found.len(), printed.len());
     let (mut worst_time_s, mut worst_azimuth_deg) = (0.0f64, 0.0f64);
     for (pass, solved) in printed.iter().zip(&found) {

@@ -10,7 +10,7 @@ use satrack::frames::{Earth, Site, Vector, teme_to_ecef};
 use satrack::light::magnitude::{magnitude, phase_angle_deg};
 use satrack::light::shadow::sunlit_fraction;
 use satrack::light::sky::{SunTrack, sun};
-use satrack::passes::{Lighting, Pass, VisibilityType, visible_passes};
+use satrack::passes::{Horizon, Lighting, Pass, VisibilityType, visible_passes};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::Instant;
 
@@ -131,7 +131,7 @@ fn check(tle: &str, site: Site, start: &str, hours: f64, mask_deg: f64) -> (Comp
         standard_magnitude: Some(STANDARD_MAGNITUDE),
         visible_only: false,
     };
-    let found = visible_passes(&set, &propagator, &site, start, stop, mask_deg, &lighting).unwrap();
+    let found = visible_passes(&set, &propagator, &site, start, stop, &Horizon::flat(mask_deg), &lighting).unwrap();
     let conditions = Conditions { propagator: &propagator, site, sun: SunTrack::new(start, stop) };
     let mut compared = Compared::default();
     for pass in &found {
@@ -265,7 +265,8 @@ fn heavens_above_enters_shadow_a_few_seconds_before_the_umbra() {
     let track = SunTrack::new(start, stop);
     let lighting =
         Lighting { sun: &track, max_sun_elevation_deg: MAX_SUN_DEG, standard_magnitude: None, visible_only: false };
-    let found = visible_passes(&set, &propagator, &site(PORTO_ALEGRE), start, stop, 10.0, &lighting).unwrap();
+    let found =
+        visible_passes(&set, &propagator, &site(PORTO_ALEGRE), start, stop, &Horizon::flat(10.0), &lighting).unwrap();
     let mut checked = 0;
     for pass in &found {
         let Some(entry) = pass.visibility.as_ref().unwrap().shadow_entry else { continue };

@@ -465,3 +465,16 @@ where
 {
     bounded_list(deserializer, parsing_limit(|limits| limits.max_stations), "stations")
 }
+
+/// `deserialize_with` for a horizon mask: at most
+/// [`MAX_MASK_POINTS`](crate::passes::MAX_MASK_POINTS) points.
+///
+/// # Errors
+/// Past the limit, at the list.
+pub fn horizon_points<'de, D, T>(deserializer: D) -> Result<Option<Vec<T>>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    bounded_list(deserializer, crate::passes::MAX_MASK_POINTS, "points")
+}

@@ -222,6 +222,39 @@ pub fn omm_schema() -> utoipa::openapi::schema::Schema {
         .into()
 }
 
+/// The schema of a station's `horizon`: 2 to
+/// [`MAX_MASK_POINTS`](crate::passes::MAX_MASK_POINTS) points, each a pair
+/// of numbers.
+pub fn horizon_schema() -> utoipa::openapi::schema::Schema {
+    use utoipa::openapi::schema::{ArrayBuilder, KnownFormat, ObjectBuilder, SchemaFormat, SchemaType, Type};
+    let number = |description: &str| {
+        ObjectBuilder::new()
+            .schema_type(Type::Number)
+            .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
+            .description(Some(description))
+    };
+    let point = ArrayBuilder::new()
+        .prefix_items([number("azimuth, degrees in [0, 360)"), number("elevation, degrees in [−5, 90]")])
+        .items(utoipa::openapi::schema::ArrayItems::False)
+        .min_items(Some(2))
+        .max_items(Some(2))
+        .description(Some("[azimuth_deg, elevation_deg]"));
+    ArrayBuilder::new()
+        .schema_type(SchemaType::from_iter([Type::Array, Type::Null]))
+        .items(point)
+        .min_items(Some(2))
+        .max_items(Some(crate::passes::MAX_MASK_POINTS))
+        .description(Some(
+            "What stands around the station: `[[azimuth_deg, elevation_deg], …]`, 2 to 3,600 points in any order, \
+             azimuths in [0, 360) and distinct, elevations in [−5, 90]. The mask between two points is linear in \
+             azimuth, through north; a pass is then each interval in which the elevation is at or above \
+             max(min_elevation_deg, mask) at the satellite's azimuth, so that one behind a hill for a while makes \
+             two passes. Pass searches and overhead positions only.",
+        ))
+        .build()
+        .into()
+}
+
 /// The name of the component [`omm_record_schema`] is.
 pub const OMM_SCHEMA: &str = "Omm";
 

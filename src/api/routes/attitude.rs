@@ -13,7 +13,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::observer::LatLon;
-use crate::api::shared::observer::{Observer, elevation_mask};
+use crate::api::shared::observer::{Location, elevation_mask};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, state_at};
 use crate::api::shared::time::optional_time;
@@ -36,7 +36,7 @@ request! {
         #[serde(default)]
         pub time: Option<String>,
         /// The ground target.
-        pub target: Observer,
+        pub target: Location,
         /// Elevation mask at the target, degrees in [0, 90].
         #[serde(default = "crate::api::shared::observer::default_min_elevation")]
         #[schema(default = 0.0, minimum = 0.0, maximum = 90.0)]
@@ -54,7 +54,7 @@ impl AttitudeRequest {
         self.target.validate("/target")?;
         elevation_mask(self.min_elevation_deg, "/min_elevation_deg")?;
         let time = optional_time(self.time.as_deref(), "/time")?;
-        let Observer { lat_deg, lon_deg, alt_m } = self.target;
+        let Location { lat_deg, lon_deg, alt_m } = self.target;
         Ok((Target { lat_deg, lon_deg, alt_m }, time))
     }
 }

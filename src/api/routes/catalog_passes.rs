@@ -12,7 +12,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::file_stamp;
 use crate::api::shared::lighting::check_lighting;
-use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
+use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
 use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023};
@@ -24,7 +24,7 @@ use crate::formats::csv::{PassColumns, PassRecord};
 use crate::formats::geojson::LazySeq;
 use crate::frames::Site;
 use crate::light::sky::SunTrack;
-use crate::passes::Lighting;
+use crate::passes::{Horizon, Lighting, PassFilter};
 use crate::time::Instant;
 
 /// Working memory per pass found in a catalog, bytes: a pass with its
@@ -42,7 +42,7 @@ request! {
     }))]
     pub struct CatalogPassesRequest {
         source: catalog,
-        groups: [stations, visibility, magnitude, format(PassesFormat)],
+        groups: [stations, filters, visibility, magnitude, format(PassesFormat)],
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
@@ -62,6 +62,7 @@ request! {
 /// A [`CatalogPassesRequest`] whose fields are checked.
 struct CheckedCatalogPasses {
     stations: Vec<CheckedStation>,
+    filter: PassFilter,
     start: Instant,
     stop: Instant,
 }
@@ -76,9 +77,10 @@ impl CatalogPassesRequest {
             self.min_elevation_deg,
             limits.max_stations,
         )?;
+        let filter = pass_filter(self.min_max_elevation_deg, self.min_duration_s)?;
         check_lighting(self.max_sun_elevation_deg, self.standard_magnitude)?;
         let (start, stop) = Window::check_from(&self.start, self.duration_s, limits.max_catalog_pass_days)?;
-        Ok(CheckedCatalogPasses { stations, start, stop })
+        Ok(CheckedCatalogPasses { stations, filter, start, stop })
     }
 }
 
@@ -154,15 +156,16 @@ pub async fn compute_catalog_passes(
     ApiJson(request): ApiJson<CatalogPassesRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Catalog, move |job| {
-        let CheckedCatalogPasses { stations, start, stop } = request.check(job.limits())?;
+        let CheckedCatalogPasses { stations, filter, start, stop } = request.check(job.limits())?;
         let source = request.catalog_source();
         let entries = source.entries(job)?;
         let options = source.options(job);
         let catalog = Catalog::new(&entries, &options);
         // Each station has its own search of every set, and its own passes.
         let n = stations.len();
+        let sites: Vec<(Site, Horizon)> = stations.iter().map(|s| (s.site, s.horizon.clone())).collect();
         job.admit(
-            catalog.visible_passes_over_work(n, start, stop),
+            catalog.visible_passes_over_work(&sites, start, stop),
             catalog.len() as u64 * CATALOG_SET_BYTES
                 + catalog.passes_bound(start, stop).saturating_mul(n as u64) * PASS_BYTES,
             source.pointer(),
@@ -181,20 +184,21 @@ pub async fn compute_catalog_passes(
             standard_magnitude: request.standard_magnitude,
             visible_only: request.visible_only,
         };
-        let sites: Vec<(Site, f64)> = stations.iter().map(|s| (s.site, s.min_elevation_deg)).collect();
         let results = catalog
             .visible_passes_over(&sites, start, stop, &lighting)
             .map_err(|e| ApiError::propagation(&e, "/start"))?;
         for (station, results) in stations.iter().zip(results) {
             for result in results {
                 match result {
-                    Ok(satellite) => found.extend(satellite.passes.into_iter().map(|pass| PassRecord {
-                        index: Some(satellite.index),
-                        name: satellite.name.clone(),
-                        norad_id: satellite.norad_id,
-                        station_id: station.id.clone(),
-                        pass,
-                    })),
+                    Ok(satellite) => {
+                        found.extend(satellite.passes.into_iter().filter(|p| filter.keeps(p)).map(|pass| PassRecord {
+                            index: Some(satellite.index),
+                            name: satellite.name.clone(),
+                            norad_id: satellite.norad_id,
+                            station_id: station.id.clone(),
+                            pass,
+                        }))
+                    }
                     Err(failure) => {
                         errors.entry(failure.index).or_insert(failure);
                     }

@@ -15,7 +15,7 @@ use crate::api::shared::format::offered_formats;
 use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
-use crate::api::shared::observer::Observer;
+use crate::api::shared::observer::Location;
 use crate::api::shared::radio::{DopplerDto, check_frequency};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within};
@@ -58,7 +58,7 @@ request! {
         pub times: Option<Vec<String>>,
         /// A ground observer: adds azimuth, elevation, range and range rate.
         #[serde(default)]
-        pub observer: Option<Observer>,
+        pub observer: Option<Location>,
         /// Earth model for latitude, longitude and height (and the observer's vertical).
         #[serde(default)]
         pub earth: EarthName,

@@ -14,7 +14,7 @@ use crate::api::http::problem::InputError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::check_lighting;
-use crate::api::shared::passes::{PassDto, PassesFormat, pass_schedule};
+use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
 use crate::api::shared::radio::check_frequency;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
@@ -24,8 +24,8 @@ use crate::config::Limits;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
-    Lighting, MIN_TRACK_STEP_S, Pass, Track, search_samples, track, track_sample_count, track_work, visible_passes,
-    visible_search_work,
+    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Track, revolutions, search_samples, track, track_sample_count,
+    track_work, visible_passes, visible_search_work,
 };
 use crate::work::Work;
 
@@ -40,7 +40,7 @@ request! {
     }))]
     pub struct PassesRequest {
         source: orbit,
-        groups: [stations, visibility, magnitude, radio, format(PassesFormat)],
+        groups: [stations, filters, visibility, magnitude, radio, format(PassesFormat)],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -69,6 +69,7 @@ request! {
 /// A [`PassesRequest`] whose fields are checked.
 struct CheckedPasses {
     stations: Vec<CheckedStation>,
+    filter: PassFilter,
     window: Window,
 }
 
@@ -83,6 +84,7 @@ impl PassesRequest {
             self.min_elevation_deg,
             limits.max_stations,
         )?;
+        let filter = pass_filter(self.min_max_elevation_deg, self.min_duration_s)?;
         check_lighting(self.max_sun_elevation_deg, self.standard_magnitude)?;
         let window = Window::check(self.start.as_deref(), self.duration_s, limits.max_pass_days)?;
         // JSON has no NaN, so a step is either at least the least or below it.
@@ -105,7 +107,7 @@ impl PassesRequest {
                 "the Doppler is given along each pass's track: give track_step_s too",
             )));
         }
-        Ok(CheckedPasses { stations, window })
+        Ok(CheckedPasses { stations, filter, window })
     }
 }
 
@@ -177,7 +179,9 @@ pub async fn compute_passes(
         let (start, stop) = checked.window.bounds(set.epoch)?;
         let stations = &checked.stations;
         // Each station has its own search.
-        let search: Work = stations.iter().map(|_| visible_search_work(&set, &propagator, start, stop)).sum();
+        let bare = visible_search_work(&set, &propagator, start, stop);
+        let revolutions = revolutions(&set, start, stop);
+        let search: Work = stations.iter().map(|station| station.horizon.search_work(bare, revolutions)).sum();
         let search = search + Lighting::sun_work(start, stop);
         let search_bytes = search_samples(&set, checked.window.duration_s()) as u64 * SEARCH_SAMPLE_BYTES;
         let several = request.observers.is_some();
@@ -195,10 +199,9 @@ pub async fn compute_passes(
         let lighting = request.lighting(&sun);
         let mut found: Vec<(usize, Pass)> = Vec::new();
         for (k, station) in stations.iter().enumerate() {
-            let passes =
-                visible_passes(&set, &propagator, &station.site, start, stop, station.min_elevation_deg, &lighting)
-                    .map_err(|e| ApiError::propagation(&e, "/start"))?;
-            found.extend(passes.into_iter().map(|pass| (k, pass)));
+            let passes = visible_passes(&set, &propagator, &station.site, start, stop, &station.horizon, &lighting)
+                .map_err(|e| ApiError::propagation(&e, "/start"))?;
+            found.extend(passes.into_iter().filter(|pass| checked.filter.keeps(pass)).map(|pass| (k, pass)));
         }
         // Stable: a tie keeps the stations' order.
         found.sort_by_key(|(_, pass)| pass.aos);
@@ -227,7 +230,7 @@ pub async fn compute_passes(
             .map(|(i, (k, pass))| {
                 let dto = PassDto { station_id: stations[*k].id.clone(), ..PassDto::from(pass) };
                 match &tracks {
-                    Some(tracks) => dto.with_track(&tracks[i], request.frequency_hz),
+                    Some(tracks) => dto.with_track(&tracks[i], request.frequency_hz, stations[*k].horizon.refraction),
                     None => dto,
                 }
             })

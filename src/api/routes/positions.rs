@@ -17,7 +17,7 @@ use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::{Format, file_stamp};
 use crate::api::shared::format::offered_formats;
 use crate::api::shared::lighting::IlluminationName;
-use crate::api::shared::observer::Observer;
+use crate::api::shared::observer::{Observer, RefractionName};
 use crate::api::shared::radio::{DopplerDto, check_frequency};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
@@ -29,6 +29,7 @@ use crate::formats::geojson::{features_json, features_json_bytes, write_position
 use crate::formats::kml::{self, Mark};
 use crate::frames::{Geodetic, Site};
 use crate::light::shadow::Illumination;
+use crate::passes::Horizon;
 use crate::time::Instant;
 
 request! {
@@ -73,6 +74,7 @@ offered_formats! {
 struct CheckedPositions {
     time: Instant,
     site: Option<Site>,
+    horizon: Option<Horizon>,
 }
 
 impl PositionsRequest {
@@ -103,7 +105,22 @@ impl PositionsRequest {
             }
         }
         check_frequency(self.frequency_hz, site.is_some())?;
-        Ok(CheckedPositions { time, site })
+        let horizon = match &self.observer {
+            Some(observer) => {
+                if observer.refraction != RefractionName::None {
+                    return Err(ApiError::invalid(InputError::at(
+                        "/observer/refraction",
+                        "refraction applies to pass searches (/v1/passes, /v1/catalog-passes): drop it here",
+                    )));
+                }
+                let least = self.min_elevation_deg.unwrap_or(-90.0);
+                (observer.horizon.is_some() || self.min_elevation_deg.is_some())
+                    .then(|| observer.sky().horizon("/observer", least))
+                    .transpose()?
+            }
+            None => None,
+        };
+        Ok(CheckedPositions { time, site, horizon })
     }
 }
 
@@ -138,7 +155,7 @@ pub async fn compute_positions(
     ApiJson(request): ApiJson<PositionsRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Catalog, move |job| {
-        let CheckedPositions { time, site } = request.check()?;
+        let CheckedPositions { time, site, horizon } = request.check()?;
         let source = request.catalog_source();
         let entries = source.entries(job)?;
         let options = source.options(job);
@@ -163,7 +180,7 @@ pub async fn compute_positions(
             }
             Some(site) => {
                 let overhead = catalog
-                    .overhead(time, earth, &site, request.min_elevation_deg)
+                    .overhead(time, earth, &site, horizon.as_ref())
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 crate::api::http::metrics::propagations(catalog.len());
                 Found::Overhead(overhead)

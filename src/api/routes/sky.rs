@@ -11,7 +11,7 @@ use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
-use crate::api::shared::observer::Observer;
+use crate::api::shared::observer::Location;
 use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
@@ -30,7 +30,7 @@ request! {
         pub time: String,
         /// A ground observer (WGS84): adds each body's azimuth and elevation.
         #[serde(default)]
-        pub observer: Option<Observer>,
+        pub observer: Option<Location>,
     }
 }
 

@@ -1,8 +1,10 @@
-//! Where on the Earth: a ground observer, a latitude and longitude, and the
-//! elevation mask.
+//! Where on the Earth: a ground station with its horizon and atmosphere, a
+//! plain place, a latitude and longitude, and the elevation mask.
 
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::shared::source::EarthName;
+use crate::frames::Site;
+use crate::passes::{Horizon, HorizonMask, Refraction};
 use serde::{Deserialize, Serialize};
 
 use utoipa::ToSchema;
@@ -33,11 +35,12 @@ pub fn elevation_mask(value: f64, pointer: &str) -> Result<f64, ApiError> {
     }
 }
 
-/// An observer on the ground (or above it).
+/// A place on the ground (or above it): an attitude's target, the Sun and
+/// Moon's observer.
 #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
-pub struct Observer {
+pub struct Location {
     /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
     #[schema(minimum = -90.0, maximum = 90.0)]
     pub lat_deg: f64,
@@ -50,19 +53,8 @@ pub struct Observer {
     pub alt_m: f64,
 }
 
-impl Observer {
-    /// The observer of a pass search (`/observer`) as a site on `earth`, with its
-    /// elevation mask (`/min_elevation_deg`) checked too.
-    ///
-    /// # Errors
-    /// 422 naming the field.
-    pub fn station(&self, earth: EarthName, min_elevation_deg: f64) -> Result<crate::frames::Site, ApiError> {
-        self.validate("/observer")?;
-        elevation_mask(min_elevation_deg, "/min_elevation_deg")?;
-        Ok(self.site(earth.into()))
-    }
-
-    /// The observer as a site on `earth`.
+impl Location {
+    /// The place as a site on `earth`.
     pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
         crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
     }
@@ -85,5 +77,218 @@ impl Observer {
             }
         }
         Ok(())
+    }
+}
+
+/// One point of a horizon mask: `[azimuth_deg, elevation_deg]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaskPoint(pub [f64; 2]);
+
+impl<'de> Deserialize<'de> for MaskPoint {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Point;
+        impl<'de> serde::de::Visitor<'de> for Point {
+            type Value = MaskPoint;
+
+            fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+                formatter.write_str("a point [azimuth_deg, elevation_deg]")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<MaskPoint, A::Error> {
+                use serde::de::Error;
+                let azimuth = seq.next_element::<f64>()?.ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let elevation = seq.next_element::<f64>()?.ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    return Err(A::Error::invalid_length(3, &self));
+                }
+                Ok(MaskPoint([azimuth, elevation]))
+            }
+        }
+        deserializer.deserialize_seq(Point)
+    }
+}
+
+/// How a station's elevations are refracted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum RefractionName {
+    /// Geometric elevations.
+    #[default]
+    None,
+    /// Sæmundsson's optical refraction (Meeus eq. 16.4), for `pressure_hpa` and `temperature_c`.
+    Optical,
+    /// ITU-R P.834-9's radio refraction, for the station's height.
+    Radio,
+}
+
+/// The default air pressure, hPa.
+pub(crate) fn default_pressure() -> f64 {
+    1010.0
+}
+
+/// The default air temperature, °C.
+pub(crate) fn default_temperature() -> f64 {
+    10.0
+}
+
+/// Declares a ground station's struct: its own fields, then where it is and
+/// what it sees above it, each field's doc, bounds and default written once
+/// here (written out rather than flattened, as in
+/// [`request!`](super::request::request)), with `location()` and `sky()`.
+macro_rules! station_struct {
+    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($body)*
+            /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
+            #[schema(minimum = -90.0, maximum = 90.0)]
+            pub lat_deg: f64,
+            /// Longitude, degrees east in [−180, 360].
+            #[schema(minimum = -180.0, maximum = 360.0)]
+            pub lon_deg: f64,
+            /// Height above the ellipsoid (or sphere), metres in [−1000, 100000].
+            #[serde(default)]
+            #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
+            pub alt_m: f64,
+            /// The horizon mask ([`horizon_schema`](crate::api::http::openapi::horizon_schema)
+            /// has its description).
+            #[serde(default, deserialize_with = "crate::api::http::body::horizon_points")]
+            #[schema(schema_with = crate::api::http::openapi::horizon_schema)]
+            pub horizon: Option<Vec<$crate::api::shared::observer::MaskPoint>>,
+            /// The atmosphere's bending of the line of sight: with `optical` or
+            /// `radio`, `elevation_deg` is the apparent elevation everywhere (masks,
+            /// thresholds, AOS and LOS use it) and `geometric_elevation_deg` is
+            /// added. Optical: R = (P/1010)(283/(273 + T))(1.02/tan(h + 10.3/(h +
+            /// 5.11)) + 0.0019279) arcminutes (Sæmundsson, Meeus eq. 16.4). Radio:
+            /// the θ that solves θ − τ(H, θ) = h (ITU-R P.834-9 §1, H the height in
+            /// km, clamped to [0, 3]). Below a geometric −1° the bending at −1°.
+            #[serde(default)]
+            pub refraction: $crate::api::shared::observer::RefractionName,
+            /// Air pressure at the station for optical refraction, hPa in [0, 1200].
+            #[serde(default = "crate::api::shared::observer::default_pressure")]
+            #[schema(default = 1010.0, minimum = 0.0, maximum = 1200.0)]
+            pub pressure_hpa: f64,
+            /// Air temperature at the station for optical refraction, °C in [−90, 60].
+            #[serde(default = "crate::api::shared::observer::default_temperature")]
+            #[schema(default = 10.0, minimum = -90.0, maximum = 60.0)]
+            pub temperature_c: f64,
+        }
+
+        impl $name {
+            /// Where the station is.
+            pub fn location(&self) -> $crate::api::shared::observer::Location {
+                $crate::api::shared::observer::Location { lat_deg: self.lat_deg, lon_deg: self.lon_deg, alt_m: self.alt_m }
+            }
+
+            /// What the station sees above it.
+            pub fn sky(&self) -> $crate::api::shared::observer::Sky<'_> {
+                $crate::api::shared::observer::Sky {
+                    horizon: self.horizon.as_deref(),
+                    refraction: self.refraction,
+                    pressure_hpa: self.pressure_hpa,
+                    temperature_c: self.temperature_c,
+                    alt_m: self.alt_m,
+                }
+            }
+        }
+    };
+}
+pub(crate) use station_struct;
+
+/// A station's horizon and atmosphere, as asked for.
+#[derive(Debug, Clone, Copy)]
+pub struct Sky<'a> {
+    /// The mask's points.
+    pub horizon: Option<&'a [MaskPoint]>,
+    /// The refraction model.
+    pub refraction: RefractionName,
+    /// Air pressure, hPa.
+    pub pressure_hpa: f64,
+    /// Air temperature, °C.
+    pub temperature_c: f64,
+    /// The station's height, m.
+    pub alt_m: f64,
+}
+
+impl Sky<'_> {
+    /// The horizon of a station at `pointer` whose least elevation is
+    /// `min_elevation_deg` (checked already).
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn horizon(&self, pointer: &str, min_elevation_deg: f64) -> Result<Horizon, ApiError> {
+        let mask = match self.horizon {
+            Some(points) => {
+                let points: Vec<(f64, f64)> = points.iter().map(|p| (p.0[0], p.0[1])).collect();
+                let mask = HorizonMask::new(&points).map_err(|error| {
+                    let at = error
+                        .index()
+                        .map_or_else(|| format!("{pointer}/horizon"), |i| format!("{pointer}/horizon/{i}"));
+                    ApiError::invalid(InputError::at(at, format!("{error}")))
+                })?;
+                Some(mask)
+            }
+            None => None,
+        };
+        Ok(Horizon { min_elevation_deg, mask, refraction: self.refraction(pointer)? })
+    }
+
+    /// The refraction of a station at `pointer`.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn refraction(&self, pointer: &str) -> Result<Refraction, ApiError> {
+        for (name, value, min, max) in
+            [("pressure_hpa", self.pressure_hpa, 0.0, 1_200.0), ("temperature_c", self.temperature_c, -90.0, 60.0)]
+        {
+            if !(min..=max).contains(&value) {
+                return Err(ApiError::invalid(InputError::at(
+                    format!("{pointer}/{name}"),
+                    format!("{name} must be in [{min}, {max}], found {value}"),
+                )));
+            }
+        }
+        Ok(match self.refraction {
+            RefractionName::None => Refraction::None,
+            RefractionName::Optical => {
+                Refraction::Optical { pressure_hpa: self.pressure_hpa, temperature_c: self.temperature_c }
+            }
+            RefractionName::Radio => Refraction::Radio { height_km: self.alt_m / 1_000.0 },
+        })
+    }
+}
+
+station_struct! {
+    /// A ground station: where it is, and what it sees above it.
+    #[derive(Debug, Clone, Deserialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
+    pub struct Observer {}
+}
+
+impl Observer {
+    /// The observer of a pass search (`/observer`) as a site on `earth`, with
+    /// its horizon (`/min_elevation_deg` and the mask) checked too.
+    ///
+    /// # Errors
+    /// 422 naming the field.
+    pub fn station(&self, earth: EarthName, min_elevation_deg: f64) -> Result<(Site, Horizon), ApiError> {
+        self.validate("/observer")?;
+        elevation_mask(min_elevation_deg, "/min_elevation_deg")?;
+        Ok((self.site(earth.into()), self.sky().horizon("/observer", min_elevation_deg)?))
+    }
+
+    /// The observer as a site on `earth`.
+    pub fn site(&self, earth: crate::frames::Earth) -> Site {
+        self.location().site(earth)
+    }
+
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn validate(&self, pointer: &str) -> Result<(), ApiError> {
+        self.location().validate(pointer)?;
+        self.sky().refraction(pointer).map(drop)
     }
 }

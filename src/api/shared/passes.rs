@@ -1,6 +1,7 @@
 //! Passes as the answers give them: one pass with its visibility and
 //! tracking table, and the pass schedules in CSV and iCalendar.
 
+use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::Encoded;
 use crate::api::runtime::encoding::{Format, now};
 use crate::api::shared::format::offered_formats;
@@ -9,7 +10,7 @@ use crate::api::shared::radio::DopplerDto;
 use crate::catalog::CatalogFailure;
 use crate::formats::csv::{self, PassColumns, PassRecord};
 use crate::formats::ics;
-use crate::passes::{Pass, Track, Visibility, VisibilityType, VisibleWindow};
+use crate::passes::{Pass, PassFilter, Refraction, Track, Visibility, VisibilityType, VisibleWindow};
 use crate::time::Instant;
 use serde::Serialize;
 use utoipa::ToSchema;
@@ -24,6 +25,27 @@ offered_formats! {
     }
 }
 
+/// The pass filters of a search, checked: `min_max_elevation_deg` in [0, 90]
+/// and `min_duration_s` at least 0.
+///
+/// # Errors
+/// 422 naming the field.
+pub fn pass_filter(min_max_elevation_deg: Option<f64>, min_duration_s: Option<f64>) -> Result<PassFilter, ApiError> {
+    if let Some(least) = min_max_elevation_deg.filter(|least| !(0.0..=90.0).contains(least)) {
+        return Err(ApiError::invalid(InputError::at(
+            "/min_max_elevation_deg",
+            format!("must be in [0, 90] degrees, found {least}"),
+        )));
+    }
+    if let Some(least) = min_duration_s.filter(|&least| least < 0.0) {
+        return Err(ApiError::invalid(InputError::at(
+            "/min_duration_s",
+            format!("must be at least 0 s, found {least}"),
+        )));
+    }
+    Ok(PassFilter { min_max_elevation_deg, min_duration_s })
+}
+
 /// One sample of a pass's tracking table.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct TrackSampleDto {
@@ -34,8 +56,12 @@ pub struct TrackSampleDto {
     pub time: String,
     /// Azimuth from north through east, degrees in [0, 360).
     pub azimuth_deg: f64,
-    /// Elevation above the local horizontal, degrees.
+    /// Elevation above the local horizontal, degrees: the apparent one with
+    /// the station's `refraction`.
     pub elevation_deg: f64,
+    /// With the station's `refraction`: the geometric elevation, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometric_elevation_deg: Option<f64>,
     /// Distance, km.
     pub range_km: f64,
     /// Rate of change of the distance, km/s (positive receding).
@@ -51,7 +77,7 @@ pub struct PassDto {
     /// With `observers`: the `id` of the station the pass is over.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub station_id: Option<String>,
-    /// Acquisition of signal (elevation rising through the mask), RFC 3339 to
+    /// Acquisition of signal (elevation rising through the threshold), RFC 3339 to
     /// 0.1 ms (four decimals of a second), as are `tca` and `los`; the window
     /// start for a pass in progress then.
     #[schema(format = DateTime)]
@@ -59,11 +85,12 @@ pub struct PassDto {
     /// Time of the greatest elevation.
     #[schema(format = DateTime)]
     pub tca: String,
-    /// Loss of signal (elevation falling through the mask); the window end for a
+    /// Loss of signal (elevation falling through the threshold); the window end for a
     /// pass still in progress then.
     #[schema(format = DateTime)]
     pub los: String,
-    /// The greatest elevation, degrees.
+    /// The greatest elevation, degrees: the apparent one with the station's
+    /// `refraction`.
     pub max_elevation_deg: f64,
     /// Azimuth at AOS, degrees from north through east.
     pub aos_azimuth_deg: f64,
@@ -98,8 +125,10 @@ pub struct PassDto {
 }
 
 impl PassDto {
-    /// The pass with its tracking table, the Doppler at `frequency_hz` on each sample.
-    pub fn with_track(mut self, table: &Track, frequency_hz: Option<f64>) -> Self {
+    /// The pass with its tracking table, the Doppler at `frequency_hz` on
+    /// each sample, its elevations refracted by `refraction`.
+    pub fn with_track(mut self, table: &Track, frequency_hz: Option<f64>, refraction: Refraction) -> Self {
+        let refracted = refraction != Refraction::None;
         self.max_azimuth_rate_deg_s = Some(table.max_azimuth_rate_deg_s);
         let sample = |s: &crate::passes::TrackSample| TrackSampleDto {
             // As the pass's own times where the instant allows, so that the
@@ -110,7 +139,8 @@ impl PassDto {
                 s.time.to_string()
             },
             azimuth_deg: s.look.azimuth_deg,
-            elevation_deg: s.look.elevation_deg,
+            elevation_deg: refraction.apparent_deg(s.look.elevation_deg),
+            geometric_elevation_deg: refracted.then_some(s.look.elevation_deg),
             range_km: s.look.range_km,
             range_rate_km_s: s.look.range_rate_km_s,
             doppler: DopplerDto::new(frequency_hz, s.look.range_rate_km_s),

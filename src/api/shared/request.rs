@@ -29,6 +29,7 @@
 //!
 //! The groups:
 //! * `stations`: `observer`, or `observers` for several (exactly one).
+//! * `filters`: `min_max_elevation_deg` and `min_duration_s`, which passes to keep.
 //! * `visibility`: `max_sun_elevation_deg` and `visible_only`.
 //! * `magnitude`: `standard_magnitude`.
 //! * `radio`: `frequency_hz`, and the Doppler it asks for.
@@ -65,6 +66,21 @@ macro_rules! request {
             #[serde(default, deserialize_with = "crate::api::http::body::stations")]
             #[schema(min_items = 1)]
             pub observers: Option<Vec<$crate::api::shared::stations::Station>>,
+        ] [$($rest)*]);
+    };
+    (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [filters $($rest:tt)*]) => {
+        $crate::api::shared::request::request!(@group $head $source $body [$($fields)*
+            /// Keep only the passes whose highest elevation reaches this,
+            /// degrees in [0, 90] (a station's least culmination, apart from
+            /// the threshold that starts and ends a pass).
+            #[serde(default)]
+            #[schema(minimum = 0.0, maximum = 90.0, example = 30.0)]
+            pub min_max_elevation_deg: Option<f64>,
+            /// Keep only the passes at least this long (LOS − AOS as answered,
+            /// so within the window), seconds, at least 0.
+            #[serde(default)]
+            #[schema(minimum = 0.0, example = 120.0)]
+            pub min_duration_s: Option<f64>,
         ] [$($rest)*]);
     };
     (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [visibility $($rest:tt)*]) => {

@@ -5,37 +5,30 @@ use serde::Deserialize;
 use utoipa::ToSchema;
 
 use crate::api::http::problem::{ApiError, InputError};
-use crate::api::shared::observer::{Observer, elevation_mask};
+use crate::api::shared::observer::{Observer, elevation_mask, station_struct};
 use crate::api::shared::source::EarthName;
 use crate::frames::Site;
+use crate::passes::Horizon;
 
 /// The longest station id, characters.
 pub const MAX_STATION_ID_CHARS: usize = 64;
 
-/// One station of a search over several.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"id": "porto-alegre", "lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10, "min_elevation_deg": 5}))]
-pub struct Station {
-    /// The station's name, 1 to 64 characters, unique in the request: the
-    /// `station_id` of its passes.
-    #[schema(min_length = 1, max_length = 64)]
-    pub id: String,
-    /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
-    #[schema(minimum = -90.0, maximum = 90.0)]
-    pub lat_deg: f64,
-    /// Longitude, degrees east in [−180, 360].
-    #[schema(minimum = -180.0, maximum = 360.0)]
-    pub lon_deg: f64,
-    /// Height above the ellipsoid (or sphere), metres in [−1000, 100000].
-    #[serde(default)]
-    #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
-    pub alt_m: f64,
-    /// This station's elevation mask, degrees in [0, 90]; the request's
-    /// `min_elevation_deg` when absent.
-    #[serde(default)]
-    #[schema(minimum = 0.0, maximum = 90.0)]
-    pub min_elevation_deg: Option<f64>,
+station_struct! {
+    /// One station of a search over several.
+    #[derive(Debug, Clone, Deserialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"id": "porto-alegre", "lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10, "min_elevation_deg": 5}))]
+    pub struct Station {
+        /// The station's name, 1 to 64 characters, unique in the request: the
+        /// `station_id` of its passes.
+        #[schema(min_length = 1, max_length = 64)]
+        pub id: String,
+        /// This station's least elevation, degrees in [0, 90]; the request's
+        /// `min_elevation_deg` when absent.
+        #[serde(default)]
+        #[schema(minimum = 0.0, maximum = 90.0)]
+        pub min_elevation_deg: Option<f64>,
+    }
 }
 
 /// A station, checked.
@@ -45,8 +38,8 @@ pub struct CheckedStation {
     pub id: Option<String>,
     /// Where it is.
     pub site: Site,
-    /// Its elevation mask, degrees.
-    pub min_elevation_deg: f64,
+    /// What a pass must clear there.
+    pub horizon: Horizon,
 }
 
 /// Checks the stations of a search: exactly one of `observer` and `observers`;
@@ -65,8 +58,8 @@ pub fn check_stations(
 ) -> Result<Vec<CheckedStation>, ApiError> {
     let stations = match (observer, observers) {
         (Some(observer), None) => {
-            let site = observer.station(earth, min_elevation_deg)?;
-            return Ok(vec![CheckedStation { id: None, site, min_elevation_deg }]);
+            let (site, horizon) = observer.station(earth, min_elevation_deg)?;
+            return Ok(vec![CheckedStation { id: None, site, horizon }]);
         }
         (None, Some(stations)) => stations,
         (Some(_), Some(_)) => {
@@ -103,16 +96,16 @@ pub fn check_stations(
                 format!("duplicate station id {:?}: /observers/{first}/id has it already", station.id),
             )));
         }
-        let observer = Observer { lat_deg: station.lat_deg, lon_deg: station.lon_deg, alt_m: station.alt_m };
-        observer.validate(&format!("/observers/{i}"))?;
-        let mask = match station.min_elevation_deg {
-            Some(mask) => elevation_mask(mask, &format!("/observers/{i}/min_elevation_deg"))?,
+        let pointer = format!("/observers/{i}");
+        station.location().validate(&pointer)?;
+        let least = match station.min_elevation_deg {
+            Some(least) => elevation_mask(least, &format!("{pointer}/min_elevation_deg"))?,
             None => min_elevation_deg,
         };
         checked.push(CheckedStation {
             id: Some(station.id.clone()),
-            site: observer.site(earth.into()),
-            min_elevation_deg: mask,
+            site: station.location().site(earth.into()),
+            horizon: station.sky().horizon(&pointer, least)?,
         });
     }
     Ok(checked)
