@@ -35,51 +35,6 @@ pub fn elevation_mask(value: f64, pointer: &str) -> Result<f64, ApiError> {
     }
 }
 
-/// A place on the ground (or above it): an attitude's target, the Sun and
-/// Moon's observer.
-#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
-pub struct Location {
-    /// Latitude, degrees in [−90, 90]: geodetic on WGS84, geocentric on the sphere.
-    #[schema(minimum = -90.0, maximum = 90.0)]
-    pub lat_deg: f64,
-    /// Longitude, degrees east in [−180, 360].
-    #[schema(minimum = -180.0, maximum = 360.0)]
-    pub lon_deg: f64,
-    /// Height above the ellipsoid (or sphere), metres in [−1000, 100000].
-    #[serde(default)]
-    #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
-    pub alt_m: f64,
-}
-
-impl Location {
-    /// The place as a site on `earth`.
-    pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
-        crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
-    }
-
-    /// Checks the ranges.
-    ///
-    /// # Errors
-    /// 422 naming the field under `pointer`.
-    pub fn validate(&self, pointer: &str) -> Result<(), ApiError> {
-        for (name, value, min, max) in [
-            ("lat_deg", self.lat_deg, -90.0, 90.0),
-            ("lon_deg", self.lon_deg, -180.0, 360.0),
-            ("alt_m", self.alt_m, -1_000.0, 100_000.0),
-        ] {
-            if !(min..=max).contains(&value) {
-                return Err(ApiError::invalid(InputError::at(
-                    format!("{pointer}/{name}"),
-                    format!("{name} must be in [{min}, {max}], found {value}"),
-                )));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// One point of a horizon mask: `[azimuth_deg, elevation_deg]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MaskPoint(pub [f64; 2]);
@@ -131,12 +86,13 @@ pub(crate) fn default_temperature() -> f64 {
     10.0
 }
 
-/// Declares a ground station's struct: its own fields, then where it is and
-/// what it sees above it, each field's doc, bounds and default written once
-/// here (written out rather than flattened, as in
-/// [`request!`](super::request::request)), with `location()` and `sky()`.
+/// Declares a place's or a ground station's struct: its own fields, then
+/// where it is (and, for a station, what it sees above it), each field's doc,
+/// bounds and default written once here (written out rather than flattened,
+/// as in [`request!`](super::request::request)). A station also gets
+/// `location()` and `sky()`; `place` declares where alone.
 macro_rules! station_struct {
-    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+    (@fields [$($extra:tt)*] $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $(#[$meta])*
         pub struct $name {
             $($body)*
@@ -150,6 +106,14 @@ macro_rules! station_struct {
             #[serde(default)]
             #[schema(minimum = -1000.0, maximum = 100000.0, default = 0.0)]
             pub alt_m: f64,
+            $($extra)*
+        }
+    };
+    (place $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $crate::api::shared::observer::station_struct!(@fields [] $(#[$meta])* pub struct $name { $($body)* });
+    };
+    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $crate::api::shared::observer::station_struct!(@fields [
             /// The horizon mask ([`horizon_schema`](crate::api::http::openapi::horizon_schema)
             /// has its description).
             #[serde(default, deserialize_with = "crate::api::http::body::horizon_points")]
@@ -172,7 +136,7 @@ macro_rules! station_struct {
             #[serde(default = "crate::api::shared::observer::default_temperature")]
             #[schema(default = 10.0, minimum = -90.0, maximum = 60.0)]
             pub temperature_c: f64,
-        }
+        ] $(#[$meta])* pub struct $name { $($body)* });
 
         impl $name {
             /// Where the station is.
@@ -194,6 +158,43 @@ macro_rules! station_struct {
     };
 }
 pub(crate) use station_struct;
+
+station_struct! {
+    place
+    /// A place on the ground (or above it): an attitude's target, the Sun and
+    /// Moon's observer.
+    #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
+    pub struct Location {}
+}
+
+impl Location {
+    /// The place as a site on `earth`.
+    pub fn site(&self, earth: crate::frames::Earth) -> crate::frames::Site {
+        crate::frames::Site::new(earth, self.lat_deg, self.lon_deg, self.alt_m)
+    }
+
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn validate(&self, pointer: &str) -> Result<(), ApiError> {
+        for (name, value, min, max) in [
+            ("lat_deg", self.lat_deg, -90.0, 90.0),
+            ("lon_deg", self.lon_deg, -180.0, 360.0),
+            ("alt_m", self.alt_m, -1_000.0, 100_000.0),
+        ] {
+            if !(min..=max).contains(&value) {
+                return Err(ApiError::invalid(InputError::at(
+                    format!("{pointer}/{name}"),
+                    format!("{name} must be in [{min}, {max}], found {value}"),
+                )));
+            }
+        }
+        Ok(())
+    }
+}
 
 /// A station's horizon and atmosphere, as asked for.
 #[derive(Debug, Clone, Copy)]
