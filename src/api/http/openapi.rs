@@ -233,12 +233,13 @@ pub fn horizon_schema() -> utoipa::openapi::schema::Schema {
             .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
             .description(Some(description))
     };
+    // Two numbers, as `items` rather than `prefixItems`: client generators
+    // read the former.
     let point = ArrayBuilder::new()
-        .prefix_items([number("azimuth, degrees in [0, 360)"), number("elevation, degrees in [−5, 90]")])
-        .items(utoipa::openapi::schema::ArrayItems::False)
+        .items(number("degrees"))
         .min_items(Some(2))
         .max_items(Some(2))
-        .description(Some("[azimuth_deg, elevation_deg]"));
+        .description(Some("[azimuth_deg, elevation_deg]: azimuth in [0, 360), elevation in [−5, 90]"));
     ArrayBuilder::new()
         .schema_type(SchemaType::from_iter([Type::Array, Type::Null]))
         .items(point)

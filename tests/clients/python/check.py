@@ -40,6 +40,7 @@ from satrack_client.models import (
     GroundTrack,
     GroundTrackRequest,
     Health,
+    Location,
     MultiPolygon,
     Observer,
     Omm,
@@ -70,6 +71,8 @@ MERIDIAN = (
     "2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585"
 )
 PORTO_ALEGRE = Observer(lat_deg=-30.0346, lon_deg=-51.2177, alt_m=10.0)
+# Where ephemerides, the sky and attitude targets are seen from: a place, with no horizon.
+PORTO_ALEGRE_PLACE = Location(lat_deg=-30.0346, lon_deg=-51.2177, alt_m=10.0)
 UTC = datetime.timezone.utc
 START = datetime.datetime(2023, 7, 5, 0, 0, tzinfo=UTC)
 
@@ -147,7 +150,7 @@ def main(base_url: str) -> None:
         compute_ephemeris.sync(
             client=client,
             body=EphemerisRequest(
-                tle=ISS, start=START, stop=START + datetime.timedelta(minutes=10), step_s=60.0, observer=PORTO_ALEGRE
+                tle=ISS, start=START, stop=START + datetime.timedelta(minutes=10), step_s=60.0, observer=PORTO_ALEGRE_PLACE
             ),
         ),
         EphemerisResponse,
@@ -194,7 +197,7 @@ def main(base_url: str) -> None:
     attitude = answer(
         compute_attitude.sync(
             client=client,
-            body=AttitudeRequest(tle=ISS, time=START, target=Observer(lat_deg=0.0, lon_deg=0.0)),
+            body=AttitudeRequest(tle=ISS, time=START, target=Location(lat_deg=0.0, lon_deg=0.0)),
         ),
         AttitudeResponse,
         "compute_attitude",
@@ -251,7 +254,7 @@ def main(base_url: str) -> None:
     check(all(p.aos <= p.los for p in catalog_passes.passes), "catalog pass times")
 
     sky = answer(
-        compute_sky.sync(client=client, body=SkyRequest(time=START, observer=PORTO_ALEGRE)), SkyResponse, "compute_sky"
+        compute_sky.sync(client=client, body=SkyRequest(time=START, observer=PORTO_ALEGRE_PLACE)), SkyResponse, "compute_sky"
     )
     check(sky.time == START and -90.0 <= sky.sun.subpoint.lat_deg <= 90.0, "the Sun's subpoint")
     check(isinstance(sky.moon.elevation_deg, float), "the Moon's elevation")
