@@ -182,22 +182,29 @@ impl<'a> Catalog<'a> {
         self.ready().map(|m| crate::passes::search_work(m.set, &m.propagator, start, stop)).sum()
     }
 
-    /// The work of [`Catalog::visible_passes`] from `start` to `stop`: every
-    /// set's search with visibility, and the one Sun track they share.
+    /// The work of [`Catalog::visible_passes`] from `start` to `stop` over a
+    /// bare horizon: every set's search with visibility, and the one Sun track
+    /// they share.
     pub fn visible_passes_work(&self, start: Instant, stop: Instant) -> Work {
-        self.visible_passes_over_work(&[(Site::new(Earth::Wgs84, 0.0, 0.0, 0.0), Horizon::flat(0.0))], start, stop)
+        self.search_work(&[&Horizon::flat(0.0)], start, stop)
     }
 
     /// The work of [`Catalog::visible_passes_over`] `stations` from `start` to
     /// `stop`: every set's search with visibility over each station (with its
     /// horizon: [`Horizon::search_work`]), and the one Sun track they all share.
     pub fn visible_passes_over_work(&self, stations: &[(Site, Horizon)], start: Instant, stop: Instant) -> Work {
+        let horizons: Vec<&Horizon> = stations.iter().map(|(_, horizon)| horizon).collect();
+        self.search_work(&horizons, start, stop)
+    }
+
+    /// Every set's search with visibility over each of `horizons`, and the Sun track.
+    fn search_work(&self, horizons: &[&Horizon], start: Instant, stop: Instant) -> Work {
         let searches: Work = self
             .ready()
             .map(|m| {
                 let bare = crate::passes::visible_search_work(m.set, &m.propagator, start, stop);
                 let revolutions = crate::passes::revolutions(m.set, start, stop);
-                stations.iter().map(|(_, horizon)| horizon.search_work(bare, revolutions)).sum::<Work>()
+                horizons.iter().map(|horizon| horizon.search_work(bare, revolutions)).sum::<Work>()
             })
             .sum();
         searches + Lighting::sun_work(start, stop)
