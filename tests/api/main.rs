@@ -26,6 +26,7 @@ mod problems;
 mod process;
 mod propagation;
 mod properties;
+mod rotator;
 mod schemas;
 mod service;
 mod sky;

@@ -16,7 +16,7 @@ use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedu
 use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
 use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023};
-use crate::api::shared::stations::{CheckedStation, check_stations};
+use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotators};
 use crate::api::shared::time::Window;
 use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
@@ -76,6 +76,10 @@ impl CatalogPassesRequest {
             self.earth,
             self.min_elevation_deg,
             limits.max_stations,
+        )?;
+        refuse_rotators(
+            &stations,
+            "rotator commands come on a pass's track: ask /v1/passes, with track_step_s, for the satellite",
         )?;
         let filter = pass_filter(self.min_max_elevation_deg, self.min_duration_s)?;
         check_lighting(self.max_sun_elevation_deg, self.standard_magnitude)?;

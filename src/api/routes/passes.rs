@@ -18,14 +18,14 @@ use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedu
 use crate::api::shared::radio::check_frequency;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
-use crate::api::shared::stations::{CheckedStation, check_stations};
+use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotators};
 use crate::api::shared::time::Window;
 use crate::config::Limits;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
-    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Track, revolutions, search_samples, track, track_sample_count,
-    track_work, visible_passes, visible_search_work,
+    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, revolutions, search_samples, track,
+    track_sample_count, track_work, visible_passes, visible_search_work,
 };
 use crate::work::Work;
 
@@ -95,6 +95,9 @@ impl PassesRequest {
             )));
         }
         check_frequency(self.frequency_hz, true)?;
+        if self.track_step_s.is_none() {
+            refuse_rotators(&stations, "rotator commands come on each pass's track: give track_step_s too")?;
+        }
         if self.track_step_s.is_some() && self.format != PassesFormat::Json {
             return Err(ApiError::invalid(InputError::at(
                 "/format",
@@ -159,7 +162,9 @@ pub struct PassesResponse {
 /// the passes over every station come in one list by AOS, each with its
 /// `station_id`. With `track_step_s` each pass has its tracking table (`track`,
 /// AOS to LOS at the step) and its fastest azimuth turn; with `frequency_hz`
-/// too, the Doppler on every sample (approaching, ṙ < 0: received higher).
+/// too, the Doppler on every sample (approaching, ṙ < 0: received higher);
+/// with a station's `rotator`, each sample's rotator commands (within its
+/// stops, in normal, flip or overhead mode) and each pass's `rotator` summary.
 #[utoipa::path(post, path = "/v1/passes", tag = "propagation", operation_id = "compute_passes",
     request_body = PassesRequest,
     responses((status = 200, description = "The passes, in the `format` asked for",
@@ -224,14 +229,20 @@ pub async fn compute_passes(
             let stem = format!("passes-{norad_id}");
             return Ok(pass_schedule(request.format, &stem, columns, request.observer.as_ref(), records, Vec::new()));
         }
+        let plans = tracks.as_deref().map(|tracks| rotator_plans(stations, &found, tracks));
         let passes = found
             .iter()
             .enumerate()
             .map(|(i, (k, pass))| {
                 let dto = PassDto { station_id: stations[*k].id.clone(), ..PassDto::from(pass) };
-                match &tracks {
-                    Some(tracks) => dto.with_track(&tracks[i], request.frequency_hz, stations[*k].horizon.refraction),
-                    None => dto,
+                match (&tracks, &plans) {
+                    (Some(tracks), Some(plans)) => dto.with_track(
+                        &tracks[i],
+                        request.frequency_hz,
+                        stations[*k].horizon.refraction,
+                        plans[i].as_ref(),
+                    ),
+                    _ => dto,
                 }
             })
             .collect();
@@ -292,6 +303,36 @@ fn tracks(
         })
         .collect::<Result<_, _>>()
         .map_err(|e| ApiError::propagation(&e, "/start"))
+}
+
+/// The rotator commands of the passes `found` (each with its station's
+/// index) along their `tracks`, for the stations with a rotator: each pass
+/// starts where the station's previous one left its rotator, the first at its
+/// park. The rotator points at the apparent elevation.
+fn rotator_plans(stations: &[CheckedStation], found: &[(usize, Pass)], tracks: &[Track]) -> Vec<Option<RotatorPlan>> {
+    let mut from: Vec<Option<[f64; 2]>> = stations.iter().map(|s| s.rotator.and_then(|r| r.park)).collect();
+    found
+        .iter()
+        .zip(tracks)
+        .map(|((k, pass), track)| {
+            let rotator = stations[*k].rotator?;
+            let refraction = stations[*k].horizon.refraction;
+            let pointing: Vec<Pointing> = track
+                .samples
+                .iter()
+                .map(|s| Pointing {
+                    time: s.time,
+                    azimuth_deg: s.look.azimuth_deg,
+                    elevation_deg: refraction.apparent_deg(s.look.elevation_deg),
+                })
+                .collect();
+            let plan = rotator.plan(&pointing, pass.max_elevation_deg, from[*k]);
+            if let Some(last) = plan.commands.last() {
+                from[*k] = Some([last.azimuth_deg, last.elevation_deg]);
+            }
+            Some(plan)
+        })
+        .collect()
 }
 
 /// The routes of this resource.

@@ -113,6 +113,12 @@ impl PositionsRequest {
                         "refraction applies to pass searches (/v1/passes, /v1/catalog-passes): drop it here",
                     )));
                 }
+                if observer.rotator.is_some() {
+                    return Err(ApiError::invalid(InputError::at(
+                        "/observer/rotator",
+                        "rotator commands come on a pass's track: ask /v1/passes, with track_step_s, for the satellite",
+                    )));
+                }
                 let least = self.min_elevation_deg.unwrap_or(-90.0);
                 (observer.horizon.is_some() || self.min_elevation_deg.is_some())
                     .then(|| observer.sky().horizon("/observer", least))

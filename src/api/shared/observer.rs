@@ -4,7 +4,7 @@
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::shared::source::EarthName;
 use crate::frames::Site;
-use crate::passes::{Horizon, HorizonMask, Refraction};
+use crate::passes::{Horizon, HorizonMask, Refraction, Rotator};
 use serde::{Deserialize, Serialize};
 
 use utoipa::ToSchema;
@@ -86,6 +86,81 @@ pub(crate) fn default_temperature() -> f64 {
     10.0
 }
 
+/// A station's azimuth-elevation rotator: with `track_step_s`, each pass's
+/// track then carries its commands (`rotator_azimuth_deg`,
+/// `rotator_elevation_deg`, `pointing_error_deg`) and each pass its `rotator`
+/// summary (mode, wrap, slew, lag, feasibility).
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"azimuth_range_deg": [0, 450], "max_rate_deg_s": [6, 6], "park": [0, 90]}))]
+pub struct RotatorDto {
+    /// The azimuth's stops [min, max], degrees: 360 to 540 wide inside
+    /// [−540, 540], e.g. [0, 360], [−180, 180], [0, 450].
+    #[serde(default = "default_azimuth_range")]
+    #[schema(min_items = 2, max_items = 2, example = json!([0, 450]))]
+    pub azimuth_range_deg: [f64; 2],
+    /// The elevation's stops: [0, 90], or [0, 180] for a flip mount (which
+    /// looks at azimuth A, elevation e as A + 180°, 180° − e).
+    #[serde(default = "default_elevation_range")]
+    #[schema(min_items = 2, max_items = 2, example = json!([0, 90]))]
+    pub elevation_range_deg: [f64; 2],
+    /// The fastest each axis turns, [azimuth, elevation] degrees per second,
+    /// each in (0, 360]: with it, each pass's slew from park and its lag
+    /// behind the satellite.
+    #[serde(default)]
+    #[schema(min_items = 2, max_items = 2, example = json!([6, 6]))]
+    pub max_rate_deg_s: Option<[f64; 2]>,
+    /// Where the rotator rests before the first pass, [azimuth, elevation]
+    /// degrees inside the ranges: the first pass's wrap is the nearest to it.
+    #[serde(default)]
+    #[schema(min_items = 2, max_items = 2, example = json!([0, 90]))]
+    pub park: Option<[f64; 2]>,
+    /// The largest lag behind the satellite at which a pass is tracked
+    /// (`feasible`), degrees in (0, 180]: about half the antenna's beamwidth.
+    #[serde(default = "default_tolerance")]
+    #[schema(default = 2.0, exclusive_minimum = 0.0, maximum = 180.0)]
+    pub tolerance_deg: f64,
+    /// On a flip mount, the passes at least this high are tracked in
+    /// `overhead` mode, degrees in [0, 90].
+    #[serde(default = "default_overhead_above")]
+    #[schema(default = 75.0, minimum = 0.0, maximum = 90.0)]
+    pub overhead_above_deg: f64,
+}
+
+fn default_azimuth_range() -> [f64; 2] {
+    [0.0, 360.0]
+}
+
+fn default_elevation_range() -> [f64; 2] {
+    [0.0, 90.0]
+}
+
+fn default_tolerance() -> f64 {
+    Rotator::DEFAULT_TOLERANCE_DEG
+}
+
+fn default_overhead_above() -> f64 {
+    Rotator::DEFAULT_OVERHEAD_ABOVE_DEG
+}
+
+impl RotatorDto {
+    /// The rotator of the station at `pointer`, checked.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn check(&self, pointer: &str) -> Result<Rotator, ApiError> {
+        Rotator::new(
+            self.azimuth_range_deg,
+            self.elevation_range_deg,
+            self.max_rate_deg_s,
+            self.park,
+            self.tolerance_deg,
+            self.overhead_above_deg,
+        )
+        .map_err(|e| ApiError::invalid(InputError::at(format!("{pointer}/rotator/{}", e.field), e.message)))
+    }
+}
+
 /// Declares a place's or a ground station's struct: its own fields, then
 /// where it is (and, for a station, what it sees above it), each field's doc,
 /// bounds and default written once here (written out rather than flattened,
@@ -136,12 +211,24 @@ macro_rules! station_struct {
             #[serde(default = "crate::api::shared::observer::default_temperature")]
             #[schema(default = 10.0, minimum = -90.0, maximum = 60.0)]
             pub temperature_c: f64,
+            /// The station's rotator: with `track_step_s`, the commands that
+            /// follow each pass within its stops.
+            #[serde(default)]
+            pub rotator: Option<$crate::api::shared::observer::RotatorDto>,
         ] $(#[$meta])* pub struct $name { $($body)* });
 
         impl $name {
             /// Where the station is.
             pub fn location(&self) -> $crate::api::shared::observer::Location {
                 $crate::api::shared::observer::Location { lat_deg: self.lat_deg, lon_deg: self.lon_deg, alt_m: self.alt_m }
+            }
+
+            /// The station's rotator at `pointer`, checked.
+            ///
+            /// # Errors
+            /// 422 naming the field under `pointer`.
+            pub fn rotator(&self, pointer: &str) -> Result<Option<$crate::passes::Rotator>, $crate::api::http::problem::ApiError> {
+                self.rotator.as_ref().map(|r| r.check(pointer)).transpose()
             }
 
             /// What the station sees above it.

@@ -10,7 +10,9 @@ use crate::api::shared::radio::DopplerDto;
 use crate::catalog::CatalogFailure;
 use crate::formats::csv::{self, PassColumns, PassRecord};
 use crate::formats::ics;
-use crate::passes::{Pass, PassFilter, Refraction, Track, Visibility, VisibilityType, VisibleWindow};
+use crate::passes::{
+    Mode, Pass, PassFilter, Refraction, RotatorPlan, Track, Visibility, VisibilityType, VisibleWindow,
+};
 use crate::time::Instant;
 use serde::Serialize;
 use utoipa::ToSchema;
@@ -69,6 +71,86 @@ pub struct TrackSampleDto {
     /// With `frequency_hz`: the Doppler of the link.
     #[serde(flatten)]
     pub doppler: DopplerDto,
+    /// With the station's `rotator`: the azimuth command, degrees inside its
+    /// `azimuth_range_deg` (continuous through the pass, but at a stop the
+    /// pass's `rotator.crosses_stop` names).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotator_azimuth_deg: Option<f64>,
+    /// With the station's `rotator`: the elevation command, degrees inside
+    /// its `elevation_range_deg` (past 90 on a flip mount, looking back over
+    /// the zenith).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotator_elevation_deg: Option<f64>,
+    /// With the station's `rotator`: the angle between the satellite and the
+    /// command, degrees (0 but in `overhead` mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pointing_error_deg: Option<f64>,
+}
+
+/// How a pass is tracked by the station's rotator.
+#[derive(Debug, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum RotatorModeDto {
+    /// The satellite's direction, its azimuth unwrapped through the pass plus `wrap_deg`.
+    Normal,
+    /// Flip mounts: (azimuth + 180° + `wrap_deg`, 180° − elevation), where no normal wrap fits.
+    Flip,
+    /// Flip mounts, passes reaching `overhead_above_deg`: the azimuth held, the
+    /// elevation the satellite's projection on the vertical half-plane through
+    /// it and the zenith (0 to 180); a pointing error of about 90° − the
+    /// highest elevation, without the azimuth's spin at the zenith.
+    Overhead,
+}
+
+/// A pass's rotator summary.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct RotatorPassDto {
+    /// The mode.
+    pub mode: RotatorModeDto,
+    /// The multiple of 360° added to the azimuth (normal: to the satellite's
+    /// azimuth unwrapped from AOS's in [0, 360); flip: to that plus 180°;
+    /// overhead: to the held azimuth in [0, 360)), chosen among those that
+    /// keep the pass inside the range as the nearest (larger axis travel) to
+    /// park or the previous pass's last command; the least without either.
+    pub wrap_deg: f64,
+    /// No mode keeps the pass inside the ranges: the command jumps by 360° at
+    /// the stop, and the pass is not feasible.
+    pub crosses_stop: bool,
+    /// The largest `pointing_error_deg` of the pass, degrees.
+    pub max_pointing_error_deg: f64,
+    /// The slew from park (or the previous pass's last command) to the AOS
+    /// command at `max_rate_deg_s`, the slower axis', seconds: 0 without
+    /// rates, or for a first pass without park.
+    pub slew_s: f64,
+    /// When the slew starts: AOS − `slew_s`, RFC 3339.
+    #[schema(format = DateTime)]
+    pub slew_start: String,
+    /// The largest angle between the satellite and a rotator that starts at
+    /// the AOS command and at each track step moves each axis toward the
+    /// command by at most its rate × the step, degrees
+    /// (`max_pointing_error_deg` without rates).
+    pub max_lag_deg: f64,
+    /// `max_lag_deg` within `tolerance_deg`, and no stop crossed.
+    pub feasible: bool,
+}
+
+impl From<&RotatorPlan> for RotatorPassDto {
+    fn from(plan: &RotatorPlan) -> Self {
+        Self {
+            mode: match plan.mode {
+                Mode::Normal => RotatorModeDto::Normal,
+                Mode::Flip => RotatorModeDto::Flip,
+                Mode::Overhead => RotatorModeDto::Overhead,
+            },
+            wrap_deg: plan.wrap_deg,
+            crosses_stop: plan.crosses_stop,
+            max_pointing_error_deg: plan.max_pointing_error_deg,
+            slew_s: plan.slew_s,
+            slew_start: plan.slew_start.to_string(),
+            max_lag_deg: plan.max_lag_deg,
+            feasible: plan.feasible,
+        }
+    }
 }
 
 /// One pass.
@@ -122,15 +204,27 @@ pub struct PassDto {
     /// step, both ends included (the last interval the shorter).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track: Option<Vec<TrackSampleDto>>,
+    /// With `track_step_s` and the station's `rotator`: how it tracks the pass.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotator: Option<RotatorPassDto>,
 }
 
 impl PassDto {
     /// The pass with its tracking table, the Doppler at `frequency_hz` on
-    /// each sample, its elevations refracted by `refraction`.
-    pub fn with_track(mut self, table: &Track, frequency_hz: Option<f64>, refraction: Refraction) -> Self {
+    /// each sample, its elevations refracted by `refraction`, and the
+    /// rotator's commands of `plan`.
+    pub fn with_track(
+        mut self,
+        table: &Track,
+        frequency_hz: Option<f64>,
+        refraction: Refraction,
+        plan: Option<&RotatorPlan>,
+    ) -> Self {
         let refracted = refraction != Refraction::None;
         self.max_azimuth_rate_deg_s = Some(table.max_azimuth_rate_deg_s);
-        let sample = |s: &crate::passes::TrackSample| TrackSampleDto {
+        self.rotator = plan.map(RotatorPassDto::from);
+        let command = |k: usize| plan.map(|plan| &plan.commands[k]);
+        let sample = |(k, s): (usize, &crate::passes::TrackSample)| TrackSampleDto {
             // As the pass's own times where the instant allows, so that the
             // ends read as `aos` and `los` do.
             time: if s.time == s.time.rounded_to_tenth_millis() {
@@ -144,8 +238,11 @@ impl PassDto {
             range_km: s.look.range_km,
             range_rate_km_s: s.look.range_rate_km_s,
             doppler: DopplerDto::new(frequency_hz, s.look.range_rate_km_s),
+            rotator_azimuth_deg: command(k).map(|c| c.azimuth_deg),
+            rotator_elevation_deg: command(k).map(|c| c.elevation_deg),
+            pointing_error_deg: command(k).map(|c| c.pointing_error_deg),
         };
-        self.track = Some(table.samples.iter().map(sample).collect());
+        self.track = Some(table.samples.iter().enumerate().map(sample).collect());
         self
     }
 }
@@ -282,6 +379,7 @@ impl From<&Pass> for PassDto {
             visibility: p.visibility.as_ref().map(VisibilityDto::from),
             max_azimuth_rate_deg_s: None,
             track: None,
+            rotator: None,
         }
     }
 }

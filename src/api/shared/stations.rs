@@ -8,7 +8,7 @@ use crate::api::http::problem::{ApiError, InputError};
 use crate::api::shared::observer::{Observer, elevation_mask, station_struct};
 use crate::api::shared::source::EarthName;
 use crate::frames::Site;
-use crate::passes::Horizon;
+use crate::passes::{Horizon, Rotator};
 
 /// The longest station id, characters.
 pub const MAX_STATION_ID_CHARS: usize = 64;
@@ -40,6 +40,31 @@ pub struct CheckedStation {
     pub site: Site,
     /// What a pass must clear there.
     pub horizon: Horizon,
+    /// Its rotator.
+    pub rotator: Option<Rotator>,
+}
+
+impl CheckedStation {
+    /// The pointer of the station's `rotator`: the `index`th of `observers`,
+    /// or the single `observer`.
+    pub fn rotator_pointer(&self, index: usize) -> String {
+        match self.id {
+            Some(_) => format!("/observers/{index}/rotator"),
+            None => "/observer/rotator".to_owned(),
+        }
+    }
+}
+
+/// Refuses the stations' rotators where the answer has no tracks to command:
+/// 422 at the first, saying `why`.
+///
+/// # Errors
+/// 422 at the first station's `rotator`.
+pub fn refuse_rotators(stations: &[CheckedStation], why: &str) -> Result<(), ApiError> {
+    match stations.iter().position(|s| s.rotator.is_some()) {
+        Some(i) => Err(ApiError::invalid(InputError::at(stations[i].rotator_pointer(i), why))),
+        None => Ok(()),
+    }
 }
 
 /// Checks the stations of a search: exactly one of `observer` and `observers`;
@@ -59,7 +84,8 @@ pub fn check_stations(
     let stations = match (observer, observers) {
         (Some(observer), None) => {
             let (site, horizon) = observer.station(earth, min_elevation_deg)?;
-            return Ok(vec![CheckedStation { id: None, site, horizon }]);
+            let rotator = observer.rotator("/observer")?;
+            return Ok(vec![CheckedStation { id: None, site, horizon, rotator }]);
         }
         (None, Some(stations)) => stations,
         (Some(_), Some(_)) => {
@@ -106,6 +132,7 @@ pub fn check_stations(
             id: Some(station.id.clone()),
             site: station.location().site(earth.into()),
             horizon: station.sky().horizon(&pointer, least)?,
+            rotator: station.rotator(&pointer)?,
         });
     }
     Ok(checked)
