@@ -410,7 +410,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
     group.bench_function("json", |b| {
         b.iter(|| {
             out.clear();
-            let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None));
+            let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None, None));
             serde_json::to_writer(&mut out, &satrack::formats::geojson::LazySeq::new(dtos)).unwrap();
             black_box(out.len())
         })

@@ -106,6 +106,73 @@ impl Doppler {
     }
 }
 
+/// A radio link to a satellite: the frequency it transmits on, and the one
+/// it listens on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// What the satellite transmits, Hz.
+    pub downlink_hz: f64,
+    /// What the satellite is to hear, Hz.
+    pub uplink_hz: Option<f64>,
+}
+
+/// What a station tunes a link to at one range rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tuning {
+    /// The receiver: f_d (1 − ṙ/c), Hz.
+    pub downlink_rx_hz: f64,
+    /// The transmitter: f_u / (1 − ṙ/c), Hz, so that the satellite hears f_u.
+    pub uplink_tx_hz: Option<f64>,
+}
+
+impl Link {
+    /// The tuning at range rate `range_rate_km_s`: both ends held fixed at
+    /// the satellite, the rule for linear transponders.
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::doppler::Link;
+    /// let link = Link { downlink_hz: 435e6, uplink_hz: Some(145.9e6) };
+    /// let tuning = link.tuning(-6.0);
+    /// assert!(tuning.downlink_rx_hz > 435e6 && tuning.uplink_tx_hz.unwrap() < 145.9e6);
+    /// ```
+    #[inline]
+    pub fn tuning(&self, range_rate_km_s: f64) -> Tuning {
+        Tuning {
+            downlink_rx_hz: received_frequency_hz(self.downlink_hz, range_rate_km_s),
+            uplink_tx_hz: self.uplink_hz.map(|f| uplink_frequency_hz(f, range_rate_km_s)),
+        }
+    }
+
+    /// The range rates (lo, hi), km/s, between which neither of the link's
+    /// tunings has moved `step_hz` from what it is at `range_rate_km_s`:
+    /// both are monotone in ṙ, so a range rate leaves the band exactly when
+    /// one of them has moved `step_hz`. The receiver moves by f_d Δṙ/c; the
+    /// transmitter reaches t₀ ± step where 1 − ṙ/c = f_u / (t₀ ± step).
+    ///
+    /// # Example
+    /// ```
+    /// use satrack::doppler::Link;
+    /// let link = Link { downlink_hz: 437e6, uplink_hz: None };
+    /// let (lo, hi) = link.retune_band(-2.0, 100.0);
+    /// assert!((link.tuning(hi).downlink_rx_hz - link.tuning(-2.0).downlink_rx_hz + 100.0).abs() < 1e-6);
+    /// assert!(lo < -2.0 && -2.0 < hi);
+    /// ```
+    pub fn retune_band(&self, range_rate_km_s: f64, step_hz: f64) -> (f64, f64) {
+        let c = SPEED_OF_LIGHT_KM_S;
+        let half = step_hz * c / self.downlink_hz;
+        let (mut lo, mut hi) = (range_rate_km_s - half, range_rate_km_s + half);
+        if let Some(f) = self.uplink_hz {
+            let sent = uplink_frequency_hz(f, range_rate_km_s);
+            hi = hi.min(c * (1.0 - f / (sent + step_hz)));
+            if sent > step_hz {
+                lo = lo.max(c * (1.0 - f / (sent - step_hz)));
+            }
+        }
+        (lo, hi)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,6 +187,36 @@ mod tests {
         assert!(receding.received_frequency_hz < 1e9 && receding.uplink_frequency_hz > 1e9);
         let still = Doppler::new(1e9, 0.0);
         assert_eq!((still.factor, still.shift_hz, still.uplink_frequency_hz), (1.0, 0.0, 1e9));
+    }
+
+    /// At the band's ends the link's tuning has moved the step, on the
+    /// downlink or the uplink, whichever gets there first; inside, neither.
+    #[test]
+    fn a_retune_band_ends_where_a_tuning_has_moved_the_step() {
+        for link in [
+            Link { downlink_hz: 2.2e9, uplink_hz: None },
+            Link { downlink_hz: 435e6, uplink_hz: Some(145.9e6) },
+            Link { downlink_hz: 145.9e6, uplink_hz: Some(1.2e9) },
+        ] {
+            for (rate, step) in [(-7.0, 50.0), (0.0, 1.0), (6.5, 1000.0)] {
+                let (lo, hi) = link.retune_band(rate, step);
+                let at = link.tuning(rate);
+                let moved = |r: f64| {
+                    let t = link.tuning(r);
+                    let up = match (t.uplink_tx_hz, at.uplink_tx_hz) {
+                        (Some(a), Some(b)) => (a - b).abs(),
+                        _ => 0.0,
+                    };
+                    (t.downlink_rx_hz - at.downlink_rx_hz).abs().max(up)
+                };
+                for end in [lo, hi] {
+                    assert!((moved(end) - step).abs() < 1e-6 * step, "{link:?} {rate} {step}: {}", moved(end));
+                }
+                for k in 1..10 {
+                    assert!(moved(lo + (hi - lo) * k as f64 / 10.0) < step);
+                }
+            }
+        }
     }
 
     #[test]

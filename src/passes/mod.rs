@@ -28,6 +28,7 @@ use crate::time::Instant;
 use crate::work::Work;
 
 mod horizon;
+mod retune;
 mod rotator;
 mod track;
 mod visibility;
@@ -36,6 +37,7 @@ pub use horizon::{
     Horizon, HorizonMask, LOWEST_REFRACTED_DEG, MASK_ELEVATION_RANGE_DEG, MAX_MASK_POINTS, MaskError, Refraction,
     VERTEX_EVALUATIONS,
 };
+pub use retune::{RETUNE_EVALUATIONS, RETUNE_GRID_S, RetuneCommand, retune, retune_bound, retune_work};
 pub use rotator::{Command, Mode, Pointing, Rotator, RotatorError, RotatorPlan, angle_between_deg};
 pub use track::{
     MIN_TRACK_STEP_S, TRACK_REFINEMENT_EVALUATIONS, Track, TrackSample, track, track_sample_count, track_times,

@@ -16,6 +16,7 @@ mod horizon;
 mod hostile;
 mod land;
 mod lighting;
+mod links;
 mod malformed;
 mod night;
 mod omm;

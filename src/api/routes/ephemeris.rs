@@ -16,7 +16,7 @@ use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
 use crate::api::shared::observer::Location;
-use crate::api::shared::radio::{DopplerDto, check_frequency};
+use crate::api::shared::radio::{DopplerDto, LinkTuningDto, Links, check_frequency, check_links};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within};
 use crate::api::shared::time::parse_time;
@@ -42,7 +42,7 @@ request! {
     }))]
     pub struct EphemerisRequest {
         source: orbit,
-        groups: [magnitude, radio, format(EphemerisFormat)],
+        groups: [magnitude, radio, links, format(EphemerisFormat)],
         /// First time of the grid (RFC 3339). With `stop` and `step_s`; not with `times`.
         #[serde(default)]
         pub start: Option<String>,
@@ -138,12 +138,21 @@ pub struct EphemerisPointDto {
     /// With an observer and `frequency_hz`: the Doppler of the link.
     #[serde(flatten)]
     pub doppler: DopplerDto,
+    /// With an observer and `links`: each link's tuning, in the request's order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<LinkTuningDto>>,
 }
 
 impl EphemerisPointDto {
     /// The point, lit as `lit` says; `magnitude` whether the request gave a
-    /// standard magnitude; with `frequency_hz` its Doppler.
-    pub fn new(p: &EphemerisPoint, lit: &Lighting, magnitude: bool, frequency_hz: Option<f64>) -> Self {
+    /// standard magnitude; with `frequency_hz` its Doppler, with `links` their tunings.
+    pub fn new(
+        p: &EphemerisPoint,
+        lit: &Lighting,
+        magnitude: bool,
+        frequency_hz: Option<f64>,
+        links: Option<&Links>,
+    ) -> Self {
         Self {
             time: p.time.to_string(),
             position_teme_km: p.teme.position_km.into(),
@@ -163,6 +172,7 @@ impl EphemerisPointDto {
             phase_angle_deg: lit.seen.map(|s| s.phase_angle_deg),
             magnitude: lit.seen.filter(|_| magnitude).map(|s| s.magnitude),
             doppler: p.look.map(|l| DopplerDto::new(frequency_hz, l.range_rate_km_s)).unwrap_or_default(),
+            links: p.look.zip(links).map(|(l, links)| links.tunings(l.range_rate_km_s)),
         }
     }
 }
@@ -203,6 +213,7 @@ const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
 struct CheckedEphemeris {
     times: Vec<Instant>,
     site: Option<Site>,
+    links: Option<Links>,
 }
 
 impl EphemerisRequest {
@@ -227,7 +238,14 @@ impl EphemerisRequest {
             }
         }
         check_frequency(self.frequency_hz, self.observer.is_some())?;
-        Ok(CheckedEphemeris { times, site: self.observer.map(|o| o.site(self.earth.into())) })
+        let links = check_links(self.links.as_deref(), self.frequency_hz, self.observer.is_some())?;
+        if links.is_some() && self.format != EphemerisFormat::Json {
+            return Err(ApiError::invalid(InputError::at(
+                "/format",
+                "the links' tunings come in the JSON answer only: drop links, or ask for json",
+            )));
+        }
+        Ok(CheckedEphemeris { times, site: self.observer.map(|o| o.site(self.earth.into())), links })
     }
 
     fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
@@ -267,7 +285,8 @@ impl EphemerisRequest {
 /// with an observer the Sun's elevation there, the phase angle and, given
 /// `standard_magnitude`, the visual magnitude; with an observer and
 /// `frequency_hz`, the Doppler factor, shift and corrected downlink and uplink
-/// frequencies (approaching, ṙ < 0: received higher). A decayed satellite (|r| < 6378.135 km) is a 422 naming
+/// frequencies (approaching, ṙ < 0: received higher), or with `links` each
+/// link's receiver and transmitter tuning. A decayed satellite (|r| < 6378.135 km) is a 422 naming
 /// the first decayed time.
 #[utoipa::path(
     post,
@@ -290,7 +309,7 @@ pub async fn compute_ephemeris(
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { mut times, site } = request.check(job.limits())?;
+        let CheckedEphemeris { mut times, site, links } = request.check(job.limits())?;
         let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
         if ordered {
             // An OEM's states come in increasing time order, each epoch once;
@@ -333,7 +352,7 @@ pub async fn compute_ephemeris(
                 earth: request.earth,
                 frame: "TEME",
                 points: LazySeq::new(points(times, states).map(move |(point, lit)| {
-                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz)
+                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz, links.as_ref())
                 })),
             }),
             EphemerisFormat::Csv => {

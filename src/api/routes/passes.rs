@@ -15,7 +15,7 @@ use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::check_lighting;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
-use crate::api::shared::radio::check_frequency;
+use crate::api::shared::radio::{Links, check_frequency, check_links, check_retune};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
 use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotators};
@@ -24,8 +24,8 @@ use crate::config::Limits;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
-    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, revolutions, search_samples, track,
-    track_sample_count, track_work, visible_passes, visible_search_work,
+    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, retune, retune_bound, retune_work,
+    revolutions, search_samples, track, track_sample_count, track_work, visible_passes, visible_search_work,
 };
 use crate::work::Work;
 
@@ -40,7 +40,7 @@ request! {
     }))]
     pub struct PassesRequest {
         source: orbit,
-        groups: [stations, filters, visibility, magnitude, radio, format(PassesFormat)],
+        groups: [stations, filters, visibility, magnitude, radio, links, retune, format(PassesFormat)],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -71,6 +71,8 @@ struct CheckedPasses {
     stations: Vec<CheckedStation>,
     filter: PassFilter,
     window: Window,
+    links: Option<Links>,
+    retune_hz: Option<f64>,
 }
 
 impl PassesRequest {
@@ -95,6 +97,20 @@ impl PassesRequest {
             )));
         }
         check_frequency(self.frequency_hz, true)?;
+        let links = check_links(self.links.as_deref(), self.frequency_hz, true)?;
+        let retune_hz = check_retune(self.retune_hz, links.as_ref())?;
+        if links.is_some() && self.track_step_s.is_none() && retune_hz.is_none() {
+            return Err(ApiError::invalid(InputError::at(
+                "/links",
+                "the links' tunings come on each pass's track or as retune commands: give track_step_s or retune_hz",
+            )));
+        }
+        if retune_hz.is_some() && self.format != PassesFormat::Json {
+            return Err(ApiError::invalid(InputError::at(
+                "/format",
+                "the retune commands (retune_hz) come in the JSON answer only: drop retune_hz, or ask for json",
+            )));
+        }
         if self.track_step_s.is_none() {
             refuse_rotators(&stations, "rotator commands come on each pass's track: give track_step_s too")?;
         }
@@ -110,7 +126,7 @@ impl PassesRequest {
                 "the Doppler is given along each pass's track: give track_step_s too",
             )));
         }
-        Ok(CheckedPasses { stations, filter, window })
+        Ok(CheckedPasses { stations, filter, window, links, retune_hz })
     }
 }
 
@@ -214,6 +230,12 @@ pub async fn compute_passes(
             Some(step_s) => Some(tracks(job, &propagator, stations, &found, step_s)?),
             None => None,
         };
+        let retunes = match (&checked.links, checked.retune_hz) {
+            (Some(links), Some(step_hz)) => {
+                Some(retunes(job, &propagator, set.period_min() * 60.0, stations, &found, links, step_hz)?)
+            }
+            _ => None,
+        };
         if request.format != PassesFormat::Json {
             let (name, norad_id) = (set.name().map(str::to_owned), set.norad_id());
             let ids: Vec<Option<String>> = stations.iter().map(|s| s.id.clone()).collect();
@@ -234,11 +256,15 @@ pub async fn compute_passes(
             .iter()
             .enumerate()
             .map(|(i, (k, pass))| {
-                let dto = PassDto { station_id: stations[*k].id.clone(), ..PassDto::from(pass) };
+                let mut dto = PassDto { station_id: stations[*k].id.clone(), ..PassDto::from(pass) };
+                if let (Some(retunes), Some(links)) = (&retunes, &checked.links) {
+                    dto.retune = Some(retunes[i].iter().map(|c| links.command(c)).collect());
+                }
                 match (&tracks, &plans) {
                     (Some(tracks), Some(plans)) => dto.with_track(
                         &tracks[i],
                         request.frequency_hz,
+                        checked.links.as_ref(),
                         stations[*k].horizon.refraction,
                         plans[i].as_ref(),
                     ),
@@ -300,6 +326,67 @@ fn tracks(
         .map(|(k, pass)| {
             let (aos, los) = ends(pass);
             track(propagator, &stations[*k].site, aos, pass.tca, los, step_s)
+        })
+        .collect::<Result<_, _>>()
+        .map_err(|e| ApiError::propagation(&e, "/start"))
+}
+
+/// Working memory per retune command, bytes: the command, and its answer
+/// with the time and the link's name as text.
+const RETUNE_COMMAND_BYTES: u64 = 256;
+
+/// The retune commands of the passes `found` (each with its station's index)
+/// for `links` at `step_hz`, once their most possible number is counted
+/// against the sample limit and their work and memory admitted: an orbit of
+/// `period_s`.
+///
+/// # Errors
+/// 422 at `/retune_hz` when the commands could be too many, or need too much
+/// work or memory; a propagation error at `/start`.
+fn retunes(
+    job: &mut crate::api::runtime::compute::Job,
+    propagator: &crate::propagate::Propagator,
+    period_s: f64,
+    stations: &[CheckedStation],
+    found: &[(usize, Pass)],
+    links: &Links,
+    step_hz: f64,
+) -> Result<Vec<Vec<crate::passes::RetuneCommand>>, ApiError> {
+    // From AOS to LOS as the answer gives them, as the tracks run.
+    let ends = |pass: &Pass| (pass.aos.rounded_to_tenth_millis(), pass.los.rounded_to_tenth_millis());
+    let bounds: Vec<u64> = found
+        .iter()
+        .map(|(_, pass)| {
+            let (aos, los) = ends(pass);
+            retune_bound(&links.links, step_hz, aos, los, period_s)
+        })
+        .collect();
+    let most = bounds.iter().fold(0u64, |sum, &b| sum.saturating_add(b));
+    let max = job.limits().max_samples;
+    let fit = "ask for a larger retune_hz, fewer links or a shorter window";
+    if most > max {
+        return Err(ApiError::invalid(InputError::at(
+            "/retune_hz",
+            format!(
+                "the retune commands of the {} passes found could number {most}; the limit is {max}: {fit}",
+                found.len()
+            ),
+        )));
+    }
+    let work: Work = found
+        .iter()
+        .zip(&bounds)
+        .map(|((_, pass), &bound)| {
+            let (aos, los) = ends(pass);
+            retune_work(propagator, aos, los, bound, period_s)
+        })
+        .sum();
+    job.admit(work, most * RETUNE_COMMAND_BYTES, "/retune_hz", fit)?;
+    found
+        .iter()
+        .map(|(k, pass)| {
+            let (aos, los) = ends(pass);
+            retune(propagator, &stations[*k].site, aos, los, &links.links, step_hz)
         })
         .collect::<Result<_, _>>()
         .map_err(|e| ApiError::propagation(&e, "/start"))

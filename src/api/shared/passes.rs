@@ -6,7 +6,8 @@ use crate::api::runtime::compute::Encoded;
 use crate::api::runtime::encoding::{Format, now};
 use crate::api::shared::format::offered_formats;
 use crate::api::shared::observer::Observer;
-use crate::api::shared::radio::DopplerDto;
+use crate::api::shared::radio::{DopplerDto, LinkTuningDto, Links, RetuneDto};
+use crate::api::shared::time::pass_time;
 use crate::catalog::CatalogFailure;
 use crate::formats::csv::{self, PassColumns, PassRecord};
 use crate::formats::ics;
@@ -71,6 +72,9 @@ pub struct TrackSampleDto {
     /// With `frequency_hz`: the Doppler of the link.
     #[serde(flatten)]
     pub doppler: DopplerDto,
+    /// With `links`: each link's tuning, in the request's order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<LinkTuningDto>>,
     /// With the station's `rotator`: the azimuth command, degrees inside its
     /// `azimuth_range_deg` (continuous through the pass, but at a stop the
     /// pass's `rotator.crosses_stop` names).
@@ -207,16 +211,21 @@ pub struct PassDto {
     /// With `track_step_s` and the station's `rotator`: how it tracks the pass.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotator: Option<RotatorPassDto>,
+    /// With `links` and `retune_hz`: the radio's retune commands, in time
+    /// order (those at the same time in the links' order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub retune: Option<Vec<RetuneDto>>,
 }
 
 impl PassDto {
-    /// The pass with its tracking table, the Doppler at `frequency_hz` on
-    /// each sample, its elevations refracted by `refraction`, and the
-    /// rotator's commands of `plan`.
+    /// The pass with its tracking table, the Doppler at `frequency_hz` (or
+    /// of the `links`) on each sample, its elevations refracted by
+    /// `refraction`, and the rotator's commands of `plan`.
     pub fn with_track(
         mut self,
         table: &Track,
         frequency_hz: Option<f64>,
+        links: Option<&Links>,
         refraction: Refraction,
         plan: Option<&RotatorPlan>,
     ) -> Self {
@@ -225,19 +234,14 @@ impl PassDto {
         self.rotator = plan.map(RotatorPassDto::from);
         let command = |k: usize| plan.map(|plan| &plan.commands[k]);
         let sample = |(k, s): (usize, &crate::passes::TrackSample)| TrackSampleDto {
-            // As the pass's own times where the instant allows, so that the
-            // ends read as `aos` and `los` do.
-            time: if s.time == s.time.rounded_to_tenth_millis() {
-                s.time.to_rfc3339_tenth_millis()
-            } else {
-                s.time.to_string()
-            },
+            time: pass_time(s.time),
             azimuth_deg: s.look.azimuth_deg,
             elevation_deg: refraction.apparent_deg(s.look.elevation_deg),
             geometric_elevation_deg: refracted.then_some(s.look.elevation_deg),
             range_km: s.look.range_km,
             range_rate_km_s: s.look.range_rate_km_s,
             doppler: DopplerDto::new(frequency_hz, s.look.range_rate_km_s),
+            links: links.map(|links| links.tunings(s.look.range_rate_km_s)),
             rotator_azimuth_deg: command(k).map(|c| c.azimuth_deg),
             rotator_elevation_deg: command(k).map(|c| c.elevation_deg),
             pointing_error_deg: command(k).map(|c| c.pointing_error_deg),
@@ -380,6 +384,7 @@ impl From<&Pass> for PassDto {
             max_azimuth_rate_deg_s: None,
             track: None,
             rotator: None,
+            retune: None,
         }
     }
 }

@@ -33,6 +33,8 @@
 //! * `visibility`: `max_sun_elevation_deg` and `visible_only`.
 //! * `magnitude`: `standard_magnitude`.
 //! * `radio`: `frequency_hz`, and the Doppler it asks for.
+//! * `links`: `links`, several radio links instead of `frequency_hz`.
+//! * `retune`: `retune_hz`, the step of each pass's retune commands.
 //! * `format(T)`: `format`, one of the formats `T` offers
 //!   ([`offered_formats!`](super::format::offered_formats)).
 
@@ -123,6 +125,32 @@ macro_rules! request {
             #[serde(default)]
             #[schema(exclusive_minimum = 0.0, maximum = 1e12, example = 437.025e6)]
             pub frequency_hz: Option<f64>,
+        ] [$($rest)*]);
+    };
+    (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [links $($rest:tt)*]) => {
+        $crate::api::shared::request::request!(@group $head $source $body [$($fields)*
+            /// Radio links instead of `frequency_hz`: 1 to 16, each a `name`,
+            /// the `downlink_hz` the satellite transmits and optionally the
+            /// `uplink_hz` it is to hear. With an observer, every sample with
+            /// look angles gets `links`: for each, downlink_rx_hz = f_d·(1 −
+            /// ṙ/c) (what to receive on) and uplink_tx_hz = f_u / (1 − ṙ/c)
+            /// (what to transmit on, so that the satellite hears f_u): both
+            /// ends fixed at the satellite, the rule for linear transponders.
+            #[serde(default)]
+            #[schema(min_items = 1, max_items = 16)]
+            pub links: Option<Vec<$crate::api::shared::radio::LinkDto>>,
+        ] [$($rest)*]);
+    };
+    (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [retune $($rest:tt)*]) => {
+        $crate::api::shared::request::request!(@group $head $source $body [$($fields)*
+            /// With `links`: the frequency step of the radio's retune
+            /// commands, Hz in [1, 1e9]. Each pass gets `retune`: a command
+            /// per link at AOS, then each time the link's downlink_rx_hz or
+            /// uplink_tx_hz has moved this far from the value last commanded
+            /// (root-found to 1 ns), with both values at that time.
+            #[serde(default)]
+            #[schema(minimum = 1.0, maximum = 1e9, example = 100.0)]
+            pub retune_hz: Option<f64>,
         ] [$($rest)*]);
     };
     (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [format($format:ty) $($rest:tt)*]) => {

@@ -88,6 +88,13 @@ impl Window {
     }
 }
 
+/// A time inside a pass as the answer writes it: as the pass's own times
+/// (four decimals of a second) when it is on their 0.1 ms grid, so that AOS
+/// and LOS read the same wherever they appear; else all the digits it needs.
+pub fn pass_time(time: Instant) -> String {
+    if time == time.rounded_to_tenth_millis() { time.to_rfc3339_tenth_millis() } else { time.to_string() }
+}
+
 /// Parses an RFC 3339 time field.
 ///
 /// # Errors
