@@ -109,6 +109,19 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub concurrency_limit: u64,
 
+    /// Track streams (`/v1/track/stream`) served at once, live or dry run;
+    /// more are refused with 503 and Retry-After. A live stream holds its
+    /// slot (and its passes' plans) while its client stays, up to a day.
+    #[arg(long, env = "SATRACK_MAX_STREAMS", default_value_t = Limits::DEFAULT.max_streams,
+          value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub max_streams: u64,
+
+    /// Longest track stream, seconds: the most `duration_s` takes, and where
+    /// a stream without one ends at the latest.
+    #[arg(long, env = "SATRACK_MAX_STREAM_S", default_value_t = Limits::DEFAULT.max_stream_s,
+          value_parser = clap::value_parser!(u64).range(1..=86_400))]
+    pub max_stream_s: u64,
+
     /// Time after which a request is answered with 503, seconds.
     #[arg(long, env = "SATRACK_REQUEST_TIMEOUT_S", default_value_t = Limits::DEFAULT.request_timeout_s,
           value_parser = clap::value_parser!(u64).range(1..=3_600))]
@@ -218,6 +231,8 @@ impl Config {
             max_days_from_epoch: self.max_days_from_epoch,
             request_timeout_s: self.request_timeout_s,
             min_body_rate_bytes_s: self.min_body_rate_bytes_s,
+            max_streams: self.max_streams,
+            max_stream_s: self.max_stream_s,
         }
     }
 }
@@ -248,6 +263,10 @@ pub struct Limits {
     /// Least rate of a request body after its first second, bytes a second
     /// as sent (408 below it); 0 for none.
     pub min_body_rate_bytes_s: u64,
+    /// Track streams served at once.
+    pub max_streams: u64,
+    /// Longest track stream, seconds.
+    pub max_stream_s: u64,
 }
 
 impl Limits {
@@ -264,6 +283,8 @@ impl Limits {
         max_days_from_epoch: 3_650,
         request_timeout_s: 30,
         min_body_rate_bytes_s: 65_536,
+        max_streams: 64,
+        max_stream_s: 86_400,
     };
 }
 

@@ -276,6 +276,13 @@ impl Propagator {
         self
     }
 
+    /// The propagator without its cancel token, for work that outlives the
+    /// job that built it (a live stream, stopped by its client instead).
+    pub fn without_cancel(mut self) -> Self {
+        self.cancel = None;
+        self
+    }
+
     /// The element set's epoch.
     pub fn epoch(&self) -> Instant {
         self.epoch
@@ -376,6 +383,42 @@ pub struct Sampler<'a> {
     resonance: Option<sgp4::ResonanceState>,
     /// Evaluations left before the next look at the propagator's [`Cancel`].
     countdown: u32,
+}
+
+/// A [`Sampler`] that owns its propagator, for a walk that outlives the
+/// scope that built the propagator (a live stream's, tick after tick).
+#[derive(Clone)]
+pub struct OwnedSampler {
+    propagator: Propagator,
+    resonance: Option<sgp4::ResonanceState>,
+    countdown: u32,
+}
+
+impl Propagator {
+    /// The propagator as an [`OwnedSampler`].
+    pub fn into_sampler(self) -> OwnedSampler {
+        let resonance = self.initial_resonance();
+        OwnedSampler { propagator: self, resonance, countdown: CHECK_EVERY }
+    }
+}
+
+impl OwnedSampler {
+    /// The state at `time`, as [`Sampler::at`].
+    ///
+    /// # Errors
+    /// As [`Propagator::at`].
+    pub fn at(&mut self, time: Instant) -> Result<StateVector, PropagationError> {
+        let mut sampler =
+            Sampler { propagator: &self.propagator, resonance: self.resonance.take(), countdown: self.countdown };
+        let state = sampler.at(time);
+        (self.resonance, self.countdown) = (sampler.resonance, sampler.countdown);
+        state
+    }
+
+    /// The propagator it samples.
+    pub fn propagator(&self) -> &Propagator {
+        &self.propagator
+    }
 }
 
 /// Whether `times` already move outward from `epoch` (the sampler never resets).

@@ -43,6 +43,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .merge(routes::sky::router())
         .merge(routes::terminator::router())
         .merge(routes::eclipses::router())
+        .merge(routes::track_stream::router())
 }
 
 /// The OpenAPI document of a server with these limits, pretty-printed (the

@@ -30,6 +30,7 @@ use crate::work::Work;
 mod horizon;
 mod retune;
 mod rotator;
+pub mod stream;
 mod track;
 mod visibility;
 use crate::search::{bracketed_root, brent_maximum, search_step_s};

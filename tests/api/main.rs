@@ -32,5 +32,6 @@ mod schemas;
 mod service;
 mod sky;
 mod stations;
+mod stream;
 mod tracks;
 mod visibility;

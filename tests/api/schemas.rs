@@ -65,6 +65,30 @@ fn answer_schema(document: &Value, path: &str) -> String {
     media["schema"]["$ref"].as_str().unwrap_or_else(|| panic!("{path}: the answer has no named schema")).to_owned()
 }
 
+/// An answer's values with their schemas: the JSON answer with the
+/// operation's, or each event of an event stream with its data's.
+fn answers(document: &Value, path: &str, reply: &Reply) -> Vec<(String, Value)> {
+    if reply.content_type != "text/event-stream" {
+        return vec![(answer_schema(document, path), reply.json())];
+    }
+    let text = String::from_utf8(reply.body.clone()).unwrap();
+    text.split("\n\n")
+        .filter(|block| !block.trim().is_empty())
+        .map(|block| {
+            let name = block.lines().find_map(|l| l.strip_prefix("event: ")).unwrap_or("data");
+            let data = block.lines().find_map(|l| l.strip_prefix("data: ")).unwrap();
+            let schema = match name {
+                "data" => "StreamSampleDto",
+                "aos" | "los" => "StreamPassDto",
+                "retune" => "RetuneDto",
+                "end" => "StreamEndDto",
+                other => panic!("{path}: an event {other}: {data}"),
+            };
+            (format!("#/components/schemas/{schema}"), serde_json::from_str(data).unwrap())
+        })
+        .collect()
+}
+
 /// Requests for every compute operation: the documented examples, and the
 /// variants whose answers have more fields.
 fn requests(document: &Value) -> Vec<(String, Value)> {
@@ -98,6 +122,17 @@ fn requests(document: &Value) -> Vec<(String, Value)> {
             json!({"tle": ISS, "start": start, "duration_s": 86400, "observer": observer, "track_step_s": 30}),
         ),
         ("/v1/attitude".to_owned(), json!({"tle": ISS, "time": start, "target": {"lat_deg": 80, "lon_deg": 120}})),
+        (
+            "/v1/track/stream".to_owned(),
+            json!({"tle": ISS, "start": start, "duration_s": 7200, "rate_hz": 0.1,
+                   "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "refraction": "radio"}}),
+        ),
+        (
+            "/v1/passes".to_owned(),
+            json!({"tle": ISS, "start": start, "duration_s": 86400, "track_step_s": 30, "retune_hz": 1000,
+                   "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "rotator": {"azimuth_range_deg": [0, 450]}},
+                   "links": [{"name": "u/v", "downlink_hz": 437.8e6, "uplink_hz": 145.99e6}]}),
+        ),
     ]);
     requests
 }
@@ -148,9 +183,12 @@ async fn every_answer_matches_its_documented_schema_and_declares_every_key() {
     for (path, body) in &requests {
         let reply = post(path, body).await;
         assert_eq!(reply.status, StatusCode::OK, "{path} {body}: {}", String::from_utf8_lossy(&reply.body));
-        let schema = answer_schema(&document, path);
-        let problems = errors(&validator(&strict, &schema), &reply.json());
-        assert!(problems.is_empty(), "{path} {body}: the answer does not match {schema}:\n{}", problems.join("\n"));
+        let mut validators = std::collections::BTreeMap::new();
+        for (schema, value) in answers(&document, path, &reply) {
+            let validator = validators.entry(schema.clone()).or_insert_with(|| validator(&strict, &schema));
+            let problems = errors(validator, &value);
+            assert!(problems.is_empty(), "{path} {body}: {value} does not match {schema}:\n{}", problems.join("\n"));
+        }
     }
     let geojson = ["/v1/ground-track", "/v1/footprint", "/v1/positions", "/v1/terminator"];
     for path in geojson {
@@ -202,7 +240,9 @@ async fn every_timestamp_has_the_date_time_format() {
     let document = document().await;
     let mut keys = BTreeSet::new();
     for (path, body) in requests(&document) {
-        time_keys(&post(&path, &body).await.json(), &mut keys);
+        for (_, value) in answers(&document, &path, &post(&path, &body).await) {
+            time_keys(&value, &mut keys);
+        }
         time_keys(&body, &mut keys);
     }
     for expected in ["time", "start", "stop", "epoch", "aos", "tca", "los"] {

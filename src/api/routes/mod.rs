@@ -14,3 +14,4 @@ pub mod positions;
 pub mod service;
 pub mod sky;
 pub mod terminator;
+pub mod track_stream;

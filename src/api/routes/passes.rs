@@ -15,7 +15,7 @@ use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::check_lighting;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
-use crate::api::shared::radio::{Links, check_frequency, check_links, check_retune};
+use crate::api::shared::radio::{Links, admit_retunes, check_frequency, check_links, check_retune};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
 use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotators};
@@ -24,9 +24,10 @@ use crate::config::Limits;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
-    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, retune, retune_bound, retune_work,
-    revolutions, search_samples, track, track_sample_count, track_work, visible_passes, visible_search_work,
+    Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, retune, revolutions, search_samples,
+    track, track_sample_count, track_work, visible_passes, visible_search_work,
 };
+use crate::time::Instant;
 use crate::work::Work;
 
 request! {
@@ -331,14 +332,10 @@ fn tracks(
         .map_err(|e| ApiError::propagation(&e, "/start"))
 }
 
-/// Working memory per retune command, bytes: the command, and its answer
-/// with the time and the link's name as text.
-const RETUNE_COMMAND_BYTES: u64 = 256;
-
 /// The retune commands of the passes `found` (each with its station's index)
-/// for `links` at `step_hz`, once their most possible number is counted
-/// against the sample limit and their work and memory admitted: an orbit of
-/// `period_s`.
+/// for `links` at `step_hz`, once admitted ([`admit_retunes`]): an orbit of
+/// `period_s`. Each runs from AOS to LOS as the answer gives them, as the
+/// tracks do.
 ///
 /// # Errors
 /// 422 at `/retune_hz` when the commands could be too many, or need too much
@@ -352,42 +349,15 @@ fn retunes(
     links: &Links,
     step_hz: f64,
 ) -> Result<Vec<Vec<crate::passes::RetuneCommand>>, ApiError> {
-    // From AOS to LOS as the answer gives them, as the tracks run.
-    let ends = |pass: &Pass| (pass.aos.rounded_to_tenth_millis(), pass.los.rounded_to_tenth_millis());
-    let bounds: Vec<u64> = found
+    let ends: Vec<(Instant, Instant)> = found
         .iter()
-        .map(|(_, pass)| {
-            let (aos, los) = ends(pass);
-            retune_bound(&links.links, step_hz, aos, los, period_s)
-        })
+        .map(|(_, pass)| (pass.aos.rounded_to_tenth_millis(), pass.los.rounded_to_tenth_millis()))
         .collect();
-    let most = bounds.iter().fold(0u64, |sum, &b| sum.saturating_add(b));
-    let max = job.limits().max_samples;
-    let fit = "ask for a larger retune_hz, fewer links or a shorter window";
-    if most > max {
-        return Err(ApiError::invalid(InputError::at(
-            "/retune_hz",
-            format!(
-                "the retune commands of the {} passes found could number {most}; the limit is {max}: {fit}",
-                found.len()
-            ),
-        )));
-    }
-    let work: Work = found
-        .iter()
-        .zip(&bounds)
-        .map(|((_, pass), &bound)| {
-            let (aos, los) = ends(pass);
-            retune_work(propagator, aos, los, bound, period_s)
-        })
-        .sum();
-    job.admit(work, most * RETUNE_COMMAND_BYTES, "/retune_hz", fit)?;
+    admit_retunes(job, propagator, period_s, &ends, links, step_hz)?;
     found
         .iter()
-        .map(|(k, pass)| {
-            let (aos, los) = ends(pass);
-            retune(propagator, &stations[*k].site, aos, los, &links.links, step_hz)
-        })
+        .zip(&ends)
+        .map(|((k, _), &(aos, los))| retune(propagator, &stations[*k].site, aos, los, &links.links, step_hz))
         .collect::<Result<_, _>>()
         .map_err(|e| ApiError::propagation(&e, "/start"))
 }

@@ -272,12 +272,17 @@ fn compressible(status: StatusCode, _: Version, headers: &HeaderMap, _: &axum::h
             .is_some_and(|value| is_text(value.split(';').next().unwrap_or_default().trim()))
 }
 
+/// Server-Sent Events' media type.
+pub const EVENT_STREAM: &str = "text/event-stream";
+
 /// Whether a media type (its essence) is text: `text/*` (CSV, iCalendar, the
 /// metrics, the page), JSON and XML under any name (`+json`, `+xml`: GeoJSON,
 /// KML) and JavaScript; not problem documents.
 fn is_text(essence: &str) -> bool {
     let essence = essence.to_ascii_lowercase();
-    if essence == crate::api::http::problem::PROBLEM_JSON {
+    // Problem documents are small; an event stream's events must go out as
+    // they come, not when a compressor's buffer fills.
+    if essence == crate::api::http::problem::PROBLEM_JSON || essence == EVENT_STREAM {
         return false;
     }
     let Some((kind, subtype)) = essence.split_once('/') else {

@@ -71,6 +71,7 @@ pub struct AppState {
 #[derive(Debug)]
 struct Runner {
     slots: Arc<Semaphore>,
+    streams: Arc<Semaphore>,
     catalog_slots: Arc<Semaphore>,
     /// The memory budget, one permit per KiB.
     memory: Arc<Semaphore>,
@@ -96,6 +97,7 @@ impl AppState {
             openapi,
             runner: Arc::new(Runner {
                 slots: Arc::new(Semaphore::new(permits(config.concurrency_limit))),
+                streams: Arc::new(Semaphore::new(permits(limits.max_streams))),
                 catalog_slots: Arc::new(Semaphore::new(permits(config.catalog_concurrency))),
                 memory: Arc::new(Semaphore::new(permits(limits.memory_budget_mib * 1024))),
                 catalog_pool,
@@ -103,6 +105,33 @@ impl AppState {
                 write_timeout: Duration::from_secs(config.write_timeout_s),
             }),
         }
+    }
+}
+
+/// A track stream's place among `--max-streams`, counted in
+/// `satrack_work_in_progress{pool="stream"}` while it lives.
+#[derive(Debug)]
+pub struct StreamSlot {
+    _permit: OwnedSemaphorePermit,
+    _counted: AtWork,
+}
+
+impl AppState {
+    /// A stream slot.
+    ///
+    /// # Errors
+    /// 503 with Retry-After when `--max-streams` are open.
+    pub fn stream_slot(&self) -> Result<StreamSlot, ApiError> {
+        let permit = self.runner.streams.clone().try_acquire_owned().map_err(|_| {
+            ApiError::unavailable(
+                format!(
+                    "{} track streams are open, the most this server serves; retry shortly",
+                    self.limits.max_streams
+                ),
+                RETRY_AFTER_BUSY_S,
+            )
+        })?;
+        Ok(StreamSlot { _permit: permit, _counted: AtWork::start("stream") })
     }
 }
 
@@ -266,6 +295,12 @@ impl Encoded {
         }
     }
 
+    /// Server-Sent Events that `encode` writes as the answer streams out
+    /// (never compressed, so each event goes out as it is written).
+    pub fn event_stream(encode: impl FnOnce(&mut dyn Write) -> std::io::Result<()> + Send + 'static) -> Self {
+        Self { head: Meta::new(crate::api::runtime::compression::EVENT_STREAM, None), encode: Box::new(encode) }
+    }
+
     /// A download in `format`, saved as `stem` with the format's extension
     /// ([`filename`]), written by `encode` as the answer streams out.
     pub fn file(
@@ -350,15 +385,7 @@ pub async fn compute(
             Pool::Own => work(&mut job),
             Pool::Catalog => runner.catalog_pool.install(|| work(&mut job)),
         });
-        let result = std::panic::catch_unwind(run).unwrap_or_else(|panic| {
-            let message = panic
-                .downcast_ref::<&str>()
-                .map(|s| (*s).to_owned())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "(no message)".to_owned());
-            tracing::error!(panic = %message, "the request's work panicked");
-            Err(ApiError::internal())
-        });
+        let result = std::panic::catch_unwind(run).unwrap_or_else(panicked);
         // Whatever the work answered, past its deadline it was (or should have
         // been) stopped.
         // The work is over: what it held is released before its answer goes
@@ -416,6 +443,77 @@ pub async fn compute(
             Err(timed_out(timeout))
         }
     }
+}
+
+/// What [`prepare`]'s work made, with the working memory it was admitted
+/// for, held as long as this is.
+pub struct Prepared<T> {
+    /// What the work made.
+    pub value: T,
+    /// The memory budget it holds.
+    _memory: Option<OwnedSemaphorePermit>,
+}
+
+/// Runs `work` as [`compute`] does (a compute slot, admission, cancellation
+/// on a blocking thread), for work whose result is not an answer but what a
+/// longer-lived one is made from (a live stream's plan): the slot is let go
+/// of when the work ends, the admitted memory when the result is dropped.
+///
+/// # Errors
+/// 503 with Retry-After when no slot is free or the time ran out, 500 when the
+/// work panicked, and the work's own errors.
+pub async fn prepare<T: Send + 'static>(
+    state: &AppState,
+    work: impl FnOnce(&mut Job) -> Result<T, ApiError> + Send + 'static,
+) -> Result<Prepared<T>, ApiError> {
+    let runner = state.runner.clone();
+    let slot = runner
+        .slots
+        .clone()
+        .try_acquire_owned()
+        .map_err(|_| ApiError::unavailable("too many requests in progress; retry shortly", RETRY_AFTER_BUSY_S))?;
+    let counted = AtWork::start("own");
+    let timeout = runner.timeout;
+    let cancel = Cancel::with_deadline(std::time::Instant::now() + timeout);
+    let _stop_when_dropped = CancelOnDrop(cancel.clone());
+    let limits = state.limits;
+    let token = cancel.clone();
+    let body_memory = crate::api::http::body::BodyMemory::current();
+    let task = tokio::task::spawn_blocking(move || {
+        let _held = (slot, counted, body_memory);
+        let mut job = Job {
+            cancel: token.clone(),
+            limits,
+            memory: runner.memory.clone(),
+            admitted: Work::default(),
+            admitted_bytes: 0,
+            reserved: None,
+        };
+        let result = std::panic::catch_unwind(AssertUnwindSafe(|| work(&mut job))).unwrap_or_else(panicked);
+        if token.timed_out() {
+            return Err(timed_out(timeout));
+        }
+        result.map(|value| Prepared { value, _memory: job.reserved.take() })
+    });
+    match tokio::time::timeout(timeout + Duration::from_secs(1), task).await {
+        Ok(Ok(result)) => result,
+        Ok(Err(_)) => Err(ApiError::internal()),
+        Err(_) => {
+            cancel.cancel();
+            Err(timed_out(timeout))
+        }
+    }
+}
+
+/// The answer to work that panicked: logged with its message, a 500.
+fn panicked<T>(panic: Box<dyn std::any::Any + Send>) -> Result<T, ApiError> {
+    let message = panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_owned());
+    tracing::error!(panic = %message, "the request's work panicked");
+    Err(ApiError::internal())
 }
 
 fn timed_out(timeout: Duration) -> ApiError {

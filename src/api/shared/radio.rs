@@ -5,8 +5,53 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::api::http::problem::{ApiError, InputError};
+use crate::api::runtime::compute::Job;
 use crate::doppler::{Doppler, Link, Tuning};
-use crate::passes::RetuneCommand;
+use crate::passes::{RetuneCommand, retune_bound, retune_work};
+use crate::propagate::Propagator;
+use crate::time::Instant;
+use crate::work::Work;
+
+/// Working memory per retune command, bytes: the command, and its answer
+/// with the time and the link's name as text.
+const RETUNE_COMMAND_BYTES: u64 = 256;
+
+/// Admits the retune commands of the passes from AOS to LOS `passes` for
+/// `links` at `step_hz`, an orbit of `period_s`: their most possible number
+/// ([`retune_bound`]) against the sample limit, then their work and memory.
+///
+/// # Errors
+/// 422 at `/retune_hz` when the commands could be too many, or need too much
+/// work or memory; 503 when the memory is held by others now.
+pub fn admit_retunes(
+    job: &mut Job,
+    propagator: &Propagator,
+    period_s: f64,
+    passes: &[(Instant, Instant)],
+    links: &Links,
+    step_hz: f64,
+) -> Result<(), ApiError> {
+    let bounds: Vec<u64> =
+        passes.iter().map(|&(aos, los)| retune_bound(&links.links, step_hz, aos, los, period_s)).collect();
+    let most = bounds.iter().fold(0u64, |sum, &b| sum.saturating_add(b));
+    let max = job.limits().max_samples;
+    let fit = "ask for a larger retune_hz, fewer links or a shorter window";
+    if most > max {
+        return Err(ApiError::invalid(InputError::at(
+            "/retune_hz",
+            format!(
+                "the retune commands of the {} passes found could number {most}; the limit is {max}: {fit}",
+                passes.len()
+            ),
+        )));
+    }
+    let work: Work = passes
+        .iter()
+        .zip(&bounds)
+        .map(|(&(aos, los), &bound)| retune_work(propagator, aos, los, bound, period_s))
+        .sum();
+    job.admit(work, most * RETUNE_COMMAND_BYTES, "/retune_hz", fit)
+}
 
 /// The most links a request takes.
 pub const MAX_LINKS: usize = 16;
