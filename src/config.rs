@@ -21,6 +21,30 @@ pub enum Command {
     /// exit 0 when it answers 200 (for container health checks: the image has
     /// no curl).
     Healthcheck,
+    /// Follow a track stream (`POST /v1/track/stream`) from a satrack server
+    /// and drive Hamlib's `rotctld` and `rigctld` over their TCP protocol:
+    /// `P az el` while the satellite is above the threshold (then the park),
+    /// `F` and `I` for the first link's downlink and uplink at each retune
+    /// command (at each tick without `retune_hz`). Exits 0 when the stream
+    /// ends or on SIGINT/SIGTERM; reconnects to a dropped live stream.
+    Drive(DriveArgs),
+}
+
+/// The arguments of `satrack drive`.
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
+pub struct DriveArgs {
+    /// The satrack server, http://HOST:PORT.
+    #[arg(long, default_value = "http://127.0.0.1:8080")]
+    pub server: String,
+    /// The stream's request, a JSON file (`POST /v1/track/stream`'s body).
+    #[arg(long)]
+    pub request: std::path::PathBuf,
+    /// rotctld's address, HOST:PORT (Hamlib's default port is 4533).
+    #[arg(long)]
+    pub rotctld: Option<String>,
+    /// rigctld's address, HOST:PORT (Hamlib's default port is 4532).
+    #[arg(long)]
+    pub rigctld: Option<String>,
 }
 
 /// satrack: satellite tracking and pointing over HTTP/JSON.

@@ -65,3 +65,5 @@ pub mod work;
 pub mod api;
 #[cfg(feature = "server")]
 pub mod config;
+#[cfg(feature = "server")]
+pub mod drive;

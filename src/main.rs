@@ -14,6 +14,9 @@ fn main() -> std::process::ExitCode {
     if config.command == Some(Command::Healthcheck) {
         return healthcheck(config.admin_bind.unwrap_or(config.bind));
     }
+    if let Some(Command::Drive(args)) = &config.command {
+        return drive(args);
+    }
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
     match config.log_format {
         LogFormat::Text => tracing_subscriber::fmt().with_env_filter(filter).init(),
@@ -75,7 +78,8 @@ async fn run(config: Config) -> std::process::ExitCode {
     tokio::pin!(public);
     tokio::select! {
         () = &mut public => {}
-        () = shutdown_signal() => {
+        () = serve::shutdown_signal() => {
+            tracing::info!("shutdown signal received, draining in-flight requests");
             let _ = stop.send(true);
             public.await;
         }
@@ -88,25 +92,23 @@ async fn run(config: Config) -> std::process::ExitCode {
     std::process::ExitCode::SUCCESS
 }
 
-/// Resolves on SIGINT or SIGTERM; in-flight requests then have the drain
-/// timeout to finish.
-async fn shutdown_signal() {
-    let interrupt = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    let terminate = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut signal) => {
-                signal.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
+/// `satrack drive`: 0 when the stream ends or a signal stops it, 1 with
+/// the reason on standard error otherwise.
+fn drive(args: &satrack::config::DriveArgs) -> std::process::ExitCode {
+    let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+        Ok(runtime) => runtime,
+        Err(error) => {
+            eprintln!("satrack drive: cannot start the runtime: {error}");
+            return std::process::ExitCode::FAILURE;
         }
     };
-    tokio::select! {
-        () = interrupt => {},
-        () = terminate => {},
+    match runtime.block_on(satrack::drive::run(args)) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("satrack drive: {message}");
+            std::process::ExitCode::FAILURE
+        }
     }
-    tracing::info!("shutdown signal received, draining in-flight requests");
 }
 
 /// GET /healthz on the server listening at `bind` (its loopback when it listens

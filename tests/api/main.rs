@@ -8,6 +8,7 @@ mod compression;
 mod connections;
 mod cost;
 mod doppler;
+mod drive;
 mod elements;
 mod formats;
 mod formats_kml;

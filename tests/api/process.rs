@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 const BINARY: &str = env!("CARGO_BIN_EXE_satrack");
 
-fn free_port() -> u16 {
+pub fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
@@ -28,8 +28,16 @@ impl Server {
         Self::launch(extra, Stdio::null)
     }
 
+    /// The binary on `port`, its output dropped.
+    pub fn start_on(port: u16) -> Self {
+        Self::launch_on(port, &[], Stdio::null)
+    }
+
     fn launch(extra: &[&str], output: fn() -> Stdio) -> Self {
-        let port = free_port();
+        Self::launch_on(free_port(), extra, output)
+    }
+
+    fn launch_on(port: u16, extra: &[&str], output: fn() -> Stdio) -> Self {
         let child = Command::new(BINARY)
             .args(["--bind", &format!("127.0.0.1:{port}")])
             .args(extra)

@@ -1,0 +1,202 @@
+//! `satrack drive` (the real binary) against a satrack server and fake Hamlib
+//! daemons that record what they are sent: a dry run through an ISS pass, a
+//! live stream followed again after its server drops, and SIGTERM.
+
+use std::io::{BufRead, BufReader, Write};
+use std::net::TcpListener;
+use std::process::{Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+use crate::process::{Server, free_port};
+
+const BINARY: &str = env!("CARGO_BIN_EXE_satrack");
+
+/// A fake Hamlib daemon: every line it is sent, each answered `RPRT 0`.
+fn daemon() -> (u16, Arc<Mutex<Vec<String>>>) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let lines = Arc::new(Mutex::new(Vec::new()));
+    let seen = lines.clone();
+    std::thread::spawn(move || {
+        for stream in listener.incoming().flatten() {
+            let seen = seen.clone();
+            std::thread::spawn(move || {
+                let mut writer = stream.try_clone().unwrap();
+                for line in BufReader::new(stream).lines().map_while(Result::ok) {
+                    seen.lock().unwrap().push(line);
+                    if writer.write_all(b"RPRT 0\n").is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+    });
+    (port, lines)
+}
+
+fn request_file(request: &Value) -> tempfile_path::Path {
+    tempfile_path::Path::with(&request.to_string())
+}
+
+/// A file that goes with its value.
+mod tempfile_path {
+    pub struct Path(pub std::path::PathBuf);
+
+    impl Path {
+        pub fn with(text: &str) -> Self {
+            let path = std::env::temp_dir().join(format!(
+                "satrack-drive-{}-{:?}.json",
+                std::process::id(),
+                std::thread::current().id()
+            ));
+            std::fs::write(&path, text).unwrap();
+            Self(path)
+        }
+    }
+
+    impl Drop for Path {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_file(&self.0);
+        }
+    }
+}
+
+/// The stream's events for `request`, from the in-process service.
+async fn stream_events(request: &Value) -> Vec<(String, Value)> {
+    let reply = crate::common::post("/v1/track/stream", request).await;
+    String::from_utf8(reply.body)
+        .unwrap()
+        .split("\n\n")
+        .filter(|b| !b.trim().is_empty())
+        .map(|block| {
+            let name = block.lines().find_map(|l| l.strip_prefix("event: ")).unwrap_or("data").to_owned();
+            let data = block.lines().find_map(|l| l.strip_prefix("data: ")).unwrap();
+            (name, serde_json::from_str(data).unwrap())
+        })
+        .collect()
+}
+
+/// A dry run through an ISS pass: the rotator gets the stream's commands
+/// from AOS to LOS, then its park; the radio the first link's retune
+/// commands, `F` then `I`; the drive exits 0 at the stream's end.
+#[tokio::test]
+async fn a_dry_run_drives_the_rotator_and_the_radio_as_the_stream_says() {
+    let request = json!({
+        "tle": "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+        "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10,
+                     "rotator": {"azimuth_range_deg": [0, 450], "park": [180, 90]}},
+        "min_elevation_deg": 10, "start": "2023-07-05T14:05:00Z", "duration_s": 900, "rate_hz": 1,
+        "links": [{"name": "u/v", "downlink_hz": 437.8e6, "uplink_hz": 145.99e6}, {"name": "s", "downlink_hz": 2.4e9}],
+        "retune_hz": 100,
+    });
+    let server = Server::start_on(free_port());
+    let (rot_port, rotator) = daemon();
+    let (rig_port, radio) = daemon();
+    let file = request_file(&request);
+    let output = Command::new(BINARY)
+        .args(["drive", "--server", &format!("http://127.0.0.1:{}", server.port), "--request"])
+        .arg(&file.0)
+        .args(["--rotctld", &format!("127.0.0.1:{rot_port}"), "--rigctld", &format!("127.0.0.1:{rig_port}")])
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{log}\n{}", String::from_utf8_lossy(&output.stderr));
+    assert!(log.contains("the stream ended"), "{log}");
+
+    let events = stream_events(&request).await;
+    let mut expected_rotator = Vec::new();
+    let mut expected_radio = Vec::new();
+    let mut inside = false;
+    let point = |e: &Value| {
+        format!(
+            "P {:.2} {:.2}",
+            e["rotator_azimuth_deg"].as_f64().unwrap(),
+            e["rotator_elevation_deg"].as_f64().unwrap()
+        )
+    };
+    for (name, data) in &events {
+        match name.as_str() {
+            "aos" => {
+                inside = true;
+                expected_rotator.push(point(data));
+            }
+            "data" if inside => expected_rotator.push(point(data)),
+            "los" => {
+                inside = false;
+                expected_rotator.push(point(data));
+                expected_rotator.push("P 180.00 90.00".to_owned());
+            }
+            "retune" if data["name"] == "u/v" => {
+                expected_radio.push(format!("F {:.0}", data["downlink_rx_hz"].as_f64().unwrap()));
+                expected_radio.push(format!("I {:.0}", data["uplink_tx_hz"].as_f64().unwrap()));
+            }
+            _ => {}
+        }
+    }
+    assert!(expected_rotator.len() > 300 && expected_radio.len() > 100);
+    assert_eq!(*rotator.lock().unwrap(), expected_rotator);
+    assert_eq!(*radio.lock().unwrap(), expected_radio);
+}
+
+/// The ISS's set with its epoch moved to now.
+fn iss_now() -> String {
+    let now = satrack::api::runtime::encoding::now();
+    let year: i32 = now.to_string()[..4].parse().unwrap();
+    let new_year = satrack::time::Instant::parse_rfc3339(&format!("{year}-01-01T00:00:00Z")).unwrap();
+    let day = now.seconds_since(new_year) / 86_400.0 + 1.0;
+    let line1 = format!("1 25544U 98067A   {:02}{:012.8} -.00120065  00000+0 -21640-2 0  999", year % 100, day);
+    format!(
+        "{}\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
+        crate::common::with_checksum(&line1)
+    )
+}
+
+/// A live stream whose server goes away is followed again once a server
+/// answers on the address, and the drive exits 0 at its end; SIGTERM stops
+/// a drive at once, exit 0.
+#[test]
+fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
+    let port = free_port();
+    let server = Server::start_on(port);
+    let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}, "rate_hz": 2, "duration_s": 6});
+    let file = request_file(&request);
+    let started = Instant::now();
+    let mut drive = Command::new(BINARY)
+        .args(["drive", "--server", &format!("http://127.0.0.1:{port}"), "--request"])
+        .arg(&file.0)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(1));
+    drop(server);
+    std::thread::sleep(Duration::from_millis(500));
+    let _again = Server::start_on(port);
+    let status = drive.wait().unwrap();
+    let mut log = String::new();
+    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    assert!(status.success(), "{log}");
+    assert!(log.contains("the stream dropped") && log.contains("the stream ended"), "{log}");
+    // What was left of the six seconds, not six more.
+    assert!(started.elapsed() < Duration::from_secs(10), "{:?}", started.elapsed());
+
+    let server = Server::start_on(free_port());
+    let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}, "duration_s": 600});
+    let file = request_file(&request);
+    let mut drive = Command::new(BINARY)
+        .args(["drive", "--server", &format!("http://127.0.0.1:{}", server.port), "--request"])
+        .arg(&file.0)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(1));
+    let sent = Instant::now();
+    assert!(Command::new("kill").args(["-TERM", &drive.id().to_string()]).status().unwrap().success());
+    let status = drive.wait().unwrap();
+    assert!(status.success() && sent.elapsed() < Duration::from_secs(2), "{status:?}");
+    let mut log = String::new();
+    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    assert!(log.contains("stopped by a signal"), "{log}");
+}
