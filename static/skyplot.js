@@ -63,14 +63,53 @@ function skyEvent(name, time, az, el, cls) {
 }
 
 /**
- * Draws the sky plot of `pass` (a /v1/passes pass with aosMs, tcaMs, losMs)
- * from its `track` (look angles from AOS to LOS, or null while it loads).
+ * The horizon mask `points` ([[az, el], …], at least two) at azimuth `az`:
+ * linear between its neighbours in azimuth, through north, as the API takes it.
  */
-export function drawSkyPlot(pass, track, mask) {
+export function maskAt(points, az) {
+  const sorted = [...points].sort((a, b) => a[0] - b[0]);
+  for (let k = 0; k < sorted.length; k++) {
+    const a = sorted[k], b = sorted[(k + 1) % sorted.length];
+    const span = (((b[0] - a[0]) % 360) + 360) % 360 || 360;
+    const into = (((az - a[0]) % 360) + 360) % 360;
+    if (into <= span) return a[1] + ((b[1] - a[1]) * into) / span;
+  }
+  return sorted[0][1];
+}
+
+// The horizon mask's shape: the sky below the mask line, a ring between the
+// horizon circle and the line drawn every degree (and at every point).
+function skyHorizonMask(svg, points) {
+  const azimuths = [...new Set([...Array(360).keys(), ...points.map((p) => p[0])])].sort((a, b) => a - b);
+  let d = '';
+  azimuths.forEach((az, i) => {
+    const [x, y] = skyXY(az, maskAt(points, az));
+    d += `${i ? 'L' : 'M'}${x.toFixed(2)},${y.toFixed(2)}`;
+  });
+  // the horizon circle the other way round, so that the ring between is filled
+  d += `ZM0,${-R}A${R},${R} 0 1 0 0,${R}A${R},${R} 0 1 0 0,${-R}Z`;
+  const path = svgEl('path', { class: 'sky-horizon-mask', d, 'data-points': String(points.length) });
+  svg.append(titled(path, `horizon mask: ${points.length} points`));
+}
+
+/** A rotator command as the direction it points: past 90° a flip mount looks back over the zenith. */
+function pointing(az, el) {
+  return el > 90 ? [(az + 180) % 360, 180 - el] : [((az % 360) + 360) % 360, el];
+}
+
+/**
+ * Draws the sky plot of `pass` (a /v1/passes pass with aosMs, tcaMs, losMs)
+ * from its `track` (look angles from AOS to LOS, or null while it loads),
+ * with the elevation `mask`, the station's horizon mask `horizon` (points,
+ * or null) and, when the station has a rotator, where its commands point
+ * (`rotatorPath`: {mode, points: [{az, el}]} from the pass's track).
+ */
+export function drawSkyPlot(pass, track, mask, horizon, rotatorPath) {
   const svg = $('skyplot');
   const title = $('skyplot-title');
   svg.replaceChildren(title);
   skyGrid(svg, mask);
+  if (horizon && horizon.length >= 2) skyHorizonMask(svg, horizon);
   if (!pass) { title.textContent = 'Sky plot: no pass selected'; return; }
   title.textContent = `Sky plot of the pass from ${fmtUtc(pass.aosMs)}: rises at azimuth ${fmt(pass.aos_azimuth_deg, 0)}°, `
     + `highest ${fmt(pass.max_elevation_deg, 1)}° at azimuth ${fmt(pass.tca_azimuth_deg, 0)}°, `
@@ -83,6 +122,15 @@ export function drawSkyPlot(pass, track, mask) {
     });
     svg.append(svgEl('path', { class: 'sky-track', d, 'data-samples': String(track.length) }));
   }
+  if (rotatorPath && rotatorPath.points.length > 1) {
+    let d = '';
+    rotatorPath.points.forEach((p, i) => {
+      const [x, y] = skyXY(...pointing(p.az, p.el));
+      d += `${i ? 'L' : 'M'}${x.toFixed(2)},${y.toFixed(2)}`;
+    });
+    const path = svgEl('path', { class: 'sky-rotator', d, 'data-mode': rotatorPath.mode, 'data-samples': String(rotatorPath.points.length) });
+    svg.append(titled(path, `where the rotator points (${rotatorPath.mode} mode)`));
+  }
   const tcaEl = pass.max_elevation_deg;
   const aosEl = track && track.length ? track[0].el : mask;
   const losEl = track && track.length ? track[track.length - 1].el : mask;
@@ -93,6 +141,69 @@ export function drawSkyPlot(pass, track, mask) {
   );
   const now = svgEl('circle', { id: 'sky-now', class: 'sky-now', r: 4.5, visibility: 'hidden' });
   svg.append(titled(now, 'the satellite at the shown time'));
+}
+
+/** The direction under a click on the sky plot at client (x, y): {az, el}, degrees. */
+export function skyDirectionAt(clientX, clientY) {
+  const svg = $('skyplot');
+  const m = svg.getScreenCTM();
+  if (!m) return null;
+  const p = new DOMPoint(clientX, clientY).matrixTransform(m.inverse());
+  const r = Math.hypot(p.x, p.y);
+  if (r > R * (95 / 90)) return null;
+  const az = ((Math.atan2(p.x, -p.y) * 180) / Math.PI + 360) % 360;
+  return { az, el: Math.max(-5, Math.min(90, 90 - (r * 90) / R)) };
+}
+
+/**
+ * Draws the rotator's commands through `pass` from `track` (samples with
+ * t, ms, and the commands raz, rel) against its `rotator` summary and
+ * `ranges` ({az: [min, max], el: [0, max]}); without a track, says so.
+ */
+export function drawRotator(pass, track, rotator, ranges) {
+  const fig = $('rotator-fig');
+  const svg = $('rotator');
+  const title = $('rotator-title');
+  const caption = $('rotator-caption');
+  svg.replaceChildren(title);
+  svg.dataset.state = 'empty';
+  fig.hidden = !ranges;
+  if (!ranges) return;
+  if (!pass || !track || track.length < 2 || !rotator) {
+    title.textContent = 'Rotator commands: no pass';
+    caption.textContent = pass ? 'Computing the rotator commands…' : 'Select a pass to see the rotator commands.';
+    return;
+  }
+  const t0 = track[0].t;
+  const t1 = track[track.length - 1].t > t0 ? track[track.length - 1].t : t0 + 1000;
+  const [a0, a1] = ranges.az;
+  const X = (t) => BOX.x0 + ((t - t0) / (t1 - t0)) * (BOX.x1 - BOX.x0);
+  const Y = (az) => BOX.y1 - ((az - a0) / (a1 - a0)) * (BOX.y1 - BOX.y0);
+  const E = (el) => BOX.y1 - (el / ranges.el[1]) * (BOX.y1 - BOX.y0);
+  svg.append(svgEl('rect', { class: 'rot-frame', x: BOX.x0, y: BOX.y0, width: BOX.x1 - BOX.x0, height: BOX.y1 - BOX.y0 }));
+  for (const az of [a0, a1]) {
+    const y = Y(az).toFixed(1);
+    svg.append(svgEl('line', { class: 'rot-stop', x1: BOX.x0, x2: BOX.x1, y1: y, y2: y }));
+    svg.append(text(BOX.x0 - 4, Number(y) + 3, `${az}°`, 'rot-tick', 'end'));
+  }
+  svg.append(text(BOX.x1 + 2, BOX.y0 + 3, `${ranges.el[1]}°`, 'rot-tick', 'start'));
+  svg.append(text(BOX.x1 + 2, BOX.y1 + 3, '0°', 'rot-tick', 'start'));
+  let daz = '', del = '';
+  track.forEach((p, i) => {
+    daz += `${i ? 'L' : 'M'}${X(p.t).toFixed(2)},${Y(p.raz).toFixed(2)}`;
+    del += `${i ? 'L' : 'M'}${X(p.t).toFixed(2)},${E(p.rel).toFixed(2)}`;
+  });
+  svg.append(svgEl('path', { class: 'rot-az', d: daz, 'data-samples': String(track.length) }));
+  svg.append(svgEl('path', { class: 'rot-el', d: del, 'data-samples': String(track.length) }));
+  svg.append(text((BOX.x0 + BOX.x1) / 2, BOX.y1 + 24, `minutes after AOS (${fmtUtc(t0)})`, 'rot-tick'));
+  Object.assign(svg.dataset, {
+    state: 'drawn', aos: pass.aos, mode: rotator.mode, wrap: String(rotator.wrap_deg), crossesStop: String(rotator.crosses_stop),
+  });
+  const stop = rotator.crosses_stop ? ', crosses the stop (the command jumps 360°)' : '';
+  title.textContent = `Rotator in ${rotator.mode} mode, wrap ${fmt(rotator.wrap_deg, 0)}°${stop}`;
+  caption.textContent = `Rotator: ${rotator.mode} mode, azimuth (solid) from ${fmt(track[0].raz, 1)}° to `
+    + `${fmt(track[track.length - 1].raz, 1)}° between its stops, elevation (dashed); largest pointing error `
+    + `${fmt(rotator.max_pointing_error_deg, 1)}°.`;
 }
 
 /** Moves the sky plot's marker of the shown time: `p` is {az, el} or null. */

@@ -30,6 +30,7 @@ export const state = {
   passesSeq: 0,      // bumps on every passes request: older answers are dropped
   selected: -1,      // index in passes of the pass in the sky plot
   passTrack: null,   // {index, points: [{t, az, el, range, rr, shift, received}]}
+  rotatorTrack: null, // {index, rotator (the pass's summary), points: [{t, raz, rel}]}
   trackSeq: 0,
   stationLive: null, // look angles at the shown time: {t, az, el, range, rr, shift, received}
   catalog: null,     // last positions response

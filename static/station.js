@@ -8,7 +8,7 @@ import { api } from './api.js';
 import { $, h } from './dom.js';
 import { clamp, fmt, fmtLat, fmtLon, fmtUtc, normLon, parseTime, toIso } from './format.js';
 import { placeStation, renderStationCircles } from './map.js';
-import { drawDoppler, drawSkyPlot, placeDopplerNow, placeSkyNow } from './skyplot.js';
+import { drawDoppler, drawRotator, drawSkyPlot, placeDopplerNow, placeSkyNow, skyDirectionAt } from './skyplot.js';
 import { currentTime, state } from './state.js';
 import { interpolate } from './track.js';
 
@@ -27,14 +27,19 @@ const EARTH_RADIUS_KM = 6378.137;
 
 // ---- where the station is: the URL, local storage and the form ----
 
-// The URL's station: ?lat=…&lon=…[&alt=…][&mhz=…][&hours=…].
+// The URL's station: ?lat=…&lon=…[&alt=…][&mhz=…][&hours=…][&horizon=az:el,…][&rotator=min,max,el].
 function fromUrl() {
   const q = new URLSearchParams(location.search);
   if (!q.has('lat') || !q.has('lon')) return null;
   return {
     lat: q.get('lat'), lon: q.get('lon'), alt: q.get('alt') || '0', freqMhz: q.get('mhz') || '', hours: q.get('hours') || '',
+    horizonText: (q.get('horizon') || '').split(',').filter(Boolean).map((p) => p.replace(':', ' ')).join('\n'),
+    rotatorValue: q.get('rotator') || '',
   };
 }
+
+// The horizon mask's text: a point a line, as typed.
+const horizonText = (points) => (points || []).map(([az, el]) => `${az} ${el}`).join('\n');
 
 function fromStorage() {
   try {
@@ -47,13 +52,15 @@ function fromStorage() {
 
 function remember(st) {
   const u = new URL(location.href);
-  for (const k of ['lat', 'lon', 'alt', 'mhz', 'hours']) u.searchParams.delete(k);
+  for (const k of ['lat', 'lon', 'alt', 'mhz', 'hours', 'horizon', 'rotator']) u.searchParams.delete(k);
   if (st) {
     u.searchParams.set('lat', String(st.lat));
     u.searchParams.set('lon', String(st.lon));
     u.searchParams.set('alt', String(st.alt));
     if (st.freqMhz) u.searchParams.set('mhz', String(st.freqMhz));
     if (st.hours !== DEFAULT_HOURS) u.searchParams.set('hours', String(st.hours));
+    if (st.horizon) u.searchParams.set('horizon', st.horizon.map(([az, el]) => `${az}:${el}`).join(','));
+    if (st.rotatorValue) u.searchParams.set('rotator', st.rotatorValue);
   }
   history.replaceState(history.state, '', u);
   try {
@@ -68,9 +75,38 @@ function fillForm(v) {
   $('st-alt').value = v.alt ?? '0';
   $('st-freq').value = v.freqMhz ?? '';
   $('st-hours').value = v.hours || String(DEFAULT_HOURS);
+  $('st-horizon').value = v.horizonText ?? horizonText(v.horizon);
+  $('st-rotator').value = v.rotatorValue || '';
 }
 
-const FIELDS = ['st-lat', 'st-lon', 'st-alt', 'st-freq', 'st-hours'];
+const FIELDS = ['st-lat', 'st-lon', 'st-alt', 'st-freq', 'st-hours', 'st-horizon'];
+
+// The horizon mask typed: null when empty, the points, or a message.
+function readHorizon() {
+  const lines = $('st-horizon').value.split('\n').map((l) => l.trim()).filter(Boolean);
+  if (!lines.length) return { points: null };
+  const points = [];
+  for (const line of lines) {
+    const parts = line.split(/[\s,;]+/).map(Number);
+    if (parts.length !== 2 || !parts.every(Number.isFinite)) return { error: `Horizon mask: "${line}" is not an azimuth and an elevation.` };
+    const [az, el] = parts;
+    if (!(az >= 0 && az < 360) || !(el >= -5 && el <= 90)) {
+      return { error: `Horizon mask: "${line}": azimuths from 0 to under 360°, elevations from −5 to 90°.` };
+    }
+    if (points.some((p) => p[0] === az)) return { error: `Horizon mask: azimuth ${az}° is given twice.` };
+    points.push([az, el]);
+  }
+  if (points.length < 2 || points.length > 3600) return { error: 'Horizon mask: give 2 to 3600 points, or none.' };
+  return { points };
+}
+
+// The rotator chosen: its value ("min,max,el") and ranges, or none.
+function readRotator() {
+  const value = $('st-rotator').value;
+  if (!value) return { value: '', ranges: null };
+  const [a0, a1, e1] = value.split(',').map(Number);
+  return { value, ranges: { az: [a0, a1], el: [0, e1] } };
+}
 
 function stationError(message, id) {
   const box = $('st-error');
@@ -105,8 +141,14 @@ function readStationForm() {
     return stationError('Downlink: enter a frequency in MHz above 0, or leave it empty.', 'st-freq');
   }
   if (!(hours > 0 && hours <= MAX_HOURS)) return stationError(`Passes over the next: enter hours from 1 to ${MAX_HOURS}.`, 'st-hours');
+  const horizon = readHorizon();
+  if (horizon.error) return stationError(horizon.error, 'st-horizon');
+  const rotator = readRotator();
   // east longitudes past 180 as the map shows them; the others as typed
-  return { lat, lon: lon >= 180 ? normLon(lon) : lon, alt, freqMhz, hours };
+  return {
+    lat, lon: lon >= 180 ? normLon(lon) : lon, alt, freqMhz, hours,
+    horizon: horizon.points, rotatorValue: rotator.value, rotator: rotator.ranges,
+  };
 }
 
 function setStation(st) {
@@ -114,6 +156,8 @@ function setStation(st) {
   state.passes = [];
   state.selected = -1;
   state.passTrack = null;
+  state.rotatorTrack = null;
+  setSkyPicking(false);
   state.stationLive = null;
   remember(st);
   placeStation(st);
@@ -130,6 +174,17 @@ function setPicking(on) {
   b.setAttribute('aria-pressed', on ? 'true' : 'false');
   b.textContent = on ? 'click the map… (Esc cancels)' : 'choose on the map';
   $('map').classList.toggle('picking', on);
+}
+
+// Clicks on the sky plot add horizon mask points while this is on.
+let skyPicking = false;
+
+function setSkyPicking(on) {
+  skyPicking = on;
+  const b = $('st-horizon-pick');
+  b.setAttribute('aria-pressed', on ? 'true' : 'false');
+  b.textContent = on ? 'click the sky plot… (click here to stop)' : 'add points on the sky plot';
+  $('skyplot').classList.toggle('picking', on);
 }
 
 /** Whether the next map click sets the station. */
@@ -153,6 +208,16 @@ export function setupStation() {
     if (st) setStation(st);
   });
   $('st-pick').addEventListener('click', () => setPicking(!state.picking));
+  $('st-horizon-pick').addEventListener('click', () => setSkyPicking(!skyPicking));
+  $('skyplot').addEventListener('click', (e) => {
+    if (!skyPicking) return;
+    const d = skyDirectionAt(e.clientX, e.clientY);
+    if (!d) return;
+    const box = $('st-horizon');
+    const line = `${Math.round(d.az * 10) / 10} ${Math.round(d.el * 10) / 10}`;
+    box.value = box.value.trim() ? `${box.value.trim()}\n${line}` : line;
+    redrawSkyPlot();
+  });
   $('st-clear').addEventListener('click', () => {
     setPicking(false);
     clearStationError();
@@ -182,6 +247,27 @@ function linkBase() {
   };
 }
 
+// A pass search's body: the station with its horizon mask (and, asked for, its rotator).
+function passBase(withRotator) {
+  const base = linkBase();
+  const st = state.station;
+  if (st.horizon) base.observer.horizon = st.horizon;
+  if (withRotator && st.rotator) {
+    base.observer.rotator = { azimuth_range_deg: st.rotator.az, elevation_range_deg: st.rotator.el };
+  }
+  return base;
+}
+
+// The sky plot of the selected pass as it stands, with the horizon mask being typed.
+function redrawSkyPlot() {
+  const p = state.passes[state.selected] || null;
+  const track = state.passTrack && state.passTrack.index === state.selected ? state.passTrack.points : null;
+  const typed = readHorizon();
+  const horizon = typed.error ? (state.station && state.station.horizon) : typed.points;
+  const rot = state.rotatorTrack && state.rotatorTrack.index === state.selected ? state.rotatorTrack : null;
+  drawSkyPlot(p, track, state.src ? state.src.mask : 0, horizon, rot && { mode: rot.rotator.mode, points: rot.points.map((q) => ({ az: q.raz, el: q.rel })) });
+}
+
 /** The station's passes from the drawing's time, asked again on every Draw. */
 export async function refreshPasses() {
   const st = state.station;
@@ -190,7 +276,7 @@ export async function refreshPasses() {
   const note = $('passes-note');
   note.textContent = 'Searching for passes…';
   const res = await api('/v1/passes', {
-    ...linkBase(), start: toIso(state.t0), duration_s: st.hours * 3600, min_elevation_deg: state.src.mask,
+    ...passBase(false), start: toIso(state.t0), duration_s: st.hours * 3600, min_elevation_deg: state.src.mask,
     track_step_s: TABLE_TRACK_STEP_S,
   });
   if (seq !== state.passesSeq) return;
@@ -316,12 +402,15 @@ function withFrequency(body) {
 export async function selectPass(i) {
   state.selected = i;
   state.passTrack = null;
+  state.rotatorTrack = null;
   markSelected();
   const p = state.passes[i];
-  drawSkyPlot(p || null, null, state.src ? state.src.mask : 0);
+  redrawSkyPlot();
   drawDoppler(p || null, null, state.station && state.station.freqMhz);
+  drawRotator(p || null, null, null, state.station && state.station.rotator);
   updateStationView();
   if (!p) return;
+  if (state.station.rotator) fetchRotator(i, p);
   // AOS and LOS as the pass gives them, and an even grid between.
   const step = Math.max(1000, (p.losMs - p.aosMs) / TRACK_SAMPLES);
   const times = [p.aos];
@@ -336,10 +425,36 @@ export async function selectPass(i) {
   }
   const track = res.data.points.map(lookOf);
   state.passTrack = { index: i, points: track };
-  drawSkyPlot(p, track, state.src.mask);
+  redrawSkyPlot();
   drawDoppler(p, track, state.station.freqMhz);
   updateStationView();
 }
+
+/**
+ * The rotator's commands through pass `i` (`p`): the pass searched again
+ * over its own span with the station's rotator, at about TRACK_SAMPLES
+ * samples (the rotator starting from rest, its wrap the least).
+ */
+async function fetchRotator(i, p) {
+  const seq = ++rotatorSeq;
+  const step = Math.max(1, (p.losMs - p.aosMs) / 1000 / TRACK_SAMPLES);
+  const res = await api('/v1/passes', {
+    ...passBase(true), start: toIso(p.aosMs - 30000), duration_s: (p.losMs - p.aosMs) / 1000 + 60,
+    min_elevation_deg: state.src.mask, track_step_s: step,
+  });
+  if (seq !== rotatorSeq || state.selected !== i) return;
+  const found = res.ok && res.data.passes.find((q) => Math.abs(parseTime(q.aos) - p.aosMs) < 1000);
+  if (!found) {
+    $('rotator-caption').textContent = `No rotator commands for pass ${i + 1}${res.ok ? '' : `: ${res.problem.detail || res.problem.title}`}`;
+    return;
+  }
+  const points = found.track.map((q) => ({ t: parseTime(q.time), raz: q.rotator_azimuth_deg, rel: q.rotator_elevation_deg }));
+  state.rotatorTrack = { index: i, rotator: found.rotator, points };
+  drawRotator(p, points, found.rotator, state.station.rotator);
+  redrawSkyPlot();
+}
+
+let rotatorSeq = 0;
 
 // ---- the shown time ----
 

@@ -655,6 +655,103 @@ async function main() {
       return `${above.length} passes above 10°; mask circle ${maskAngles[0].toFixed(3)}° from the station, footprint λ ${lambda.toFixed(3)}°`;
     });
 
+    await check('a horizon mask in the station form masks the passes and is drawn on the sky plot; a click adds a point', async () => {
+      const mask = [[0, 15], [90, 25], [180, 5], [270, 12]];
+      await page.fill('#st-horizon', mask.map(([a, e]) => `${a} ${e}`).join('\n'));
+      await page.click('#st-set');
+      const res = await context.request.post(`${BASE}/v1/passes`, {
+        data: { ...passesBody, min_elevation_deg: 10, observer: { ...STATION, horizon: mask } },
+      });
+      assert(res.status() === 200, `/v1/passes answered ${res.status()}`);
+      const masked = (await res.json()).passes;
+      await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos
+        && document.querySelector('#skyplot path.sky-horizon-mask') != null, masked.map((p) => p.aos).join(), { timeout: WAIT });
+      // the mask line, point by point, against the mask interpolated here (linear in azimuth, through north)
+      const at = (az) => {
+        const s = [...mask].sort((a, b) => a[0] - b[0]);
+        for (let k = 0; k < s.length; k++) {
+          const a = s[k], b = s[(k + 1) % s.length];
+          const span = ((b[0] - a[0]) % 360 + 360) % 360;
+          const into = ((az - a[0]) % 360 + 360) % 360;
+          if (into <= span) return a[1] + (b[1] - a[1]) * into / span;
+        }
+        return NaN;
+      };
+      const drawn = await page.evaluate(() => {
+        const path = document.querySelector('#skyplot path.sky-horizon-mask');
+        const line = path.getAttribute('d').split('Z')[0];
+        return { points: Number(path.dataset.points), xy: [...line.matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [Number(m[1]), Number(m[2])]) };
+      });
+      assert(drawn.points === mask.length && drawn.xy.length >= 360, `${drawn.points} points, ${drawn.xy.length} vertices`);
+      let worst = 0;
+      for (const [x, y] of drawn.xy) {
+        const az = (Math.atan2(x, -y) * 180 / Math.PI + 360) % 360;
+        worst = Math.max(worst, Math.abs(90 - Math.hypot(x, y) * 0.9 - at(az)));
+      }
+      assert(worst < 0.05, `the mask line is ${worst}° off the mask`);
+      // a click on the sky plot, in picking mode, adds the direction under it
+      await page.click('#st-horizon-pick');
+      await page.locator('#skyplot').scrollIntoViewIfNeeded();
+      const target = await page.evaluate(() => {
+        const svg = document.getElementById('skyplot');
+        const r = 100 * (90 - 30) / 90, a = 45 * Math.PI / 180;
+        const p = new DOMPoint(r * Math.sin(a), -r * Math.cos(a)).matrixTransform(svg.getScreenCTM());
+        return { x: p.x, y: p.y };
+      });
+      await page.mouse.click(target.x, target.y);
+      const typed = (await page.inputValue('#st-horizon')).trim().split('\n');
+      const [az, el] = typed[typed.length - 1].split(' ').map(Number);
+      assert(typed.length === mask.length + 1 && Math.abs(az - 45) < 0.6 && Math.abs(el - 30) < 0.6, `the click added "${typed[typed.length - 1]}"`);
+      await page.click('#st-horizon-pick');
+      await page.fill('#st-horizon', '');
+      await page.click('#st-set');
+      const bare = (await (await context.request.post(`${BASE}/v1/passes`, { data: { ...passesBody, min_elevation_deg: 10 } })).json()).passes;
+      await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos,
+        bare.map((p) => p.aos).join(), { timeout: WAIT });
+      return `${masked.length} passes over the mask; the line within ${worst.toFixed(3)}° of it; a click added ${az}°, ${el}°`;
+    });
+
+    await check('with a flip-mount rotator the selected pass shows its rotator path, mode and wrap as /v1/passes gives them', async () => {
+      await page.selectOption('#st-rotator', '0,360,180');
+      await page.click('#st-set');
+      const bare = (await (await context.request.post(`${BASE}/v1/passes`, { data: { ...passesBody, min_elevation_deg: 10 } })).json()).passes;
+      await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos
+        && document.getElementById('rotator').dataset.state === 'drawn', bare.map((p) => p.aos).join(), { timeout: WAIT });
+      const rows = await page.$$eval('#passes tbody tr', (trs) => trs.map((tr) => ({ aos: tr.dataset.aos, los: tr.dataset.los, el: Number(tr.dataset.maxElevationDeg) })));
+      const i = rows.reduce((best, r, k) => (r.el > rows[best].el ? k : best), 0);
+      await page.click(`#passes tbody tr[data-index="${i}"] button`);
+      await page.waitForFunction((aos) => document.getElementById('rotator').dataset.state === 'drawn'
+        && document.getElementById('rotator').dataset.aos === aos
+        && document.querySelector('#skyplot path.sky-rotator') != null, rows[i].aos, { timeout: WAIT });
+      const aosMs = Date.parse(rows[i].aos), losMs = Date.parse(rows[i].los);
+      const res = await context.request.post(`${BASE}/v1/passes`, {
+        data: {
+          ...passesBody, observer: { ...STATION, rotator: { azimuth_range_deg: [0, 360], elevation_range_deg: [0, 180] } },
+          start: new Date(aosMs - 30000).toISOString(), duration_s: (losMs - aosMs) / 1000 + 60, min_elevation_deg: 10,
+          track_step_s: Math.max(1, (losMs - aosMs) / 1000 / 240),
+        },
+      });
+      assert(res.status() === 200, `/v1/passes answered ${res.status()}`);
+      const pass = (await res.json()).passes.find((p) => Math.abs(Date.parse(p.aos) - aosMs) < 1000);
+      const shown = await page.evaluate(() => {
+        const svg = document.getElementById('rotator');
+        const sky = document.querySelector('#skyplot path.sky-rotator');
+        return {
+          mode: svg.dataset.mode, wrap: Number(svg.dataset.wrap), samples: Number(svg.querySelector('path.rot-az').dataset.samples),
+          skyMode: sky.dataset.mode, skySamples: Number(sky.dataset.samples), title: document.getElementById('rotator-title').textContent,
+          hidden: document.getElementById('rotator-fig').hidden,
+        };
+      });
+      assert(!shown.hidden, 'the rotator chart is hidden');
+      assert(shown.mode === pass.rotator.mode && shown.skyMode === pass.rotator.mode && shown.wrap === pass.rotator.wrap_deg,
+        `shown ${shown.mode} wrap ${shown.wrap}; API ${pass.rotator.mode} wrap ${pass.rotator.wrap_deg}`);
+      assert(shown.samples === pass.track.length && shown.skySamples === pass.track.length, `${shown.samples} samples for ${pass.track.length}`);
+      await page.selectOption('#st-rotator', '');
+      await page.click('#st-set');
+      await page.waitForFunction(() => document.getElementById('rotator-fig').hidden, null, { timeout: WAIT });
+      return `pass ${i + 1} (${rows[i].el.toFixed(1)}° high): ${shown.title}`;
+    });
+
     await check('choosing the station on the map moves it there; its link reproduces the view', async () => {
       await page.click('#st-pick');
       assert(await page.getAttribute('#st-pick', 'aria-pressed') === 'true', 'the pick button is not pressed');
