@@ -32,8 +32,11 @@ pub struct CatalogPosition {
 pub struct CatalogSighting {
     /// Where it is.
     pub position: CatalogPosition,
-    /// Its azimuth, elevation, range and range rate from the station.
+    /// Its azimuth, elevation, range and range rate from the station: the
+    /// apparent elevation with the horizon's refraction.
     pub look: LookAngles,
+    /// With the horizon's refraction: the geometric elevation, degrees.
+    pub geometric_elevation_deg: Option<f64>,
     /// The fraction of the solar disc it sees past the Earth, in [0, 1]
     /// ([`sunlit_fraction`]).
     pub sunlit_fraction: f64,
@@ -278,13 +281,16 @@ impl<'a> Catalog<'a> {
         let gmst = time.gmst_rad();
         let rotation = EarthRotation::new(gmst);
         let sun = crate::light::sky::sun(time).position_teme_km;
+        let refracted = horizon.is_some_and(|h| h.refraction != crate::passes::Refraction::None);
         let found = self.each(|member| {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             let (r, v) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);
-            let look = site.look_angles(&r, &v);
-            if horizon
-                .is_some_and(|h| h.refraction.apparent_deg(look.elevation_deg) < h.threshold_deg(look.azimuth_deg))
-            {
+            let mut look = site.look_angles(&r, &v);
+            let geometric_elevation_deg = refracted.then_some(look.elevation_deg);
+            if let Some(h) = horizon.filter(|_| refracted) {
+                look.elevation_deg = h.refraction.apparent_deg(look.elevation_deg);
+            }
+            if horizon.is_some_and(|h| look.elevation_deg < h.threshold_deg(look.azimuth_deg)) {
                 return Ok(None);
             }
             Ok(Some(CatalogSighting {
@@ -295,6 +301,7 @@ impl<'a> Catalog<'a> {
                     subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
                 },
                 look,
+                geometric_elevation_deg,
                 sunlit_fraction: sunlit_fraction(&state.position_km, &sun),
             }))
         })?;

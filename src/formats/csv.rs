@@ -418,6 +418,8 @@ pub struct PositionColumns {
     pub observer: bool,
     /// The Doppler of a link at this frequency, Hz (with an observer).
     pub frequency_hz: Option<f64>,
+    /// `geometric_elevation_deg` after the look angles (a station with refraction).
+    pub refracted: bool,
 }
 
 /// A satellite of a catalog, where it is and, from a station, how it is seen.
@@ -458,6 +460,9 @@ pub fn positions<'a>(
     let mut header = vec!["index", "name", "norad_id", "lat_deg", "lon_deg", "alt_km"];
     if columns.observer {
         header.extend(LOOK);
+        if columns.refracted {
+            header.push("geometric_elevation_deg");
+        }
         header.extend(["sunlit_fraction", "illumination"]);
         if columns.frequency_hz.is_some() {
             header.extend(DOPPLER);
@@ -476,6 +481,9 @@ pub fn positions<'a>(
         csv.number(position.subpoint.alt_km);
         if let Some(seen) = seen.filter(|_| columns.observer) {
             look_fields(&mut csv, &seen.look);
+            if columns.refracted {
+                csv.optional(seen.geometric_elevation_deg);
+            }
             csv.number(seen.sunlit_fraction);
             csv.text(illumination_name(Illumination::of(seen.sunlit_fraction)));
             doppler_fields(&mut csv, columns.frequency_hz, seen.look.range_rate_km_s);

@@ -172,6 +172,9 @@ pub fn push_feature(json: &mut Vec<u8>, record: PositionRecord<'_>, frequency_hz
         let look = &seen.look;
         push_field(json, br#","azimuth_deg":"#, look.azimuth_deg);
         push_field(json, br#","elevation_deg":"#, look.elevation_deg);
+        if let Some(geometric) = seen.geometric_elevation_deg {
+            push_field(json, br#","geometric_elevation_deg":"#, geometric);
+        }
         push_field(json, br#","range_km":"#, look.range_km);
         push_field(json, br#","range_rate_km_s":"#, look.range_rate_km_s);
         push_field(json, br#","sunlit_fraction":"#, seen.sunlit_fraction);

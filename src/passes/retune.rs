@@ -107,9 +107,9 @@ fn range_rate(sampler: &mut Sampler<'_>, site: &Site, time: Instant) -> Result<f
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
 /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
 /// let stop = set.epoch.checked_add_seconds(86_400.0).unwrap();
-/// let pass = &passes(&set, &propagator, site, set.epoch, stop, &Horizon::flat(10.0))?[0];
+/// let pass = &passes(&set, &propagator, &site, set.epoch, stop, &Horizon::flat(10.0))?[0];
 /// let link = Link { downlink_hz: 437e6, uplink_hz: None };
-/// let commands = retune(&propagator, site, pass.aos, pass.los, &[link], 500.0)?;
+/// let commands = retune(&propagator, &site, pass.aos, pass.los, &[link], 500.0)?;
 /// assert_eq!(commands[0].time, pass.aos);
 /// assert!(commands.len() > 10);
 /// # Ok::<(), Box<dyn std::error::Error>>(())

@@ -289,7 +289,7 @@ async fn bad_masks_refraction_and_filters_are_422s_naming_the_field() {
     body["min_duration_s"] = json!(-1);
     problem_at(&body, "/v1/passes", "/min_duration_s").await;
     let positions =
-        json!({"tle": ISS, "time": "2023-07-05T12:00:00Z", "observer": observer(json!({"refraction": "radio"}))});
+        json!({"tle": ISS, "time": "2023-07-05T12:00:00Z", "observer": observer(json!({"refraction": "sonar"}))});
     problem_at(&positions, "/v1/positions", "/observer/refraction").await;
     let positions =
         json!({"tle": ISS, "time": "2023-07-05T12:00:00Z", "observer": observer(json!({"horizon": [[0, 1]]}))});
@@ -331,4 +331,42 @@ async fn the_work_bound_counts_the_mask() {
     let revolutions = (2.0 * 15.495_332_51_f64).ceil() as u64 + 2;
     assert_eq!(masked, sun + search + search / 4 + revolutions * 7 * 8, "bare {bare}, masked {masked}");
     assert_eq!(low, bare);
+}
+
+/// Overhead with refraction: each satellite's elevation is the optical
+/// formula's apparent one of its geometric elevation (the plain answer's),
+/// given beside it; the threshold keeps the sets whose apparent elevation
+/// reaches it, so refraction keeps a few more near the horizon.
+#[tokio::test]
+async fn overhead_with_refraction_keeps_the_apparent_elevations() {
+    let catalog = fixture_text("catalog/active-2023-07-04.txt");
+    let body = |extra: Value| json!({"tle": catalog, "time": "2023-07-05T12:00:00Z", "min_elevation_deg": 0, "observer": observer(extra)});
+    let features = |reply: crate::common::Reply| {
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        reply.json()["features"].as_array().unwrap().clone()
+    };
+    let plain = features(post("/v1/positions", &body(json!({}))).await);
+    let bent = features(post("/v1/positions", &body(json!({"refraction": "optical", "temperature_c": 0}))).await);
+    let apparent = |h: f64| {
+        let at = h.max(-1.0);
+        h + (283.0 / 273.0) * (1.02 / (at + 10.3 / (at + 5.11)).to_radians().tan() + 0.0019279) / 60.0
+    };
+    let by_index = |list: &[Value]| -> std::collections::BTreeMap<u64, Value> {
+        list.iter().map(|f| (f["properties"]["index"].as_u64().unwrap(), f["properties"].clone())).collect()
+    };
+    let (plain, bent_map) = (by_index(&plain), by_index(&bent));
+    assert!(bent_map.len() > plain.len(), "{} against {}", bent_map.len(), plain.len());
+    for (index, p) in &bent_map {
+        let h = f(&p["geometric_elevation_deg"]);
+        let e = f(&p["elevation_deg"]);
+        assert!((e - apparent(h)).abs() < 1e-9 && e >= 0.0, "{index}: {e} against {} at {h}", apparent(h));
+        if let Some(q) = plain.get(index) {
+            assert_eq!(f(&q["elevation_deg"]), h, "{index}");
+        } else {
+            assert!(h < 0.0 && h > -1.0, "{index}: kept by refraction at {h}");
+        }
+    }
+    // Highest first, by the apparent elevation.
+    let order: Vec<f64> = bent.iter().map(|feature| f(&feature["properties"]["elevation_deg"])).collect();
+    assert!(order.windows(2).all(|w| w[0] >= w[1]));
 }

@@ -107,12 +107,6 @@ impl PositionsRequest {
         check_frequency(self.frequency_hz, site.is_some())?;
         let horizon = match &self.observer {
             Some(observer) => {
-                if observer.refraction != RefractionName::None {
-                    return Err(ApiError::invalid(InputError::at(
-                        "/observer/refraction",
-                        "refraction applies to pass searches (/v1/passes, /v1/catalog-passes): drop it here",
-                    )));
-                }
                 if observer.rotator.is_some() {
                     return Err(ApiError::invalid(InputError::at(
                         "/observer/rotator",
@@ -120,7 +114,9 @@ impl PositionsRequest {
                     )));
                 }
                 let least = self.min_elevation_deg.unwrap_or(-90.0);
-                (observer.horizon.is_some() || self.min_elevation_deg.is_some())
+                (observer.horizon.is_some()
+                    || self.min_elevation_deg.is_some()
+                    || observer.refraction != RefractionName::None)
                     .then(|| observer.sky().horizon("/observer", least))
                     .transpose()?
             }
@@ -194,7 +190,8 @@ pub async fn compute_positions(
         };
         let errors = found.failures();
         if request.format == PositionsFormat::Csv {
-            let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz };
+            let refracted = horizon.as_ref().is_some_and(|h| h.refraction != crate::passes::Refraction::None);
+            let columns = PositionColumns { observer: site.is_some(), frequency_hz: request.frequency_hz, refracted };
             let stem = format!("positions-{}", file_stamp(time));
             return Ok(Encoded::file(Format::Csv, &stem, move |out| {
                 csv::positions(out, columns, found.records(), &errors)
@@ -304,9 +301,13 @@ pub struct PositionProperties {
     /// From north through east, degrees in [0, 360).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub azimuth_deg: Option<f64>,
-    /// Above the station's horizontal plane, degrees.
+    /// Above the station's horizontal plane, degrees: the apparent one with
+    /// the observer's `refraction`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elevation_deg: Option<f64>,
+    /// With the observer's `refraction`: the geometric elevation, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometric_elevation_deg: Option<f64>,
     /// From the station, km.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_km: Option<f64>,
@@ -341,6 +342,7 @@ impl PositionFeature {
                 alt_km,
                 azimuth_deg: look.map(|l| l.azimuth_deg),
                 elevation_deg: look.map(|l| l.elevation_deg),
+                geometric_elevation_deg: seen.and_then(|s| s.geometric_elevation_deg),
                 range_km: look.map(|l| l.range_km),
                 range_rate_km_s: look.map(|l| l.range_rate_km_s),
                 sunlit_fraction: seen.map(|s| s.sunlit_fraction),
@@ -452,7 +454,13 @@ mod tests {
         let sightings: Vec<_> = positions
             .iter()
             .zip([1.0, 0.5, 0.0])
-            .map(|(position, sunlit_fraction)| CatalogSighting { position: position.clone(), look, sunlit_fraction })
+            .zip([None, Some(-0.5), Some(f64::NAN)])
+            .map(|((position, sunlit_fraction), geometric_elevation_deg)| CatalogSighting {
+                position: position.clone(),
+                look,
+                geometric_elevation_deg,
+                sunlit_fraction,
+            })
             .chain([CatalogSighting {
                 position: position(3, Some("LOST"), nowhere),
                 look: LookAngles {
@@ -461,6 +469,7 @@ mod tests {
                     range_km: f64::NAN,
                     range_rate_km_s: f64::NAN,
                 },
+                geometric_elevation_deg: None,
                 sunlit_fraction: f64::NAN,
             }])
             .collect();
@@ -502,6 +511,7 @@ mod tests {
                 range_km: longest,
                 range_rate_km_s: longest,
             },
+            geometric_elevation_deg: Some(longest),
             sunlit_fraction: longest,
         };
         let mut json = vec![b','];
