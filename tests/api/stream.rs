@@ -143,8 +143,9 @@ async fn a_dry_run_is_what_passes_and_ephemeris_give_at_the_same_times() {
     }
 }
 
-/// A live stream's ticks come at its rate on the server's clock: each within
-/// 50 ms of start + k / rate over 10 s, its time that, then `end`.
+/// A live stream's ticks come at its rate on the server's clock: each at
+/// start + k / rate, sent no earlier than that time and within 50 ms of it,
+/// over 10 s; then `end`.
 #[tokio::test]
 async fn a_live_stream_ticks_at_its_rate() {
     let body = json!({"tle": iss_now(), "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}, "rate_hz": 2, "duration_s": 10});
@@ -156,12 +157,14 @@ async fn a_live_stream_ticks_at_its_rate() {
     assert_eq!(response.status(), StatusCode::OK);
     let mut body = response.into_body();
     let mut text = String::new();
-    let mut arrivals: Vec<(std::time::Instant, usize)> = Vec::new();
+    // The wall clock when each frame came, and how many events had come by then.
+    let mut arrivals: Vec<(Instant, usize)> = Vec::new();
     while let Some(frame) = body.frame().await {
         let frame = frame.unwrap();
         if let Some(data) = frame.data_ref() {
             text.push_str(std::str::from_utf8(data).unwrap());
-            arrivals.push((std::time::Instant::now(), events(&text).len()));
+            let since_1970 = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap();
+            arrivals.push((Instant::from_unix_nanos(since_1970.as_nanos() as i64), events(&text).len()));
         }
     }
     let events = events(&text);
@@ -169,13 +172,12 @@ async fn a_live_stream_ticks_at_its_rate() {
     assert_eq!(ticks.len(), 21, "{text}");
     assert_eq!(events.last().unwrap().0, "end");
     let start = time(&ticks[0]["time"]);
-    // The wall clock when each tick arrived, against the first's.
     let arrived = |k: usize| arrivals.iter().find(|(_, count)| *count > k).unwrap().0;
-    let first = arrived(0);
     for (k, tick) in ticks.iter().enumerate() {
-        assert_eq!(time(&tick["time"]), start.checked_add_seconds(k as f64 * 0.5).unwrap());
-        let late = arrived(k).duration_since(first).as_secs_f64() - k as f64 * 0.5;
-        assert!(late.abs() <= 0.05, "tick {k} {late} s off its time");
+        let due = start.checked_add_seconds(k as f64 * 0.5).unwrap();
+        assert_eq!(time(&tick["time"]), due);
+        let late = arrived(k).seconds_since(due);
+        assert!((0.0..=0.05).contains(&late), "tick {k} sent {late} s after its time");
     }
 }
 
