@@ -78,7 +78,7 @@ fn answers(document: &Value, path: &str, reply: &Reply) -> Vec<(String, Value)> 
             let name = block.lines().find_map(|l| l.strip_prefix("event: ")).unwrap_or("data");
             let data = block.lines().find_map(|l| l.strip_prefix("data: ")).unwrap();
             let schema = match name {
-                "data" => "StreamSampleDto",
+                "data" => "TrackSampleDto",
                 "aos" | "los" => "StreamPassDto",
                 "retune" => "RetuneDto",
                 "end" => "StreamEndDto",

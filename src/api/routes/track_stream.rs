@@ -21,8 +21,8 @@ use crate::api::runtime::compression::EVENT_STREAM;
 use crate::api::runtime::compute::{Encoded, Job, Pool, StreamSlot, compute, prepare};
 use crate::api::runtime::encoding::now;
 use crate::api::shared::observer::Observer;
-use crate::api::shared::passes::RotatorPassDto;
-use crate::api::shared::radio::{LinkTuningDto, Links, RetuneDto, admit_retunes, check_links, check_retune};
+use crate::api::shared::passes::{RotatorPassDto, TrackSampleDto};
+use crate::api::shared::radio::{Links, RetuneDto, admit_retunes, check_links, check_retune};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
 use crate::api::shared::time::{parse_time, pass_time};
@@ -209,45 +209,12 @@ fn events(job: &mut Job, request: &TrackStreamRequest, checked: &CheckedStream) 
     ))
 }
 
-/// The data of a `data` event (a tick), and the sample of an `aos` or `los` one.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct StreamSampleDto {
-    /// The time, RFC 3339 UTC: start + k / rate_hz for a tick, the pass's
-    /// time for AOS and LOS (to 0.1 ms, as `/v1/passes` gives them).
-    #[schema(format = DateTime)]
-    pub time: String,
-    /// Azimuth from north through east, degrees in [0, 360).
-    pub azimuth_deg: f64,
-    /// Elevation, degrees: the apparent one with the station's `refraction`.
-    pub elevation_deg: f64,
-    /// With the station's `refraction`: the geometric elevation, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub geometric_elevation_deg: Option<f64>,
-    /// Distance, km.
-    pub range_km: f64,
-    /// Rate of change of the distance, km/s (positive receding).
-    pub range_rate_km_s: f64,
-    /// Inside a pass, with the station's `rotator`: the azimuth command, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rotator_azimuth_deg: Option<f64>,
-    /// Inside a pass, with the station's `rotator`: the elevation command, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rotator_elevation_deg: Option<f64>,
-    /// Inside a pass, with the station's `rotator`: the angle between the
-    /// satellite and the command, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pointing_error_deg: Option<f64>,
-    /// With `links`: each link's tuning.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub links: Option<Vec<LinkTuningDto>>,
-}
-
 /// The data of an `aos` or `los` event: the sample then, and the pass.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct StreamPassDto {
     /// The sample at AOS (or LOS).
     #[serde(flatten)]
-    pub sample: StreamSampleDto,
+    pub sample: TrackSampleDto,
     /// The pass's AOS (the stream's start for a pass already in progress).
     #[schema(format = DateTime)]
     pub aos: String,
@@ -275,23 +242,12 @@ pub struct StreamEndDto {
 /// How a stream's events are written.
 struct Writer {
     links: Option<Links>,
-    refracted: bool,
+    refraction: crate::passes::Refraction,
 }
 
 impl Writer {
-    fn sample(&self, s: &StreamSample) -> StreamSampleDto {
-        StreamSampleDto {
-            time: if s.kind == EventKind::Tick { s.time.to_string() } else { pass_time(s.time) },
-            azimuth_deg: s.look.azimuth_deg,
-            elevation_deg: s.elevation_deg,
-            geometric_elevation_deg: self.refracted.then_some(s.look.elevation_deg),
-            range_km: s.look.range_km,
-            range_rate_km_s: s.look.range_rate_km_s,
-            rotator_azimuth_deg: s.command.map(|c| c.azimuth_deg),
-            rotator_elevation_deg: s.command.map(|c| c.elevation_deg),
-            pointing_error_deg: s.command.map(|c| c.pointing_error_deg),
-            links: self.links.as_ref().map(|links| links.tunings(s.look.range_rate_km_s)),
-        }
+    fn sample(&self, s: &StreamSample) -> TrackSampleDto {
+        TrackSampleDto::new(s.time, &s.look, self.refraction, None, self.links.as_ref(), s.command.as_ref())
     }
 
     /// Writes one event: `data` for a tick, `aos`, `los`, `retune`, or an
@@ -341,7 +297,7 @@ impl Writer {
 }
 
 /// An example stream: a dry run's first ticks, AOS and a retune command.
-const STREAM_EXAMPLE: &str = "data: {\"time\":\"2023-07-05T00:00:00Z\",\"azimuth_deg\":217.3,\"elevation_deg\":-41.2,\"range_km\":9871.4,\"range_rate_km_s\":1.93}\n\n\
+const STREAM_EXAMPLE: &str = "data: {\"time\":\"2023-07-05T00:00:00.0000Z\",\"azimuth_deg\":217.3,\"elevation_deg\":-41.2,\"range_km\":9871.4,\"range_rate_km_s\":1.93}\n\n\
 event: aos\ndata: {\"time\":\"2023-07-05T00:25:03.1234Z\",\"azimuth_deg\":200.1,\"elevation_deg\":10.0,\"range_km\":1425.2,\"range_rate_km_s\":-6.3,\"rotator_azimuth_deg\":200.1,\"rotator_elevation_deg\":10.0,\"pointing_error_deg\":0.0,\"aos\":\"2023-07-05T00:25:03.1234Z\",\"tca\":\"2023-07-05T00:28:30.5000Z\",\"los\":\"2023-07-05T00:31:57.9000Z\",\"max_elevation_deg\":48.2,\"rotator\":{\"mode\":\"normal\",\"wrap_deg\":0.0,\"crosses_stop\":false,\"max_pointing_error_deg\":0.0,\"slew_s\":18.3,\"slew_start\":\"2023-07-05T00:24:44.8234Z\",\"max_lag_deg\":0.4,\"feasible\":true}}\n\n\
 event: retune\ndata: {\"time\":\"2023-07-05T00:25:03.1234Z\",\"name\":\"u/v\",\"downlink_rx_hz\":437809187.2,\"uplink_tx_hz\":145986937.5}\n\n\
 event: end\ndata: {\"time\":\"2023-07-05T00:31:57.9000Z\"}\n\n";
@@ -349,7 +305,7 @@ event: end\ndata: {\"time\":\"2023-07-05T00:31:57.9000Z\"}\n\n";
 /// Stream a station's track as Server-Sent Events.
 ///
 /// One `data` event per tick, at start + k / `rate_hz`, above or below the
-/// horizon ([`StreamSampleDto`]); `event: aos` and `event: los` at those
+/// horizon ([`TrackSampleDto`]); `event: aos` and `event: los` at those
 /// times ([`StreamPassDto`]: the sample, the pass, and its rotator summary);
 /// `event: retune` for each retune command ([`RetuneDto`]); and last
 /// `event: end` ([`StreamEndDto`]) when the stream has run its course, or
@@ -372,10 +328,7 @@ pub async fn stream_track(
 ) -> Result<Response, ApiError> {
     let checked = request.check(now(), state.limits.max_stream_s as f64)?;
     let slot = state.stream_slot()?;
-    let writer = Writer {
-        links: checked.links.clone(),
-        refracted: checked.horizon.refraction != crate::passes::Refraction::None,
-    };
+    let writer = Writer { links: checked.links.clone(), refraction: checked.horizon.refraction };
     if !checked.live {
         return compute(&state, Pool::Own, move |job| {
             let mut events = events(job, &request, &checked)?;
@@ -474,7 +427,7 @@ impl http_body::Body for Live {
 
 /// The event data's schemas, which no operation's body names.
 #[derive(OpenApi)]
-#[openapi(components(schemas(StreamSampleDto, StreamPassDto, StreamEndDto, RetuneDto)))]
+#[openapi(components(schemas(TrackSampleDto, StreamPassDto, StreamEndDto, RetuneDto)))]
 struct StreamSchemas;
 
 /// The routes of this resource.

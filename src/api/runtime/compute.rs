@@ -156,6 +156,11 @@ pub struct Job {
 }
 
 impl Job {
+    /// A job that has admitted nothing yet.
+    fn new(cancel: Cancel, limits: Limits, memory: Arc<Semaphore>) -> Self {
+        Self { cancel, limits, memory, admitted: Work::default(), admitted_bytes: 0, reserved: None }
+    }
+
     /// The limits of this server.
     pub fn limits(&self) -> &Limits {
         &self.limits
@@ -373,14 +378,7 @@ pub async fn compute(
         let _body_memory = body_memory;
         let mut held = Held { permits: vec![slot], counted: Some(counted) };
         held.permits.extend(catalog_slot);
-        let mut job = Job {
-            cancel: token.clone(),
-            limits,
-            memory: runner.memory.clone(),
-            admitted: Work::default(),
-            admitted_bytes: 0,
-            reserved: None,
-        };
+        let mut job = Job::new(token.clone(), limits, runner.memory.clone());
         let run = AssertUnwindSafe(|| match pool {
             Pool::Own => work(&mut job),
             Pool::Catalog => runner.catalog_pool.install(|| work(&mut job)),
@@ -481,14 +479,7 @@ pub async fn prepare<T: Send + 'static>(
     let body_memory = crate::api::http::body::BodyMemory::current();
     let task = tokio::task::spawn_blocking(move || {
         let _held = (slot, counted, body_memory);
-        let mut job = Job {
-            cancel: token.clone(),
-            limits,
-            memory: runner.memory.clone(),
-            admitted: Work::default(),
-            admitted_bytes: 0,
-            reserved: None,
-        };
+        let mut job = Job::new(token.clone(), limits, runner.memory.clone());
         let result = std::panic::catch_unwind(AssertUnwindSafe(|| work(&mut job))).unwrap_or_else(panicked);
         if token.timed_out() {
             return Err(timed_out(timeout));

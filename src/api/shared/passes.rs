@@ -49,12 +49,14 @@ pub fn pass_filter(min_max_elevation_deg: Option<f64>, min_duration_s: Option<f6
     Ok(PassFilter { min_max_elevation_deg, min_duration_s })
 }
 
-/// One sample of a pass's tracking table.
+/// One sample of a pass's tracking table, or of a track stream.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct TrackSampleDto {
-    /// The time, RFC 3339 UTC: the first is the pass's `aos` and the last its
-    /// `los`, the same text. Times on the 0.1 ms grid have four decimals of a
-    /// second, as pass times; others all the digits they need.
+    /// The time, RFC 3339 UTC: in a tracking table the first is the pass's
+    /// `aos` and the last its `los`, the same text; in a stream, the tick's
+    /// (start + k / rate_hz), or AOS's or LOS's. Times on the 0.1 ms grid
+    /// have four decimals of a second, as pass times; others all the digits
+    /// they need.
     #[schema(format = DateTime)]
     pub time: String,
     /// Azimuth from north through east, degrees in [0, 360).
@@ -217,6 +219,34 @@ pub struct PassDto {
     pub retune: Option<Vec<RetuneDto>>,
 }
 
+impl TrackSampleDto {
+    /// The sample at `time` of what a station sees, `look`: its elevation
+    /// refracted by `refraction`, the Doppler at `frequency_hz` or the
+    /// `links`' tunings, and the rotator's `command`.
+    pub fn new(
+        time: Instant,
+        look: &crate::frames::LookAngles,
+        refraction: Refraction,
+        frequency_hz: Option<f64>,
+        links: Option<&Links>,
+        command: Option<&crate::passes::Command>,
+    ) -> Self {
+        Self {
+            time: pass_time(time),
+            azimuth_deg: look.azimuth_deg,
+            elevation_deg: refraction.apparent_deg(look.elevation_deg),
+            geometric_elevation_deg: (refraction != Refraction::None).then_some(look.elevation_deg),
+            range_km: look.range_km,
+            range_rate_km_s: look.range_rate_km_s,
+            doppler: DopplerDto::new(frequency_hz, look.range_rate_km_s),
+            links: links.map(|links| links.tunings(look.range_rate_km_s)),
+            rotator_azimuth_deg: command.map(|c| c.azimuth_deg),
+            rotator_elevation_deg: command.map(|c| c.elevation_deg),
+            pointing_error_deg: command.map(|c| c.pointing_error_deg),
+        }
+    }
+}
+
 impl PassDto {
     /// The pass with its tracking table, the Doppler at `frequency_hz` (or
     /// of the `links`) on each sample, its elevations refracted by
@@ -229,22 +259,11 @@ impl PassDto {
         refraction: Refraction,
         plan: Option<&RotatorPlan>,
     ) -> Self {
-        let refracted = refraction != Refraction::None;
         self.max_azimuth_rate_deg_s = Some(table.max_azimuth_rate_deg_s);
         self.rotator = plan.map(RotatorPassDto::from);
         let command = |k: usize| plan.map(|plan| &plan.commands[k]);
-        let sample = |(k, s): (usize, &crate::passes::TrackSample)| TrackSampleDto {
-            time: pass_time(s.time),
-            azimuth_deg: s.look.azimuth_deg,
-            elevation_deg: refraction.apparent_deg(s.look.elevation_deg),
-            geometric_elevation_deg: refracted.then_some(s.look.elevation_deg),
-            range_km: s.look.range_km,
-            range_rate_km_s: s.look.range_rate_km_s,
-            doppler: DopplerDto::new(frequency_hz, s.look.range_rate_km_s),
-            links: links.map(|links| links.tunings(s.look.range_rate_km_s)),
-            rotator_azimuth_deg: command(k).map(|c| c.azimuth_deg),
-            rotator_elevation_deg: command(k).map(|c| c.elevation_deg),
-            pointing_error_deg: command(k).map(|c| c.pointing_error_deg),
+        let sample = |(k, s): (usize, &crate::passes::TrackSample)| {
+            TrackSampleDto::new(s.time, &s.look, refraction, frequency_hz, links, command(k))
         };
         self.track = Some(table.samples.iter().enumerate().map(sample).collect());
         self
