@@ -296,11 +296,37 @@ impl Writer {
     }
 }
 
-/// An example stream: a dry run's first ticks, AOS and a retune command.
-const STREAM_EXAMPLE: &str = "data: {\"time\":\"2023-07-05T00:00:00.0000Z\",\"azimuth_deg\":217.3,\"elevation_deg\":-41.2,\"range_km\":9871.4,\"range_rate_km_s\":1.93}\n\n\
-event: aos\ndata: {\"time\":\"2023-07-05T00:25:03.1234Z\",\"azimuth_deg\":200.1,\"elevation_deg\":10.0,\"range_km\":1425.2,\"range_rate_km_s\":-6.3,\"rotator_azimuth_deg\":200.1,\"rotator_elevation_deg\":10.0,\"pointing_error_deg\":0.0,\"aos\":\"2023-07-05T00:25:03.1234Z\",\"tca\":\"2023-07-05T00:28:30.5000Z\",\"los\":\"2023-07-05T00:31:57.9000Z\",\"max_elevation_deg\":48.2,\"rotator\":{\"mode\":\"normal\",\"wrap_deg\":0.0,\"crosses_stop\":false,\"max_pointing_error_deg\":0.0,\"slew_s\":18.3,\"slew_start\":\"2023-07-05T00:24:44.8234Z\",\"max_lag_deg\":0.4,\"feasible\":true}}\n\n\
-event: retune\ndata: {\"time\":\"2023-07-05T00:25:03.1234Z\",\"name\":\"u/v\",\"downlink_rx_hz\":437809187.2,\"uplink_tx_hz\":145986937.5}\n\n\
-event: end\ndata: {\"time\":\"2023-07-05T00:31:57.9000Z\"}\n\n";
+/// The name of a stream's event.
+#[derive(Debug, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum StreamEventName {
+    /// A tick ([`TrackSampleDto`]): sent without a name, which Server-Sent
+    /// Events read as `message`.
+    Message,
+    /// AOS ([`StreamPassDto`]).
+    Aos,
+    /// LOS ([`StreamPassDto`]).
+    Los,
+    /// A retune command ([`RetuneDto`]).
+    Retune,
+    /// The stream has run its course ([`StreamEndDto`]); the last event.
+    End,
+    /// Propagation failed midway (`{"detail": …}`); the last event.
+    Error,
+}
+
+/// One event of a track stream, as Server-Sent Events carry it: its name and
+/// its data, a JSON document on one `data:` line.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"event": "aos", "data": "{\"time\":\"2023-07-05T14:09:47.4254Z\",\"azimuth_deg\":313.7,\"elevation_deg\":10.0,\"range_km\":1503.0,\"range_rate_km_s\":-6.78,\"aos\":\"2023-07-05T14:09:47.4254Z\",\"tca\":\"2023-07-05T14:13:10.1756Z\",\"los\":\"2023-07-05T14:16:35.5088Z\",\"max_elevation_deg\":80.2}"}))]
+pub struct StreamEventDto {
+    /// The event's name; `message` (or none) for a tick.
+    pub event: Option<StreamEventName>,
+    /// The event's JSON text: a [`TrackSampleDto`] for a tick, a
+    /// [`StreamPassDto`] for `aos` and `los`, a [`RetuneDto`] for `retune`,
+    /// a [`StreamEndDto`] for `end`, `{"detail": …}` for `error`.
+    pub data: String,
+}
 
 /// Stream a station's track as Server-Sent Events.
 ///
@@ -320,8 +346,8 @@ event: end\ndata: {\"time\":\"2023-07-05T00:31:57.9000Z\"}\n\n";
 /// client leaves, and ends at `duration_s` (by default, the next pass's LOS).
 #[utoipa::path(post, path = "/v1/track/stream", tag = "propagation", operation_id = "stream_track",
     request_body = TrackStreamRequest,
-    responses((status = 200, description = "The events, `text/event-stream`: `data` (a tick), `aos`, `los`, `retune`, then `end` (or `error`)",
-        content((String = "text/event-stream", example = json!(STREAM_EXAMPLE))))))]
+    responses((status = 200, description = "The events, `text/event-stream` (the schema is each event's, as OpenAPI 3.1 tools read an event stream): ticks, `aos`, `los`, `retune`, then `end` (or `error`)",
+        content((StreamEventDto = "text/event-stream")))))]
 pub async fn stream_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<TrackStreamRequest>,
