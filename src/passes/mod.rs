@@ -39,7 +39,7 @@ pub use horizon::{
     VERTEX_EVALUATIONS,
 };
 pub use retune::{RETUNE_EVALUATIONS, RETUNE_GRID_S, RetuneCommand, retune, retune_bound, retune_work};
-pub use rotator::{Command, Mode, Pointing, Rotator, RotatorError, RotatorPlan, angle_between_deg};
+pub use rotator::{Command, Mode, Pointing, Rotator, RotatorError, RotatorPlan, RotatorWalk, angle_between_deg};
 pub use track::{
     MIN_TRACK_STEP_S, TRACK_REFINEMENT_EVALUATIONS, Track, TrackSample, track, track_sample_count, track_times,
     track_work,

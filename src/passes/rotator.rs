@@ -160,6 +160,11 @@ impl Rotator {
         (a0..=a1).contains(&command[0]) && (e0..=e1).contains(&command[1])
     }
 
+    /// A walk through successive passes, from the park.
+    pub fn walk(&self) -> RotatorWalk {
+        RotatorWalk { rotator: *self, from: self.park }
+    }
+
     /// The commands of one pass, whose samples are `samples` (in time order)
     /// and whose highest elevation is `highest_deg`, for a rotator that
     /// starts at `from` (its park, or where the previous pass left it).
@@ -410,7 +415,31 @@ pub struct Pointing {
     pub elevation_deg: f64,
 }
 
+/// A rotator through a station's passes in time order: each pass starts
+/// where the previous one left it, the first at the park.
+#[derive(Debug, Clone, Copy)]
+pub struct RotatorWalk {
+    rotator: Rotator,
+    from: Option<[f64; 2]>,
+}
+
+impl RotatorWalk {
+    /// The commands of the next pass ([`Rotator::plan`]), from where the
+    /// walk stands; the walk then stands at its last command.
+    pub fn plan(&mut self, samples: &[Pointing], highest_deg: f64) -> RotatorPlan {
+        let plan = self.rotator.plan(samples, highest_deg, self.from);
+        self.from = plan.commands.last().map(|c| [c.azimuth_deg, c.elevation_deg]).or(self.from);
+        plan
+    }
+}
+
 impl Pointing {
+    /// Where an antenna points to see `look` at `time`: the elevation bent
+    /// by `refraction`.
+    pub fn seen(time: Instant, look: &crate::frames::LookAngles, refraction: crate::passes::Refraction) -> Self {
+        Self { time, azimuth_deg: look.azimuth_deg, elevation_deg: refraction.apparent_deg(look.elevation_deg) }
+    }
+
     fn direction(&self) -> [f64; 2] {
         [self.azimuth_deg, self.elevation_deg]
     }

@@ -100,29 +100,23 @@ pub fn stream_passes(
     start: Instant,
     rate_hz: f64,
 ) -> Result<Vec<StreamPass>, PropagationError> {
-    let mut from = station.rotator.and_then(|r| r.park);
+    let mut walk = station.rotator.map(Rotator::walk);
     let mut sampler = propagator.sampler();
     passes
         .into_iter()
         .map(|pass| {
-            let rotator = match station.rotator {
-                Some(rotator) => {
+            let rotator = match walk.as_mut() {
+                Some(walk) => {
                     let times = pass_times(&pass, start, rate_hz);
                     let pointing = times
                         .iter()
                         .map(|&time| {
                             let state = sampler.at(time)?;
                             let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
-                            let look = station.site.look_angles(&r, &v);
-                            Ok(Pointing {
-                                time,
-                                azimuth_deg: look.azimuth_deg,
-                                elevation_deg: station.refraction.apparent_deg(look.elevation_deg),
-                            })
+                            Ok(Pointing::seen(time, &station.site.look_angles(&r, &v), station.refraction))
                         })
                         .collect::<Result<Vec<_>, PropagationError>>()?;
-                    let plan = rotator.plan(&pointing, pass.max_elevation_deg, from);
-                    from = plan.commands.last().map(|c| [c.azimuth_deg, c.elevation_deg]).or(from);
+                    let plan = walk.plan(&pointing, pass.max_elevation_deg);
                     Some((times, plan))
                 }
                 None => None,

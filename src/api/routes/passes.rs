@@ -367,27 +367,16 @@ fn retunes(
 /// starts where the station's previous one left its rotator, the first at its
 /// park. The rotator points at the apparent elevation.
 fn rotator_plans(stations: &[CheckedStation], found: &[(usize, Pass)], tracks: &[Track]) -> Vec<Option<RotatorPlan>> {
-    let mut from: Vec<Option<[f64; 2]>> = stations.iter().map(|s| s.rotator.and_then(|r| r.park)).collect();
+    let mut walks: Vec<_> = stations.iter().map(|s| s.rotator.map(|r| r.walk())).collect();
     found
         .iter()
         .zip(tracks)
         .map(|((k, pass), track)| {
-            let rotator = stations[*k].rotator?;
+            let walk = walks[*k].as_mut()?;
             let refraction = stations[*k].horizon.refraction;
-            let pointing: Vec<Pointing> = track
-                .samples
-                .iter()
-                .map(|s| Pointing {
-                    time: s.time,
-                    azimuth_deg: s.look.azimuth_deg,
-                    elevation_deg: refraction.apparent_deg(s.look.elevation_deg),
-                })
-                .collect();
-            let plan = rotator.plan(&pointing, pass.max_elevation_deg, from[*k]);
-            if let Some(last) = plan.commands.last() {
-                from[*k] = Some([last.azimuth_deg, last.elevation_deg]);
-            }
-            Some(plan)
+            let pointing: Vec<Pointing> =
+                track.samples.iter().map(|s| Pointing::seen(s.time, &s.look, refraction)).collect();
+            Some(walk.plan(&pointing, pass.max_elevation_deg))
         })
         .collect()
 }
