@@ -341,8 +341,10 @@ async fn one_named_omm_schema_with_the_keys_the_parser_requires() {
     for (name, schema) in schemas.as_object().unwrap() {
         let Some(property) = schema["properties"].get("omm") else { continue };
         let branches = property["oneOf"].as_array().unwrap_or_else(|| panic!("{name}: omm is not a oneOf"));
-        assert_eq!(branches[0]["$ref"], "#/components/schemas/Omm", "{name}");
-        assert_eq!(branches[1]["items"]["$ref"], "#/components/schemas/Omm", "{name}");
+        // A catalog's record is an Omm or, listed in `errors`, anything else.
+        let record = |branch: &Value| branch["anyOf"].get(0).unwrap_or(branch)["$ref"].clone();
+        assert_eq!(record(&branches[0]), "#/components/schemas/Omm", "{name}");
+        assert_eq!(record(&branches[1]["items"]), "#/components/schemas/Omm", "{name}");
         assert_eq!(branches[2]["type"], "string", "{name}");
         assert_eq!(branches[3]["type"], "null", "{name}");
     }
@@ -366,5 +368,49 @@ async fn one_named_omm_schema_with_the_keys_the_parser_requires() {
         let mut with_null = example.clone();
         with_null[key] = Value::Null;
         assert_eq!(post("/v1/elements", &json!({"omm": with_null})).await.status, StatusCode::OK, "{key}: null");
+    }
+}
+
+/// A record that is not an `Omm` refuses a request for one element set, and
+/// is listed in a catalog's `errors` while the others are answered: the
+/// schemas say both, so that a client (or schemathesis) expecting a refusal
+/// for a schema-violating body is not answered 200.
+#[tokio::test]
+async fn a_bad_omm_record_is_refused_alone_and_listed_in_a_catalog() {
+    let document = document().await;
+    let example = omm_example(&document);
+    let mut wrong_type = example.clone();
+    wrong_type["OBJECT_ID"] = json!([]);
+    let mut no_epoch = example.clone();
+    no_epoch.as_object_mut().unwrap().remove("EPOCH");
+    let mut bad_class = example.clone();
+    bad_class["CLASSIFICATION_TYPE"] = json!("X");
+    let single = validator(&document, "#/components/schemas/ElementsRequest");
+    let catalog = validator(&document, "#/components/schemas/PositionsRequest");
+    let time = "2023-07-05T03:00:00Z";
+    for bad in [wrong_type, no_epoch, bad_class, json!(5), json!("not a record")] {
+        let alone = json!({"omm": [bad]});
+        assert!(!single.is_valid(&alone), "{alone}");
+        if bad.is_object() {
+            assert!(!single.is_valid(&json!({"omm": bad})), "{bad}");
+            let reply = post("/v1/elements", &json!({"omm": bad})).await;
+            assert_problem(&reply, StatusCode::UNPROCESSABLE_ENTITY);
+        }
+        assert_problem(&post("/v1/elements", &alone).await, StatusCode::UNPROCESSABLE_ENTITY);
+
+        let body = json!({"omm": [example, bad], "time": time});
+        assert!(catalog.is_valid(&body), "{body}: {:?}", errors(&catalog, &body));
+        let reply = post("/v1/positions", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{bad}");
+        let answer = reply.json();
+        assert_eq!(answer["count"], 1, "{answer}");
+        assert_eq!(answer["errors"][0]["index"], 1, "{answer}");
+        if bad.is_object() {
+            let body = json!({"omm": bad, "time": time});
+            assert!(catalog.is_valid(&body), "{body}");
+            let reply = post("/v1/positions", &body).await;
+            assert_eq!(reply.status, StatusCode::OK, "{bad}");
+            assert_eq!(reply.json()["errors"][0]["index"], 0);
+        }
     }
 }

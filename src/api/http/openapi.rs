@@ -203,22 +203,66 @@ fn set_limit(document: &mut Value, schema: &str, property: &str, keyword: &str, 
 /// CCSDS OMM KVN or XML or CelesTrak's OMM CSV (the encodings are told apart
 /// by the text, not by the schema).
 pub fn omm_schema() -> utoipa::openapi::schema::Schema {
-    use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Type};
     use utoipa::openapi::{Ref, RefOr};
-    let object = || RefOr::from(Ref::from_schema_name(OMM_SCHEMA));
+    let record = || RefOr::from(Ref::from_schema_name(OMM_SCHEMA));
+    omm_alternatives(
+        record(),
+        record(),
+        "An OMM instead of `tle`: a CelesTrak OMM JSON object, an array of them, or a string of CCSDS OMM KVN, \
+         CCSDS OMM XML or CelesTrak's OMM CSV, told apart by the text. Exactly one of `tle` and `omm`.",
+    )
+}
+
+/// The schema of a catalog's `omm`: as [`omm_schema`], but a record need not
+/// be an [`omm_record_schema`] object. A catalog's records are read one by
+/// one, and one that does not read is listed in the answer's `errors` while
+/// the others are answered; the request is not refused for it, so the schema
+/// does not say it would be.
+pub fn omm_catalog_schema() -> utoipa::openapi::schema::Schema {
+    use utoipa::openapi::schema::{AnyOfBuilder, ObjectBuilder, SchemaType, Type};
+    use utoipa::openapi::{Ref, RefOr};
+    let record = |other: ObjectBuilder, description: &str| {
+        RefOr::from(utoipa::openapi::schema::Schema::from(
+            AnyOfBuilder::new()
+                .item(Ref::from_schema_name(OMM_SCHEMA))
+                .item(other)
+                .description(Some(description))
+                .build(),
+        ))
+    };
+    omm_alternatives(
+        record(
+            ObjectBuilder::new().schema_type(Type::Object),
+            "One OMM record: an `Omm` object, or another object, which is listed in `errors`.",
+        ),
+        record(
+            ObjectBuilder::new().schema_type(SchemaType::AnyValue),
+            "An OMM record: an `Omm` object, or any other value, which is listed in `errors` by its index while \
+             the other records are answered.",
+        ),
+        "A catalog as OMM instead of `tle`: a CelesTrak OMM JSON object, an array of them, or a string of CCSDS \
+         OMM KVN, CCSDS OMM XML or CelesTrak's OMM CSV, told apart by the text. Exactly one of `tle` and `omm`. A \
+         document that cannot be read is refused; a record that does not read is listed in `errors`.",
+    )
+}
+
+/// `omm`'s four forms: `object`, an array of `item`s, a string, or null.
+fn omm_alternatives(
+    object: utoipa::openapi::RefOr<utoipa::openapi::schema::Schema>,
+    item: utoipa::openapi::RefOr<utoipa::openapi::schema::Schema>,
+    description: &str,
+) -> utoipa::openapi::schema::Schema {
+    use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Type};
     OneOfBuilder::new()
-        .item(object())
-        .item(ArrayBuilder::new().items(object()).description(Some("OMM JSON objects")))
+        .item(object)
+        .item(ArrayBuilder::new().items(item).description(Some("OMM JSON objects")))
         .item(
             ObjectBuilder::new()
                 .schema_type(Type::String)
                 .description(Some("CCSDS OMM KVN, CCSDS OMM XML or CelesTrak's OMM CSV")),
         )
         .item(ObjectBuilder::new().schema_type(Type::Null))
-        .description(Some(
-            "An OMM instead of `tle`: a CelesTrak OMM JSON object, an array of them, or a string of CCSDS OMM KVN, \
-             CCSDS OMM XML or CelesTrak's OMM CSV, told apart by the text. Exactly one of `tle` and `omm`.",
-        ))
+        .description(Some(description))
         .build()
         .into()
 }

@@ -219,7 +219,7 @@ macro_rules! request {
             /// CelesTrak's OMM CSV, told apart from the text. A document that cannot be
             /// read is refused; a record whose values are wrong is listed in `errors`.
             #[serde(default)]
-            #[schema(schema_with = crate::api::http::openapi::omm_schema)]
+            #[schema(schema_with = crate::api::http::openapi::omm_catalog_schema)]
             pub omm: Option<$crate::api::shared::source::OmmField>,
             /// The propagation model.
             #[serde(default)]
