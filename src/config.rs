@@ -89,6 +89,20 @@ pub struct Config {
           value_parser = clap::value_parser!(u64).range(1..=14))]
     pub max_catalog_pass_days: u64,
 
+    /// Longest window of a conjunction screening, days.
+    #[arg(long, env = "SATRACK_MAX_CONJUNCTION_DAYS", default_value_t = Limits::DEFAULT.max_conjunction_days,
+          value_parser = clap::value_parser!(u64).range(1..=30))]
+    pub max_conjunction_days: u64,
+
+    /// Most work one conjunction screening (`/v1/conjunctions`) may take, in
+    /// propagations, in place of --max-work: its knots are counted before it
+    /// starts, and the rest is the budget of its sieve and refinement, which
+    /// stop with 422 at its end. The 2023 catalog's 8,109 objects for a day
+    /// take about 48 million.
+    #[arg(long, env = "SATRACK_MAX_CONJUNCTION_WORK", default_value_t = Limits::DEFAULT.max_conjunction_work,
+          value_parser = clap::value_parser!(u64).range(1_000..=100_000_000_000))]
+    pub max_conjunction_work: u64,
+
     /// Most stations one pass search may list in `observers`; each station
     /// adds its own search (and its tracks) to the request's work.
     #[arg(long, env = "SATRACK_MAX_STATIONS", default_value_t = Limits::DEFAULT.max_stations,
@@ -249,6 +263,8 @@ impl Config {
             max_catalog_sets: self.max_catalog_sets,
             max_pass_days: self.max_pass_days,
             max_catalog_pass_days: self.max_catalog_pass_days,
+            max_conjunction_days: self.max_conjunction_days,
+            max_conjunction_work: self.max_conjunction_work,
             max_stations: self.max_stations,
             max_work: self.max_work,
             memory_budget_mib: self.memory_budget_mib,
@@ -274,6 +290,10 @@ pub struct Limits {
     pub max_pass_days: u64,
     /// Longest whole-catalog pass search, days.
     pub max_catalog_pass_days: u64,
+    /// Longest conjunction screening, days.
+    pub max_conjunction_days: u64,
+    /// Most work one conjunction screening may ask for, in propagations.
+    pub max_conjunction_work: u64,
     /// Most stations in one pass search's `observers`.
     pub max_stations: u64,
     /// Most work per request, in propagations.
@@ -301,8 +321,10 @@ impl Limits {
         max_catalog_sets: 20_000,
         max_pass_days: 14,
         max_catalog_pass_days: 1,
+        max_conjunction_days: 7,
         max_stations: 64,
         max_work: 50_000_000,
+        max_conjunction_work: 150_000_000,
         memory_budget_mib: 256,
         max_days_from_epoch: 3_650,
         request_timeout_s: 30,

@@ -46,6 +46,7 @@
 pub mod attitude;
 pub mod cancel;
 pub mod catalog;
+pub mod conjunction;
 pub mod constants;
 pub mod doppler;
 pub mod elements;

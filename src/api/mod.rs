@@ -40,6 +40,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .merge(routes::passes::router())
         .merge(routes::positions::router())
         .merge(routes::catalog_passes::router())
+        .merge(routes::conjunctions::router())
         .merge(routes::sky::router())
         .merge(routes::terminator::router())
         .merge(routes::eclipses::router())

@@ -495,6 +495,92 @@ pub fn positions<'a>(
     failure_records(&mut csv, width, failures)
 }
 
+/// The header of [`conjunctions`].
+const CONJUNCTION_HEADER: [&str; 28] = [
+    "tca",
+    "miss_distance_km",
+    "relative_speed_km_s",
+    "miss_r_km",
+    "miss_i_km",
+    "miss_c_km",
+    "probability",
+    "max_probability",
+    "primary_index",
+    "primary_norad_id",
+    "primary_name",
+    "secondary_index",
+    "secondary_norad_id",
+    "secondary_name",
+    "primary_x_km",
+    "primary_y_km",
+    "primary_z_km",
+    "primary_vx_km_s",
+    "primary_vy_km_s",
+    "primary_vz_km_s",
+    "secondary_x_km",
+    "secondary_y_km",
+    "secondary_z_km",
+    "secondary_vx_km_s",
+    "secondary_vy_km_s",
+    "secondary_vz_km_s",
+    "line",
+    "reason",
+];
+
+/// A screening's conjunctions, one record each (TEME states), then one
+/// record per failed set: its index in `primary_index`, its line and reason
+/// in the last two columns, the rest empty.
+///
+/// # Errors
+/// `out`'s.
+pub fn conjunctions<'a>(
+    out: &mut dyn Write,
+    assessments: impl Iterator<Item = &'a crate::conjunction::Assessment>,
+    failures: &[CatalogFailure],
+) -> io::Result<()> {
+    let mut csv = CsvWriter::new(out, &CONJUNCTION_HEADER)?;
+    for a in assessments {
+        csv.text(&a.tca.to_rfc3339_tenth_millis());
+        for value in [a.miss_km, a.relative_speed_km_s] {
+            csv.number(value);
+        }
+        for value in a.miss_ric_km.iter() {
+            csv.number(*value);
+        }
+        csv.number(a.probability);
+        csv.number(a.max_probability);
+        for party in [&a.primary, &a.secondary] {
+            csv.integer(party.index as u64);
+            csv.integer(party.norad_id);
+            csv.text(party.name.as_deref().unwrap_or(""));
+        }
+        for party in [&a.primary, &a.secondary] {
+            for value in party.state.position_km.iter().chain(party.state.velocity_km_s.iter()) {
+                csv.number(*value);
+            }
+        }
+        csv.empty();
+        csv.empty();
+        csv.end_record()?;
+    }
+    for failure in failures {
+        for _ in 0..8 {
+            csv.empty();
+        }
+        csv.integer(failure.index as u64);
+        for _ in 9..CONJUNCTION_HEADER.len() - 2 {
+            csv.empty();
+        }
+        match failure.line {
+            Some(line) => csv.integer(line as u64),
+            None => csv.empty(),
+        }
+        csv.text(&failure.reason);
+        csv.end_record()?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

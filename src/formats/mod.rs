@@ -13,6 +13,7 @@
 //! and their heights and Earth-fixed positions to the millimetre, which map
 //! tools resolve and which keeps the large ones small.
 
+pub mod cdm;
 pub mod csv;
 pub mod czml;
 pub mod geojson;

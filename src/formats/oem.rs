@@ -96,7 +96,8 @@ fn keyword_free(text: &mut Vec<u8>, name: &str, value: impl FnOnce(&mut Vec<u8>)
     text.push(b'\n');
 }
 
-fn keyword(text: &mut Vec<u8>, name: &str, value: impl FnOnce(&mut Vec<u8>)) {
+/// A KVN line: `name = value`.
+pub(super) fn keyword(text: &mut Vec<u8>, name: &str, value: impl FnOnce(&mut Vec<u8>)) {
     text.extend_from_slice(name.as_bytes());
     text.extend_from_slice(b" = ");
     value(text);
@@ -111,7 +112,8 @@ fn epoch(text: &mut Vec<u8>, time: Instant) {
     }
 }
 
-fn ascii(text: &mut Vec<u8>, value: &str) {
+/// `value` as KVN text: ASCII on one line, `UNKNOWN` when empty.
+pub(super) fn ascii(text: &mut Vec<u8>, value: &str) {
     let value = value.trim();
     if value.is_empty() {
         text.extend_from_slice(b"UNKNOWN");

@@ -5,6 +5,7 @@ mod attitude;
 mod catalog;
 mod common;
 mod compression;
+mod conjunctions;
 mod connections;
 mod cost;
 mod doppler;

@@ -6,7 +6,7 @@ them with the JSON answer to the same request.
 
 It starts nothing: it is handed the URL of a running server. CSV is read by
 Python's csv module and by pandas, OEM by the PyPI `oem` package, iCalendar
-by `icalendar`. Numbers in CSV and OEM must equal the JSON's exactly (both
+by `icalendar`, CDM by `ccsds-ndm`. Numbers in CSV and OEM must equal the JSON's exactly (both
 print the shortest text that reads back as the same double); the calendar
 prints times to the second and angles to 0.1 degree, and is held to that.
 """
@@ -23,6 +23,7 @@ import urllib.request
 
 import icalendar
 import pandas
+from ccsds_ndm.ndm_kvn_io import NdmKvnIo
 from oem import OrbitEphemerisMessage
 
 ISS = (
@@ -361,6 +362,58 @@ def catalog_passes_ics():
     answer, text = answers("/v1/catalog-passes", CATALOG, "ics", "text/calendar; charset=utf-8", "ics")
     where = f"{PORTO_ALEGRE['lat_deg']},{PORTO_ALEGRE['lon_deg']}"
     calendar_matches(answer["passes"], text, lambda p: where, lambda p: p["name"])
+
+
+CONJUNCTIONS = {
+    "tle": (
+        "IRIDIUM 33\n"
+        "1 24946U 97051C   09040.78448243  .00000153  00000-0  47668-4 0  9994\n"
+        "2 24946  86.3994 121.7028 0002288  85.1644 274.9812 14.34219863597336\n"
+        "COSMOS 2251\n"
+        "1 22675U 93036A   09040.49834364 -.00000001  00000-0  95251-5 0  9996\n"
+        "2 22675  74.0355  19.4646 0016027  98.7014 261.5952 14.31135643817415"
+    ),
+    "start": "2009-02-10T16:00:00Z",
+    "duration_s": 7200,
+    "threshold_km": 50,
+}
+
+
+@check("conjunctions CDM: ccsds-ndm, every message the JSON's conjunction")
+def conjunctions_cdm():
+    answer, text = answers("/v1/conjunctions", CONJUNCTIONS, "cdm", "text/plain; charset=us-ascii", "cdm")
+    text = text.decode("ascii")
+    messages = ["CCSDS_CDM_VERS" + m for m in text.split("CCSDS_CDM_VERS")[1:]]
+    same(len(messages), len(answer["conjunctions"]), "one CDM per conjunction")
+    assert len(messages) == 3, len(messages)
+
+    def close(a, b, what):
+        assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-9), f"{what}: {a} against {b}"
+
+    for message, c in zip(messages, answer["conjunctions"]):
+        cdm = NdmKvnIo().from_string(message)
+        data = cdm.body.relative_metadata_data
+        same(str(data.tca), c["tca"].rstrip("Z"), "TCA")
+        close(data.miss_distance.value, c["miss_distance_km"] * 1e3, "miss distance, m")
+        close(data.relative_speed.value, c["relative_speed_km_s"] * 1e3, "relative speed, m/s")
+        rtn = [data.relative_state_vector.relative_position_r, data.relative_state_vector.relative_position_t,
+               data.relative_state_vector.relative_position_n]
+        for value, km in zip(rtn, c["miss_ric_km"]):
+            close(value.value, km * 1e3, "relative position RTN, m")
+        close(float(data.collision_probability), c["probability"], "probability")
+        same(str(getattr(data.collision_probability_method, "value", data.collision_probability_method)), "FOSTER-1992", "method")
+        for segment, party in zip(cdm.body.segment, [c["primary"], c["secondary"]]):
+            same(segment.metadata.object_designator, str(party["norad_id"]), "designator")
+            same(segment.metadata.object_name, party["name"], "name")
+            state = segment.data.state_vector
+            itrf = [state.x.value, state.y.value, state.z.value]
+            # Earth-fixed: the TEME position turned about z, so its z and norm are the JSON's.
+            close(itrf[2], party["position_teme_km"][2], "z, km")
+            close(math.hypot(*itrf), math.hypot(*party["position_teme_km"]), "|r|, km")
+            sigma = CONJUNCTIONS.get("sigma_ric_km", [0.1, 0.3, 0.1])
+            covariance = segment.data.covariance_matrix
+            for term, s in zip([covariance.cr_r, covariance.ct_t, covariance.cn_n], sigma):
+                close(term.value, (s * 1e3) ** 2, "assumed covariance, m**2")
 
 
 print(f"formats: {results['passed']} passed, {results['failed']} failed")

@@ -478,3 +478,11 @@ where
 {
     bounded_list(deserializer, crate::passes::MAX_MASK_POINTS, "points")
 }
+
+/// `deserialize_with` for a list of NORAD ids: at most max_catalog_sets.
+///
+/// # Errors
+/// Past the limit, at the list.
+pub fn norad_ids<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<Vec<u64>>, D::Error> {
+    bounded_list(deserializer, parsing_limit(|limits| limits.max_catalog_sets), "NORAD ids")
+}

@@ -120,6 +120,8 @@ pub fn finish(document: utoipa::openapi::OpenApi, limits: &Limits) -> Value {
     set_limit(&mut document, "TrackStreamRequest", "duration_s", "maximum", limits.max_stream_s);
     set_limit(&mut document, "CatalogPassesRequest", "duration_s", "maximum", limits.max_catalog_pass_days * 86_400);
     set_limit(&mut document, "CatalogPassesRequest", "observers", "maxItems", limits.max_stations);
+    set_limit(&mut document, "ConjunctionsRequest", "duration_s", "maximum", limits.max_conjunction_days * 86_400);
+    set_limit(&mut document, "ConjunctionsRequest", "primaries", "maxItems", limits.max_catalog_sets);
     document
 }
 

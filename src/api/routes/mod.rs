@@ -3,6 +3,7 @@
 
 pub mod attitude;
 pub mod catalog_passes;
+pub mod conjunctions;
 pub mod eclipses;
 pub mod elements;
 pub mod ephemeris;

@@ -171,6 +171,17 @@ impl Job {
         self.cancel.clone()
     }
 
+    /// The job under another work limit than max_work: an endpoint that has
+    /// its own (a conjunction screening's, max_conjunction_work).
+    pub fn set_work_limit(&mut self, max_work: u64) {
+        self.limits.max_work = max_work;
+    }
+
+    /// The work the job's limit leaves after what it has admitted so far.
+    pub fn remaining_work(&self) -> Work {
+        Work(self.limits.max_work.saturating_sub(self.admitted.propagations()))
+    }
+
     /// Admits `work` and `memory_bytes` of working memory more, before any of
     /// that work is done; `pointer` names the request's part that drives them.
     /// A request's admissions add up (the first one with

@@ -16,13 +16,15 @@ pub enum Format {
     Kml,
     /// CesiumJS' CZML, a JSON document of packets.
     Czml,
+    /// CCSDS CDM 1.0 in KVN (CCSDS 508.0-B-1), one message per conjunction.
+    Cdm,
 }
 
 impl Format {
     /// The `Content-Type` of an answer in this format.
     ///
-    /// OEM: IANA's registry has no media type for CCSDS messages and CCSDS
-    /// 502.0-B-3 names none, so `application/ccsds-oem` would be a name of our
+    /// OEM and CDM: IANA's registry has no media type for CCSDS messages and
+    /// CCSDS 502.0-B-3 and 508.0-B-1 name none, so `application/ccsds-oem` would be a name of our
     /// own making in the standards tree, which RFC 6838 §3.1 keeps for
     /// registered types. A KVN message is lines of ASCII text, which is what
     /// `text/plain; charset=us-ascii` says, and every tool can show it.
@@ -32,7 +34,7 @@ impl Format {
             Self::Czml => crate::formats::czml::MEDIA_TYPE,
             // RFC 4180 §3 and RFC 7111: `header` says whether a header row comes first.
             Self::Csv => "text/csv; charset=utf-8; header=present",
-            Self::Oem => "text/plain; charset=us-ascii",
+            Self::Oem | Self::Cdm => "text/plain; charset=us-ascii",
             Self::Ics => "text/calendar; charset=utf-8",
             Self::Kml => "application/vnd.google-earth.kml+xml",
         }
@@ -47,6 +49,7 @@ impl Format {
             Self::Ics => "ics",
             Self::Kml => "kml",
             Self::Czml => "czml",
+            Self::Cdm => "cdm",
         }
     }
 }
