@@ -27,13 +27,18 @@
 //!    conjunction in the interval, and every other pair is a candidate. The
 //!    test `the_chord_bound_holds_on_the_whole_catalog` measures the real
 //!    deviation against δ over every object of the 2023 catalog.
-//! 3. **Refinement.** A candidate interval [t₀, t₁] is scanned at
-//!    [`SCAN_STEP_S`] (on the window's grid of that step), one step beyond
-//!    each end, and each sample not above its neighbours brackets a minimum,
-//!    found by Brent's method to [`TCA_TOLERANCE_S`]. A minimum is kept when it
-//!    is at most D, in [t₀, t₁) (so an interval owns it once), strictly inside
-//!    the window, and a true minimum: not on a stretch where d is constant (two
-//!    copies of one element set never approach).
+//! 3. **Refinement.** A candidate interval is cut in two at a point of the
+//!    [`SCAN_STEP_S`] grid, and each half is tested as the sieve tests an
+//!    interval, with δ scaled by the square of its length (δ = a·h²/8 holds
+//!    for any h); a half that can still come within D is cut again, down to
+//!    single scan steps. A step that holds a minimum at most D stands, since
+//!    its bound is at most that minimum. Each run of standing steps is
+//!    scanned at [`SCAN_STEP_S`] (on the window's grid of that step), one
+//!    step beyond each end, and each sample not above its neighbours brackets
+//!    a minimum, found by Brent's method to [`TCA_TOLERANCE_S`]. A minimum is
+//!    kept when it is at most D, in the interval's [t₀, t₁) (so an interval
+//!    owns it once), strictly inside the window, and not on a stretch where d
+//!    is constant (two copies of one element set never approach).
 //!
 //! What can fall through is what falls through a scan at the same step with
 //! refinement: two minima of one pair less than a scan step apart. Between
@@ -44,13 +49,13 @@
 //! step. Such pairs (formations, objects just separated) have one minimum per
 //! step found, the lower one.
 //!
-//! Everything is bounded before it starts ([`screening_work`],
-//! [`screening_memory_bytes`]): the knots, and the pair tests and candidates
-//! the sieve may find, at most [`PAIR_TESTS_PER_OBJECT_INTERVAL`] and
-//! [`CANDIDATES_PER_OBJECT_INTERVAL`] per object and interval, several times
-//! what the real catalog needs; a catalog denser than that (thousands of
-//! copies of one set) stops with [`ScreenError::TooDense`] rather than run
-//! past its estimate. The [`Cancel`] token stops every stage.
+//! The knots' work ([`knots_work`]) and the memory
+//! ([`screening_memory_bytes`]) are known before the screening starts. The
+//! pairs the sieve tests and the candidates it refines are not: objects that
+//! crowd together (thousands of copies of one set under other ids) make
+//! many. The screening is given a [`Budget`] for them and stops with
+//! [`ScreenError::TooDense`] when it would pass it, rather than run past its
+//! estimate. The [`Cancel`] token stops every stage.
 
 pub mod probability;
 
@@ -84,8 +89,11 @@ pub const ACCELERATION_MARGIN: f64 = 1.02;
 pub const PERIGEE_MARGIN_KM: f64 = 200.0;
 /// The most conjunctions one screening reports.
 pub const MAX_CONJUNCTIONS: usize = 100_000;
+/// The most candidates one interval may hold: the 2023 catalog has about 90
+/// an interval, a few hundred at most.
+pub const MAX_INTERVAL_CANDIDATES: usize = 16_000;
 /// The most candidates one block of intervals may hold.
-pub const MAX_BLOCK_CANDIDATES: usize = 1_000_000;
+pub const MAX_BLOCK_CANDIDATES: usize = MAX_INTERVAL_CANDIDATES * BLOCK_INTERVALS;
 /// The work of one pair test of the sieve, in propagations (its share of the
 /// grid's building included): 58 ns against 340 ns for a propagation, the
 /// 2023 catalog's day on this project's CI machine, rounded up.
@@ -327,6 +335,7 @@ pub fn screen(objects: &[Object], screening: &Screening) -> Result<Screened, Scr
     let budget = screening.budget;
     let too_dense = || ScreenError::TooDense { pair_tests: budget.pair_tests, refinement: budget.refinement };
     let (tests, spent) = (AtomicU64::new(0), AtomicU64::new(0));
+    let threads = rayon::current_num_threads().max(1) as u64;
     let sieve = Sieve { objects, screening, deviation: &deviation };
 
     let mut samplers: Vec<Option<Sampler<'_>>> = objects.iter().map(|o| Some(o.propagator.sampler())).collect();
@@ -364,7 +373,11 @@ pub fn screen(objects: &[Object], screening: &Screening) -> Result<Screened, Scr
                 if cancel.is_cancelled() {
                     return Err(ScreenError::Cancelled);
                 }
-                let found = sieve.interval(k, &live, |i| (knot(i, k), knot(i, k + 1)));
+                // What is left of the budget, shared by the threads.
+                let left = budget.pair_tests.saturating_sub(tests.load(Ordering::Relaxed)) / threads;
+                let Some(found) = sieve.interval(k, &live, |i| (knot(i, k), knot(i, k + 1)), left) else {
+                    return Err(if cancel.is_cancelled() { ScreenError::Cancelled } else { too_dense() });
+                };
                 if tests.fetch_add(found.tests, Ordering::Relaxed) + found.tests > budget.pair_tests {
                     return Err(too_dense());
                 }
@@ -472,7 +485,16 @@ impl Sieve<'_> {
 
     /// The candidates of interval `k`, whose knots (start, end) `chord` gives
     /// for each object that is `live`.
-    fn interval(&self, k: usize, live: &[bool], chord: impl Fn(usize) -> (Vector, Vector)) -> IntervalCandidates {
+    ///
+    /// It stops, and answers `None`, past `max_tests` pair tests or
+    /// [`MAX_INTERVAL_CANDIDATES`] candidates, or when the token is raised.
+    fn interval(
+        &self,
+        k: usize,
+        live: &[bool],
+        chord: impl Fn(usize) -> (Vector, Vector),
+        max_tests: u64,
+    ) -> Option<IntervalCandidates> {
         let margin = 0.5 * self.screening.threshold_km;
         let mut boxes = Vec::with_capacity(self.objects.len());
         let mut cells: Vec<(u64, u32)> = Vec::with_capacity(self.objects.len() * 4);
@@ -500,6 +522,12 @@ impl Sieve<'_> {
             for (m, &(here, i)) in run.iter().enumerate() {
                 for &(_, j) in &run[m + 1..] {
                     found.tests += 1;
+                    if found.tests > max_tests
+                        || found.candidates.len() > MAX_INTERVAL_CANDIDATES
+                        || (found.tests.is_multiple_of(65_536) && self.screening.cancel.is_cancelled())
+                    {
+                        return None;
+                    }
                     let (i, j) = (i as usize, j as usize);
                     let (a, b) = (&boxes[i], &boxes[j]);
                     // The boxes meet in this cell only once: at the cell of
@@ -521,7 +549,7 @@ impl Sieve<'_> {
                 }
             }
         }
-        found
+        Some(found)
     }
 }
 

@@ -324,21 +324,20 @@ pub async fn compute_conjunctions(
         let primaries = match &request.primaries {
             None => None,
             Some(ids) => {
+                let mut by_id: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
+                for (position, (_, object)) in objects.iter().enumerate() {
+                    by_id.entry(object.norad_id).or_default().push(position);
+                }
                 let mut primary = vec![false; objects.len()];
-                let objects: Vec<&Object> = objects.iter().map(|(_, object)| object).collect();
                 for (k, id) in ids.iter().enumerate() {
-                    let mut known = false;
-                    for (flag, object) in primary.iter_mut().zip(&objects) {
-                        if object.norad_id == *id {
-                            *flag = true;
-                            known = true;
-                        }
-                    }
-                    if !known {
-                        return Err(ApiError::invalid(InputError::at(
+                    let positions = by_id.get(id).ok_or_else(|| {
+                        ApiError::invalid(InputError::at(
                             format!("/primaries/{k}"),
                             format!("{id} is not in the catalog (or its set did not read: see the catalog's errors)"),
-                        )));
+                        ))
+                    })?;
+                    for &position in positions {
+                        primary[position] = true;
                     }
                 }
                 Some(primary)
