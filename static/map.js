@@ -386,3 +386,19 @@ export function drawCatalogDots(features) {
 export function clearCatalogDots() {
   $('catalog-dots').replaceChildren();
 }
+
+// Both objects' ground tracks around a close approach's TCA, the selected
+// satellite's solid and the other's dashed; none clears them.
+export function renderApproachTracks(primary, secondary) {
+  const frag = document.createDocumentFragment();
+  for (const [fc, cls] of [[primary, 'approach-primary'], [secondary, 'approach-secondary']]) {
+    for (const f of (fc && fc.features) || []) {
+      if (!f.geometry || !/LineString$/.test(f.geometry.type)) continue;
+      const parts = f.geometry.type === 'LineString' ? [f.geometry.coordinates] : f.geometry.coordinates;
+      for (const part of parts) {
+        if (part && part.length >= 2) frag.append(svgEl('path', { class: `approach-track ${cls}`, d: lineD(part) }));
+      }
+    }
+  }
+  $('approach-tracks').replaceChildren(frag);
+}

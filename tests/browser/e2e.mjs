@@ -31,6 +31,18 @@ const MERIDIAN = [
 // the ISS set with the last checksum digit of line 2 changed (7 -> 8)
 const ISS_BAD = ISS.slice(0, -1) + '8';
 const CATALOG = [ISS, MERIDIAN, ISS_BAD.replace('ISS (ZARYA)', 'BROKEN CHECKSUM')].join('\n');
+// Iridium 33 and Cosmos 2251, the last sets before their collision on
+// 2009-02-10 at 16:55:59.8 UTC, 0.698 km apart (tests/fixtures/conjunctions).
+const IRIDIUM_33 = [
+  'IRIDIUM 33',
+  '1 24946U 97051C   09040.78448243  .00000153  00000-0  47668-4 0  9994',
+  '2 24946  86.3994 121.7028 0002288  85.1644 274.9812 14.34219863597336',
+].join('\n');
+const COSMOS_2251 = [
+  'COSMOS 2251',
+  '1 22675U 93036A   09040.49834364 -.00000001  00000-0  95251-5 0  9996',
+  '2 22675  74.0355  19.4646 0016027  98.7014 261.5952 14.31135643817415',
+].join('\n');
 
 let passed = 0;
 let failed = 0;
@@ -414,6 +426,34 @@ async function main() {
         assert(errors === '1' && /1 error\b/.test(status), `errors: ${errors} (${status})`);
         await page.screenshot({ path: path.join(ARTIFACTS, 'catalog-1280x800.png') });
         return status;
+      });
+
+      await check('close approaches: Iridium 33 meets Cosmos 2251, both tracks drawn', async () => {
+        const tle = await page.inputValue('#tle');
+        const time = await page.inputValue('#time');
+        await page.fill('#tle', IRIDIUM_33);
+        await page.fill('#time', '2009-02-10T12:00:00');
+        await page.fill('#catalog', COSMOS_2251);
+        await page.click('#approaches-find');
+        await page.waitForFunction(() => {
+          const s = document.getElementById('approaches-status');
+          return s.dataset.count != null || /:/.test(s.textContent) && !/Screening/.test(s.textContent);
+        }, null, { timeout: WAIT });
+        const status = (await page.textContent('#approaches-status')).trim();
+        const rows = await page.$$eval('#approaches button', (bs) => bs.map((b) => [b.textContent, Number(b.dataset.miss)]));
+        assert(rows.length === 1, `${rows.length} rows (${status})`);
+        assert(Math.abs(rows[0][1] - 0.698) < 0.001 && /16:55:59/.test(rows[0][0]) && /COSMOS 2251/.test(rows[0][0]), `row: ${rows[0][0]}`);
+        await page.click('#approaches button');
+        await page.waitForFunction(() => document.getElementById('approaches-status').dataset.tracks != null, null, { timeout: WAIT });
+        const primary = await page.$$eval('path.approach-primary', (ps) => ps.length);
+        const secondary = await page.$$eval('path.approach-secondary', (ps) => ps.length);
+        assert(primary >= 1 && secondary >= 1, `tracks: ${primary} and ${secondary}`);
+        await page.screenshot({ path: path.join(ARTIFACTS, 'approaches-1280x800.png') });
+        // Back to the drawing the later checks expect.
+        await page.fill('#tle', tle);
+        await page.fill('#time', time);
+        await page.fill('#catalog', '');
+        return rows[0][0];
       });
     }
 
