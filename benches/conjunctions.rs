@@ -48,13 +48,21 @@ fn raw_sgp4(sets: &[ElementSet], days: f64, step_s: f64) -> usize {
         .map(|set| {
             let constants = sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).unwrap();
             let offset = start().seconds_since(set.epoch) / 60.0;
-            let mut resonance = constants.initial_state();
-            (0..=steps)
-                .filter(|&k| {
-                    let minutes = offset + k as f64 * step_s / 60.0;
-                    constants.propagate_from_state(sgp4::MinutesSinceEpoch(minutes), resonance.as_mut(), false).is_ok()
-                })
-                .count()
+            let minutes = |k: usize| offset + k as f64 * step_s / 60.0;
+            // Outward from the epoch on each side, carrying the resonance
+            // integrator's state, as the crate requires of a state it is given.
+            let mut count = 0;
+            let mut walk = |order: &mut dyn Iterator<Item = usize>| {
+                let mut resonance = constants.initial_state();
+                for k in order {
+                    let t = sgp4::MinutesSinceEpoch(minutes(k));
+                    count += usize::from(constants.propagate_from_state(t, resonance.as_mut(), true).is_ok());
+                }
+            };
+            let after = (0..=steps).position(|k| minutes(k) >= 0.0).unwrap_or(steps + 1);
+            walk(&mut (0..after).rev());
+            walk(&mut (after..=steps));
+            count
         })
         .sum()
 }
