@@ -108,6 +108,19 @@ pub struct CatalogOptions {
     pub cancel: Cancel,
 }
 
+impl CatalogOptions {
+    /// The propagator of `set` under these options.
+    ///
+    /// # Errors
+    /// As [`Propagator::new`].
+    pub fn propagator(&self, set: &ElementSet) -> Result<Propagator, PropagationError> {
+        Ok(Propagator::new(set, self.model)?
+            .with_opsmode(self.opsmode)
+            .with_max_days_from_epoch(self.max_days_from_epoch)
+            .with_cancel(self.cancel.clone()))
+    }
+}
+
 impl Default for CatalogOptions {
     /// The service's defaults: SGP4 in AFSPC mode, up to ten years (3,650
     /// days) from each epoch, with a token of its own.
@@ -150,11 +163,7 @@ impl<'a> Catalog<'a> {
                     return Err(failure(PropagationError::Cancelled.to_string()));
                 }
                 let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
-                let propagator = Propagator::new(set, options.model)
-                    .map_err(|e| failure(e.to_string()))?
-                    .with_opsmode(options.opsmode)
-                    .with_max_days_from_epoch(options.max_days_from_epoch)
-                    .with_cancel(options.cancel.clone());
+                let propagator = options.propagator(set).map_err(|e| failure(e.to_string()))?;
                 Ok(Member { index: entry.index, line: entry.first_line, set, propagator })
             })
             .collect();

@@ -396,9 +396,22 @@ fn pass_fields(csv: &mut CsvWriter<'_>, pass: &Pass, magnitude: bool) {
 /// One record per failed set: its index, its line and reason in the last two
 /// columns, the rest empty.
 fn failure_records(csv: &mut CsvWriter<'_>, width: usize, failures: &[CatalogFailure]) -> io::Result<()> {
+    failure_records_at(csv, width, 0, failures)
+}
+
+/// [`failure_records`] with the index in column `index_column` (0-based).
+fn failure_records_at(
+    csv: &mut CsvWriter<'_>,
+    width: usize,
+    index_column: usize,
+    failures: &[CatalogFailure],
+) -> io::Result<()> {
     for failure in failures {
+        for _ in 0..index_column {
+            csv.empty();
+        }
         csv.integer(failure.index as u64);
-        for _ in 0..width - 3 {
+        for _ in index_column + 1..width - 2 {
             csv.empty();
         }
         match failure.line {
@@ -563,22 +576,7 @@ pub fn conjunctions<'a>(
         csv.empty();
         csv.end_record()?;
     }
-    for failure in failures {
-        for _ in 0..8 {
-            csv.empty();
-        }
-        csv.integer(failure.index as u64);
-        for _ in 9..CONJUNCTION_HEADER.len() - 2 {
-            csv.empty();
-        }
-        match failure.line {
-            Some(line) => csv.integer(line as u64),
-            None => csv.empty(),
-        }
-        csv.text(&failure.reason);
-        csv.end_record()?;
-    }
-    Ok(())
+    failure_records_at(&mut csv, CONJUNCTION_HEADER.len(), 8, failures)
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ use crate::config::Limits;
 use crate::conjunction::{self, Assessment, Assumptions, Budget, Object, Party, ScreenError, Screening};
 use crate::elements::CatalogEntry;
 use crate::formats::geojson::LazySeq;
-use crate::propagate::{PropagationError, Propagator};
+use crate::propagate::PropagationError;
 use crate::time::Instant;
 
 /// Iridium 33 and Cosmos 2251, the last public element sets before they
@@ -255,11 +255,7 @@ fn objects(
         .map(|(place, entry)| {
             let failure = |reason: String| CatalogFailure { index: entry.index, line: entry.first_line, reason };
             let set = entry.result.as_ref().map_err(|e| failure(e.to_string()))?;
-            let propagator = Propagator::new(set, source.model)
-                .map_err(|e| failure(e.to_string()))?
-                .with_opsmode(source.opsmode)
-                .with_max_days_from_epoch(source.max_days_from_epoch)
-                .with_cancel(source.cancel.clone());
+            let propagator = source.propagator(set).map_err(|e| failure(e.to_string()))?;
             Ok((place, Object::new(set, propagator)))
         })
         .collect();
