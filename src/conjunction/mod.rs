@@ -292,10 +292,27 @@ impl Budget {
 }
 
 /// The work of [`screen`]'s knots: every object at every knot.
+///
+/// The knots are walked forward in time. After an object's epoch that walk
+/// moves away from it, and SDP4's resonance integrator walks out once; before
+/// the epoch it moves towards it, and the integrator restarts from the epoch
+/// at every knot, so each of those knots costs its own steps.
 pub fn knots_work(objects: &[Object], start: Instant, duration_s: f64) -> Work {
     let stop = start.checked_add_seconds(duration_s).unwrap_or(Instant::MAX);
-    let knots = intervals(duration_s) + 1;
-    objects.iter().map(|o| o.propagator.sampling_work(knots, start, stop)).sum()
+    let count = intervals(duration_s) + 1;
+    let knot = |k: u64| start.checked_add_seconds((k as f64 * KNOT_STEP_S).min(duration_s)).unwrap_or(stop);
+    objects
+        .iter()
+        .map(|o| {
+            let p = &o.propagator;
+            let epoch = p.epoch();
+            if start >= epoch || p.resonance_steps(start) == 0 {
+                return p.sampling_work(count, start, stop);
+            }
+            let before: u64 = (0..count).map(knot).filter(|&t| t < epoch).map(|t| p.resonance_steps(t)).sum();
+            Work::evaluations(count) + Work::resonance_steps(before) + p.sampling_work(0, epoch, stop.max(epoch))
+        })
+        .sum()
 }
 
 /// The memory of [`screen`], bytes, at most: a block's knots, the grids of
@@ -308,7 +325,8 @@ pub fn screening_memory_bytes(objects: usize, threads: usize) -> u64 {
     let grids = threads as u64 * n * (27 * 16 + 4 * std::mem::size_of::<Vector>() as u64);
     let samplers = n * std::mem::size_of::<Option<Sampler<'_>>>() as u64;
     let candidates = (MAX_BLOCK_CANDIDATES * std::mem::size_of::<Candidate>()) as u64;
-    let conjunctions = (MAX_CONJUNCTIONS * std::mem::size_of::<Conjunction>()) as u64;
+    // Found before two copies of one on a knot are merged: twice as many.
+    let conjunctions = (2 * MAX_CONJUNCTIONS * std::mem::size_of::<Conjunction>()) as u64;
     knots + grids + samplers + candidates + conjunctions
 }
 
@@ -1031,6 +1049,21 @@ mod tests {
         let mut tight = screening(3_600.0, None);
         tight.budget = Budget::from_work(Work(1_000_000));
         assert!(matches!(screen(&crowd, &tight), Err(ScreenError::TooDense { .. })));
+    }
+
+    #[test]
+    fn knots_before_a_resonant_epoch_count_a_walk_each() {
+        let sets = catalog();
+        let molniya = sets.iter().find(|s| s.norad_id() == 40296).unwrap();
+        let object = objects(std::slice::from_ref(molniya)).remove(0);
+        let day_before = |days: f64| molniya.epoch.checked_add_seconds(-days * 86_400.0).unwrap();
+        // A day starting 200 days before the epoch: 1,441 walks of about
+        // 400 steps, a half propagation each.
+        let work = knots_work(std::slice::from_ref(&object), day_before(200.0), 86_400.0).propagations();
+        assert!(work >= 1_441 * 398 / 2, "{work}");
+        // After the epoch one walk serves every knot.
+        let after = knots_work(std::slice::from_ref(&object), molniya.epoch, 86_400.0).propagations();
+        assert!(after < 1_441 + 10, "{after}");
     }
 
     #[test]
