@@ -917,8 +917,24 @@ mod tests {
 
     /// Recall and accuracy against the brute force for `primaries` (NORAD
     /// ids) against every object whose radius range can meet theirs.
-    fn against_brute_force(ids: &[u64], duration_s: f64) {
-        let sets = catalog();
+    ///
+    /// With `near_only` the screening is given only the objects whose radius
+    /// ranges can meet a primary's (the brute force's own filter below): the
+    /// others cannot approach a primary, so its conjunctions are the same,
+    /// for a fraction of the knots.
+    fn against_brute_force(ids: &[u64], duration_s: f64, near_only: bool) {
+        let mut sets = catalog();
+        if near_only {
+            let range = |set: &ElementSet| {
+                let a = set.semi_major_axis_km();
+                (a * (1.0 - set.elements.eccentricity) - 100.0, a * (1.0 + set.elements.eccentricity) + 100.0)
+            };
+            let primaries: Vec<(f64, f64)> = sets.iter().filter(|s| ids.contains(&s.norad_id())).map(range).collect();
+            sets.retain(|s| {
+                let (lo, hi) = range(s);
+                primaries.iter().any(|&(p_lo, p_hi)| lo <= p_hi + 5.0 && p_lo <= hi + 5.0)
+            });
+        }
         let objects = objects(&sets);
         let primaries: Vec<bool> = objects.iter().map(|o| ids.contains(&o.norad_id)).collect();
         assert_eq!(primaries.iter().filter(|&&p| p).count(), ids.len());
@@ -1004,7 +1020,7 @@ mod tests {
 
     #[test]
     fn an_o3b_finds_what_a_brute_force_finds() {
-        against_brute_force(&[43234], 86_400.0);
+        against_brute_force(&[43234], 86_400.0, true);
     }
 
     /// The ISS (with its docked vehicles), two Starlinks, the objects with
@@ -1015,7 +1031,7 @@ mod tests {
     #[test]
     #[ignore = "exhaustive (a few minutes): .ci/run runs it"]
     fn a_sample_of_primaries_finds_what_a_brute_force_finds() {
-        against_brute_force(&[25544, 44714, 56155, 43795, 45045, 41925, 55802, 32711, 41866, 40296], 86_400.0);
+        against_brute_force(&[25544, 44714, 56155, 43795, 45045, 41925, 55802, 32711, 41866, 40296], 86_400.0, false);
     }
 
     #[test]
