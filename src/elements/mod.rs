@@ -239,12 +239,18 @@ fn semi_major_axis_km(mean_motion_rev_per_day: f64) -> f64 {
     (MU_KM3_S2 / (n_rad_s * n_rad_s)).cbrt()
 }
 
+/// The ephemeris type of SGP4-XP element sets (TLE line 1 column 63, OMM
+/// `EPHEMERIS_TYPE`): mean elements of a theory that is not public, which SGP4
+/// reads without complaint and propagates wrong. Such sets are refused.
+pub const SGP4_XP_EPHEMERIS_TYPE: u8 = 4;
+
 /// The value checks that apply whatever the encoding: every number finite, angles
 /// within their ranges, eccentricity in [0, 1), mean motion at least
 /// [`MIN_MEAN_MOTION_REV_PER_DAY`], and an orbit that rises above the Earth: an
 /// apogee radius a(1 + e) below the decay radius (6378.135 km, where SGP4 counts a
 /// satellite decayed) puts every point of the orbit underground, so no model
-/// could give one valid position.
+/// could give one valid position. An SGP4-XP set
+/// ([`SGP4_XP_EPHEMERIS_TYPE`]) is refused.
 pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) -> Place) -> Result<(), ElementsError> {
     let ranges: [(&str, f64, f64, bool, &str); 6] = [
         ("inclination", elements.inclination, 180.0, true, "degrees in [0, 180]"),
@@ -276,6 +282,14 @@ pub(crate) fn check_values(elements: &sgp4::Elements, place_of: impl Fn(&str) ->
         if !value.is_finite() {
             return Err(place_of(field).error(field, number_text(value), "a finite number"));
         }
+    }
+    if elements.ephemeris_type == SGP4_XP_EPHEMERIS_TYPE {
+        return Err(place_of("ephemeris_type").error(
+            "ephemeris_type",
+            "4",
+            "0 (SGP4): ephemeris type 4 marks SGP4-XP elements, whose theory is not public and which SGP4 \
+             propagates wrongly by kilometres",
+        ));
     }
     let e = elements.eccentricity;
     let apogee_km = semi_major_axis_km(elements.mean_motion) * (1.0 + e);

@@ -612,6 +612,7 @@ fn omm_key(field: &str) -> &str {
         "mean_motion_dot" => "MEAN_MOTION_DOT",
         "mean_motion_ddot" => "MEAN_MOTION_DDOT",
         "bstar" => "BSTAR",
+        "ephemeris_type" => "EPHEMERIS_TYPE",
         other => other,
     }
 }

@@ -410,3 +410,56 @@ fn the_real_catalog_and_vallado_sets_still_propagate_under_both_models() {
         assert_eq!(Propagator::new(&set, Model::Kepler).is_ok(), set.norad_id() != 33334, "{tle}");
     }
 }
+
+/// ISS_2023 with ephemeris type `kind` in column 63 of line 1.
+fn iss_with_ephemeris_type(kind: char) -> String {
+    let lines: Vec<&str> = ISS_2023.lines().collect();
+    let line1 = format!("{}{kind}{}", &lines[1][..62], &lines[1][63..68]);
+    format!("{}\n{}\n{}", lines[0], with_checksum(&line1), lines[2])
+}
+
+#[tokio::test]
+async fn sgp4_xp_sets_are_refused_everywhere_a_set_is_read() {
+    let xp_tle = iss_with_ephemeris_type('4');
+    let mut xp_omm = iss_omm();
+    xp_omm["EPHEMERIS_TYPE"] = json!(4);
+    let says = "SGP4-XP";
+    for (body, pointer, field, line) in [
+        (json!({"tle": xp_tle}), "/tle", "ephemeris_type", Some(2)),
+        (json!({"tle": xp_tle, "strict": false}), "/tle", "ephemeris_type", Some(2)),
+        (json!({"omm": xp_omm}), "/omm/EPHEMERIS_TYPE", "EPHEMERIS_TYPE", None),
+    ] {
+        let problem = assert_problem(&post("/v1/elements", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
+        let error = &problem["errors"][0];
+        assert_eq!(error["pointer"], pointer, "{problem}");
+        assert_eq!(error["field"], field, "{problem}");
+        assert!(error["message"].as_str().unwrap().contains(says), "{problem}");
+        if let Some(line) = line {
+            assert_eq!(error["line"], line, "{problem}");
+        }
+    }
+    // The strict reader names the column too.
+    let problem =
+        assert_problem(&post("/v1/elements", &json!({"tle": xp_tle})).await, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(problem["errors"][0]["columns"], json!([63, 63]), "{problem}");
+    // The same set with type 0 is read, so the refusal is the type's alone.
+    assert_eq!(post("/v1/elements", &json!({"tle": iss_with_ephemeris_type('0')})).await.status, StatusCode::OK);
+    // A catalog lists the XP set among its errors and answers the rest, in
+    // TLE and in every OMM encoding that carries the type.
+    let plain = iss_with_ephemeris_type('0');
+    let catalog = format!("{plain}\n{xp_tle}\n");
+    let omm_array = json!([iss_omm(), xp_omm]);
+    for body in [
+        json!({"tle": catalog, "time": "2023-07-05T00:00:00Z"}),
+        json!({"omm": omm_array, "time": "2023-07-05T00:00:00Z"}),
+    ] {
+        let reply = post("/v1/positions", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let answer = reply.json();
+        let errors = answer["errors"].as_array().unwrap();
+        assert_eq!(errors.len(), 1, "{answer}");
+        assert_eq!(errors[0]["index"], 1, "{answer}");
+        assert!(errors[0]["reason"].as_str().unwrap().contains(says), "{answer}");
+        assert_eq!(answer["features"].as_array().unwrap().len(), 1);
+    }
+}

@@ -163,11 +163,10 @@ fn parse_set(
     let (elements, epoch_day, places) =
         if strict { strict::parse(name, line1, line2)? } else { lenient::parse(name, line1, line2)? };
     check_values(&elements, |field| {
-        places
-            .iter()
-            .find(|(name, _)| *name == field)
-            .map(|(_, place)| place.clone())
-            .unwrap_or(Place { line: Some(line2.number), columns: None })
+        places.iter().find(|(name, _)| *name == field).map(|(_, place)| place.clone()).unwrap_or(Place {
+            line: Some(if field == "ephemeris_type" { line1 } else { line2 }.number),
+            columns: None,
+        })
     })?;
     ElementSet::new(elements, epoch_day)
         .map_err(|message| ElementsError::new(Some(line1.number), None, "epoch", message, "an epoch within 1677-2262"))

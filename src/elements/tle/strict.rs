@@ -237,6 +237,7 @@ pub(super) fn parse(name: Option<String>, line1: Line<'_>, line2: Line<'_>) -> R
         ("mean_motion_dot", place(line1, 34, 43)),
         ("mean_motion_ddot", place(line1, 45, 52)),
         ("bstar", place(line1, 54, 61)),
+        ("ephemeris_type", place(line1, 63, 63)),
     ];
     Ok((elements, epoch_day, places))
 }
