@@ -40,7 +40,7 @@ use satrack::cancel::Cancel;
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::{parse_catalog, parse_omm_catalog, parse_tle};
 use satrack::ephemeris::{ephemeris, lighting, point, point_from_state};
-use satrack::frames::{Earth, Site};
+use satrack::frames::{Earth, EarthOrientation, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
 use satrack::light::sky::SunTrack;
 use satrack::passes::{Horizon, HorizonMask, Lighting, Refraction, passes, track, track_times};
@@ -60,6 +60,16 @@ const CASES: [(&str, &str); 2] = [
     ),
 ];
 
+/// The service's default Earth orientation: ITRF under the IERS series.
+fn iers() -> EarthOrientation {
+    EarthOrientation::Iers(satrack::eop::built_in())
+}
+
+/// The thesis' station, seeing satellites through [`iers`].
+fn porto_alegre() -> Site {
+    Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0).with_orientation(iers())
+}
+
 /// One day of samples, one a minute.
 const SAMPLES: usize = 1_440;
 
@@ -70,7 +80,8 @@ fn bench(c: &mut Criterion) {
         let set = parse_tle(text, true).unwrap();
         let constants = sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).unwrap();
         let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
-        let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+        let iers = iers();
+        let site = porto_alegre();
         let times: Vec<_> = (0..SAMPLES).map(|k| set.epoch.checked_add_seconds(60.0 * k as f64).unwrap()).collect();
         group.bench_function(BenchmarkId::new("raw_sgp4", name), |b| {
             b.iter(|| {
@@ -91,7 +102,15 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
-                    black_box(point(&mut sampler, t, Earth::Wgs84, None).unwrap());
+                    black_box(point(&mut sampler, t, Earth::Wgs84, iers, None).unwrap());
+                }
+            })
+        });
+        group.bench_function(BenchmarkId::new("full_point_without_eop", name), |b| {
+            b.iter(|| {
+                let mut sampler = propagator.sampler();
+                for &t in &times {
+                    black_box(point(&mut sampler, t, Earth::Wgs84, EarthOrientation::None, None).unwrap());
                 }
             })
         });
@@ -99,7 +118,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
-                    black_box(point(&mut sampler, t, Earth::Wgs84, Some(&site)).unwrap());
+                    black_box(point(&mut sampler, t, Earth::Wgs84, iers, Some(&site)).unwrap());
                 }
             })
         });
@@ -111,7 +130,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
-                    let p = point(&mut sampler, t, Earth::Wgs84, None).unwrap();
+                    let p = point(&mut sampler, t, Earth::Wgs84, iers, None).unwrap();
                     black_box(lighting(&p, &sun.at(t), None, None));
                     black_box(p);
                 }
@@ -121,7 +140,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
-                    let p = point(&mut sampler, t, Earth::Wgs84, Some(&site)).unwrap();
+                    let p = point(&mut sampler, t, Earth::Wgs84, iers, Some(&site)).unwrap();
                     black_box(lighting(&p, &sun.at(t), Some(&site), Some(-1.8)));
                     black_box(p);
                 }
@@ -138,7 +157,7 @@ fn bench(c: &mut Criterion) {
                 let sun = SunTrack::new(first, last);
                 let states = cancellable.states(&times).unwrap();
                 for (&t, state) in times.iter().zip(states) {
-                    let p = point_from_state(t, state, Earth::Wgs84, Some(&site));
+                    let p = point_from_state(t, state, Earth::Wgs84, iers, Some(&site));
                     black_box(lighting(&p, &sun.at(t), Some(&site), Some(-1.8)));
                     black_box(p);
                 }
@@ -169,11 +188,11 @@ fn ground_track_24h(c: &mut Criterion) {
         })
     });
     group.bench_function("track_samples", |b| {
-        b.iter(|| black_box(ground_track(&propagator, &times, Earth::Wgs84).unwrap()))
+        b.iter(|| black_box(ground_track(&propagator, &times, Earth::Wgs84, iers()).unwrap()))
     });
     group.bench_function("track_geojson_parts", |b| {
         b.iter(|| {
-            let samples = ground_track(&propagator, &times, Earth::Wgs84).unwrap();
+            let samples = ground_track(&propagator, &times, Earth::Wgs84, iers()).unwrap();
             let path: Vec<[f64; 2]> = samples.iter().map(|s| [s.lon_deg, s.lat_deg]).collect();
             black_box(split_at_antimeridian(&path))
         })
@@ -191,7 +210,7 @@ fn catalog_entries() -> Vec<satrack::elements::CatalogEntry> {
 /// was fetched.
 fn catalog_passes_24h(c: &mut Criterion) {
     let entries = catalog_entries();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let site = porto_alegre();
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let stop = start.checked_add_seconds(86_400.0).unwrap();
     let options = CatalogOptions::default();
@@ -222,7 +241,7 @@ fn catalog_passes_24h(c: &mut Criterion) {
 /// inside, as a request builds it).
 fn catalog_passes_12h(c: &mut Criterion) {
     let entries = catalog_entries();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let site = porto_alegre();
     let start = Instant::parse_rfc3339("2023-07-04T21:00:00Z").unwrap();
     let stop = start.checked_add_seconds(43_200.0).unwrap();
     let options = CatalogOptions::default();
@@ -250,14 +269,14 @@ fn catalog_passes_12h(c: &mut Criterion) {
 /// with no mask and at 0°.
 fn catalog_overhead(c: &mut Criterion) {
     let entries = catalog_entries();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let site = porto_alegre();
     let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
     let options = CatalogOptions::default();
     let catalog = Catalog::new(&entries, &options);
     let mut group = c.benchmark_group("catalog_overhead");
     group.sample_size(20).measurement_time(std::time::Duration::from_secs(4));
     group.throughput(Throughput::Elements(catalog.len() as u64));
-    group.bench_function("positions", |b| b.iter(|| black_box(catalog.positions(time, Earth::Wgs84).unwrap())));
+    group.bench_function("positions", |b| b.iter(|| black_box(catalog.positions(time, Earth::Wgs84, iers()).unwrap())));
     group.bench_function("overhead_all", |b| {
         b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, None).unwrap()))
     });
@@ -327,7 +346,7 @@ fn resonance_step(c: &mut Criterion) {
 fn track_14d_1s(c: &mut Criterion) {
     let set = parse_tle(CASES[0].1, true).unwrap();
     let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let site = porto_alegre();
     let stop = set.epoch.checked_add_seconds(14.0 * 86_400.0).unwrap();
     let found = passes(&set, &propagator, &site, set.epoch, stop, &Horizon::flat(0.0)).unwrap();
     let times: Vec<Instant> = found.iter().flat_map(|p| track_times(p.aos, p.los, 1.0)).collect();
@@ -342,7 +361,7 @@ fn track_14d_1s(c: &mut Criterion) {
         })
     });
     group.bench_function("ephemeris_with_observer", |b| {
-        b.iter(|| black_box(ephemeris(&propagator, &times, Earth::Wgs84, Some(&site)).unwrap()))
+        b.iter(|| black_box(ephemeris(&propagator, &times, Earth::Wgs84, iers(), Some(&site)).unwrap()))
     });
     group.finish();
 }
@@ -390,7 +409,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
     const COUNT: usize = 100_000;
     let set = parse_tle(CASES[0].1, true).unwrap();
     let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    let site = porto_alegre();
     let stop = set.epoch.checked_add_seconds((COUNT - 1) as f64).unwrap();
     let times = time_grid(set.epoch, stop, 1.0, COUNT).unwrap();
     let sun = SunTrack::new(set.epoch, stop);
@@ -399,7 +418,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
         .iter()
         .zip(&states)
         .map(|(&t, &state)| {
-            let p = point_from_state(t, state, Earth::Wgs84, Some(&site));
+            let p = point_from_state(t, state, Earth::Wgs84, iers(), Some(&site));
             (p, lighting(&p, &sun.at(t), Some(&site), None))
         })
         .collect();

@@ -55,7 +55,8 @@ fn library(tle: &str, rounds: usize) {
     let time = Instant::parse_rfc3339(TIME).expect("a time");
     let (mut positions, mut all, mut above) = (f64::MAX, f64::MAX, f64::MAX);
     for _ in 0..rounds {
-        positions = positions.min(time_of(|| drop(black_box(catalog.positions(time, Earth::Wgs84)))));
+        positions =
+            positions.min(time_of(|| drop(black_box(catalog.positions(time, Earth::Wgs84, Default::default())))));
         all = all.min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, None)))));
         above = above
             .min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)))))));

@@ -14,7 +14,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion};
 
-use crate::frames::{Earth, Geodetic, Site, Vector, teme_to_ecef};
+use crate::frames::{Earth, EarthRotation, Geodetic, Site, Vector};
 use crate::propagate::StateVector;
 
 /// A ground target.
@@ -120,7 +120,7 @@ fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 }
 
 /// Solves the attitude that points body X at `target` from the TEME `state`, the
-/// Earth turned by `gmst_rad` (the sidereal angle at the state's time), with
+/// Earth turned by `rotation` (TEME → ECEF at the state's time), with
 /// visibility by elevation ≥ `min_elevation_deg` on `earth`.
 ///
 /// # Example
@@ -129,9 +129,9 @@ fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 /// θ about O1 = body Y, so the thesis' angles are (0, 0, θ).
 /// ```
 /// use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-/// use satrack::{attitude::{attitude, Target}, frames::{Earth, Vector}, propagate::StateVector};
+/// use satrack::{attitude::{attitude, Target}, frames::{Earth, EarthRotation, Vector}, propagate::StateVector};
 /// let state = StateVector { position_km: Vector::new(7000.0, 0.0, 0.0), velocity_km_s: Vector::new(0.0, 7.5, 0.0) };
-/// let solution = attitude(&state, 0.0, Target { lat_deg: 10.0, lon_deg: 0.0, alt_m: 0.0 }, Earth::Sphere, 0.0);
+/// let solution = attitude(&state, &EarthRotation::new(0.0), Target { lat_deg: 10.0, lon_deg: 0.0, alt_m: 0.0 }, Earth::Sphere, 0.0);
 /// let (s, c) = 10f64.to_radians().sin_cos();
 /// let theta = (6378.137 * s).atan2(7000.0 - 6378.137 * c);
 /// assert!((theta.to_degrees() - 57.02).abs() < 0.005);
@@ -146,16 +146,15 @@ fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 /// ```
 pub fn attitude(
     state: &StateVector,
-    gmst: f64,
+    rotation: &EarthRotation,
     target: Target,
     earth: Earth,
     min_elevation_deg: f64,
 ) -> AttitudeSolution {
-    let (r_ecef, v_ecef) = teme_to_ecef(&state.position_km, &state.velocity_km_s, gmst);
+    let (r_ecef, v_ecef) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);
     let site = Site::new(earth, target.lat_deg, target.lon_deg, target.alt_m);
     let look = site.look_angles(&r_ecef, &v_ecef);
-    // Target in TEME: undo the GMST rotation.
-    let target_teme = Rotation3::from_axis_angle(&Vector::z_axis(), gmst) * site.position_km;
+    let target_teme = rotation.position_in_teme(&site.position_km);
     let r = state.position_km;
     let line_of_sight = target_teme - r;
     let d = line_of_sight.normalize();

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use crate::cancel::Cancel;
 use crate::elements::CatalogEntry;
 use crate::elements::ElementSet;
-use crate::frames::{Earth, EarthRotation, Geodetic, LookAngles, Site};
+use crate::frames::{Earth, EarthOrientation, EarthRotation, Geodetic, LookAngles, Site};
 use crate::light::shadow::sunlit_fraction;
 use crate::passes::{Horizon, Lighting, Pass};
 use crate::propagate::{Model, Opsmode, PropagationError, Propagator};
@@ -241,15 +241,16 @@ impl<'a> Catalog<'a> {
         &self,
         time: Instant,
         earth: Earth,
+        orientation: EarthOrientation,
     ) -> Result<Vec<Result<CatalogPosition, CatalogFailure>>, PropagationError> {
-        let gmst = time.gmst_rad();
+        let rotation = EarthRotation::at(time, orientation);
         self.each(|member| {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             Ok(CatalogPosition {
                 index: member.index,
                 name: member.set.name().map(str::to_owned),
                 norad_id: member.set.norad_id(),
-                subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
+                subpoint: earth.subpoint_of_teme(&state.position_km, &rotation),
             })
         })
     }
@@ -287,8 +288,7 @@ impl<'a> Catalog<'a> {
         site: &Site,
         horizon: Option<&Horizon>,
     ) -> Result<Overhead, PropagationError> {
-        let gmst = time.gmst_rad();
-        let rotation = EarthRotation::new(gmst);
+        let rotation = site.rotation(time);
         let sun = crate::light::sky::sun(time).position_teme_km;
         let refracted = horizon.is_some_and(|h| h.refraction != crate::passes::Refraction::None);
         let found = self.each(|member| {
@@ -307,7 +307,7 @@ impl<'a> Catalog<'a> {
                     index: member.index,
                     name: member.set.name().map(str::to_owned),
                     norad_id: member.set.norad_id(),
-                    subpoint: earth.subpoint_of_teme(&state.position_km, gmst),
+                    subpoint: earth.subpoint_of_teme(&state.position_km, &rotation),
                 },
                 look,
                 geometric_elevation_deg,

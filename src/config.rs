@@ -14,6 +14,21 @@ pub enum LogFormat {
     Json,
 }
 
+/// The Earth orientation that Earth-fixed answers follow: a request's
+/// `earth_orientation`, and the server's default for requests without one.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum, serde::Deserialize, serde::Serialize, utoipa::ToSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum EarthOrientationName {
+    /// UT1 − UTC and polar motion from the IERS series: ITRF.
+    #[default]
+    Iers,
+    /// UT1 = UTC and no polar motion: TEME turned by GMST alone (the
+    /// pseudo-Earth-fixed frame), the answers of satrack before the series.
+    None,
+}
+
 /// What to do instead of serving.
 #[derive(Debug, Clone, PartialEq, Eq, Subcommand)]
 pub enum Command {
@@ -58,6 +73,19 @@ pub struct Config {
     /// Log format.
     #[arg(long, env = "SATRACK_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+
+    /// The Earth orientation of requests that do not give `earth_orientation`:
+    /// `iers` (ITRF, with the IERS series' UT1 − UTC and polar motion) or
+    /// `none` (UT1 = UTC, no polar motion).
+    #[arg(long, env = "SATRACK_EARTH_ORIENTATION", value_enum, default_value_t = EarthOrientationName::Iers)]
+    pub earth_orientation: EarthOrientationName,
+
+    /// An IERS `finals2000A.all` (or `finals.all`, `finals2000A.data`) to use
+    /// instead of the series compiled in, read at start (the file of
+    /// <https://datacenter.iers.org> or <https://maia.usno.navy.mil>). GET /healthz gives
+    /// the series' last measured and last predicted days.
+    #[arg(long, env = "SATRACK_EOP_FILE")]
+    pub eop_file: Option<std::path::PathBuf>,
 
     /// Largest accepted request body, bytes, after any gzip `Content-Encoding`
     /// is taken off. The default holds the whole active catalog in any
@@ -335,6 +363,27 @@ impl Limits {
 }
 
 impl Config {
+    /// The Earth orientation series: `--eop-file` read (once; each call after
+    /// the first that read it gives the same series), or the one compiled in.
+    ///
+    /// # Errors
+    /// The file cannot be read or is no IERS finals file.
+    pub fn eop_series(&self) -> Result<&'static crate::eop::EopSeries, String> {
+        static READ: std::sync::Mutex<Vec<(std::path::PathBuf, &'static crate::eop::EopSeries)>> =
+            std::sync::Mutex::new(Vec::new());
+        let Some(path) = &self.eop_file else { return Ok(crate::eop::built_in()) };
+        let mut read = READ.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, series)) = read.iter().find(|(p, _)| p == path) {
+            return Ok(series);
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| format!("--eop-file {}: {e}", path.display()))?;
+        let series =
+            crate::eop::EopSeries::parse_finals(&text).map_err(|e| format!("--eop-file {}: {e}", path.display()))?;
+        let series: &'static crate::eop::EopSeries = Box::leak(Box::new(series));
+        read.push((path.clone(), series));
+        Ok(series)
+    }
+
     /// Checks what clap cannot: CORS origins, and a body limit that fits the
     /// body memory.
     ///
@@ -348,6 +397,7 @@ impl Config {
                 self.max_body_bytes, self.body_memory_mib
             ));
         }
+        self.eop_series()?;
         if self.admin_bind.is_some_and(|admin| admin == self.bind) {
             return Err(format!("--admin-bind {} is the address of --bind", self.bind));
         }

@@ -2,7 +2,7 @@
 //! latitude, longitude and height, and look angles from a ground site; and
 //! how each sample is lit ([`lighting`]).
 
-use crate::frames::{Earth, Geodetic, LookAngles, Site, Vector, teme_to_ecef};
+use crate::frames::{Earth, EarthOrientation, EarthRotation, Geodetic, LookAngles, Site, Vector};
 
 use crate::light::shadow::{Illumination, sunlit_fraction};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
@@ -17,16 +17,17 @@ pub struct EphemerisPoint {
     pub teme: StateVector,
     /// State in ECEF (km, km/s; the velocity is relative to the rotating Earth).
     pub ecef: StateVector,
-    /// GMST at `time`, rad.
-    pub gmst_rad: f64,
+    /// TEME → ECEF at `time`.
+    pub rotation: EarthRotation,
     /// Sub-satellite point and height over the chosen Earth model.
     pub subpoint: Geodetic,
     /// Look angles from the site, when one was given.
     pub look: Option<LookAngles>,
 }
 
-/// Evaluates the full chain at `time`: propagate, GMST, TEME → ECEF, geodetic (or
-/// spherical) coordinates, and look angles from `site`.
+/// Evaluates the full chain at `time`: propagate, TEME → ECEF (ITRF under
+/// `orientation`'s IERS series), geodetic (or spherical) coordinates, and look
+/// angles from `site`.
 ///
 /// # Errors
 /// The propagator's [`PropagationError`].
@@ -35,22 +36,29 @@ pub fn point(
     sampler: &mut Sampler<'_>,
     time: Instant,
     earth: Earth,
+    orientation: EarthOrientation,
     site: Option<&Site>,
 ) -> Result<EphemerisPoint, PropagationError> {
-    Ok(point_from_state(time, sampler.at(time)?, earth, site))
+    Ok(point_from_state(time, sampler.at(time)?, earth, orientation, site))
 }
 
-/// The rest of the chain for a state already propagated to `time`: GMST,
-/// TEME → ECEF, geodetic (or spherical) coordinates, and look angles from `site`.
+/// The rest of the chain for a state already propagated to `time`: TEME →
+/// ECEF, geodetic (or spherical) coordinates, and look angles from `site`.
 #[inline(always)]
-pub fn point_from_state(time: Instant, teme: StateVector, earth: Earth, site: Option<&Site>) -> EphemerisPoint {
-    let gmst_rad = time.gmst_rad();
-    let (position_km, velocity_km_s) = teme_to_ecef(&teme.position_km, &teme.velocity_km_s, gmst_rad);
+pub fn point_from_state(
+    time: Instant,
+    teme: StateVector,
+    earth: Earth,
+    orientation: EarthOrientation,
+    site: Option<&Site>,
+) -> EphemerisPoint {
+    let rotation = EarthRotation::at(time, orientation);
+    let (position_km, velocity_km_s) = rotation.teme_to_ecef(&teme.position_km, &teme.velocity_km_s);
     EphemerisPoint {
         time,
         teme,
         ecef: StateVector { position_km, velocity_km_s },
-        gmst_rad,
+        rotation,
         subpoint: earth.subpoint(&position_km),
         look: site.map(|site| site.look_angles(&position_km, &velocity_km_s)),
     }
@@ -68,7 +76,7 @@ pub fn point_from_state(time: Instant, teme: StateVector, earth: Earth, site: Op
 /// let set = parse_tle("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n\
 ///                      2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
-/// let points = ephemeris(&propagator, &[set.epoch], Earth::Wgs84, None)?;
+/// let points = ephemeris(&propagator, &[set.epoch], Earth::Wgs84, Default::default(), None)?;
 /// assert!((points[0].subpoint.alt_km - 350.0).abs() < 30.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -76,10 +84,11 @@ pub fn ephemeris(
     propagator: &Propagator,
     times: &[Instant],
     earth: Earth,
+    orientation: EarthOrientation,
     site: Option<&Site>,
 ) -> Result<Vec<EphemerisPoint>, PropagationError> {
     let states = propagator.states(times)?;
-    Ok(times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, site)).collect())
+    Ok(times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, orientation, site)).collect())
 }
 
 /// How one sample is lit.
@@ -119,7 +128,7 @@ pub struct SeenLighting {
 ///                      2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
 /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
-/// let p = point(&mut propagator.sampler(), set.epoch, Earth::Wgs84, Some(&site))?;
+/// let p = point(&mut propagator.sampler(), set.epoch, Earth::Wgs84, Default::default(), Some(&site))?;
 /// let lit = lighting(&p, &sun(set.epoch).position_teme_km, Some(&site), Some(-1.8));
 /// let seen = lit.seen.unwrap();
 /// assert!((0.0..=180.0).contains(&seen.phase_angle_deg));
@@ -138,7 +147,7 @@ pub fn lighting(
     let illumination = Illumination::of(sunlit_fraction);
     let seen = site.map(|site| {
         let satellite = &point.ecef.position_km;
-        let sun_ecef = earth_fixed(sun_teme_km, point);
+        let sun_ecef = point.rotation.position(sun_teme_km);
         let (to_sun, to_site) = (sun_ecef - satellite, site.position_km - satellite);
         let range_km = point.look.map_or_else(|| to_site.norm(), |look| look.range_km);
         // The phase angle φ as magnitude::phase_angle_deg has it; its cosine
@@ -166,30 +175,12 @@ fn magnitude_of(standard_magnitude: f64, range_km: f64, phi: f64, cos_phi: f64) 
     standard_magnitude + 2.5 * libm::log10(distance * distance / phase)
 }
 
-/// The Sun's position in ECEF: TEME turned by the point's GMST, as
-/// [`teme_to_ecef`] turns the satellite. The angle's cosine and sine are read
-/// off the satellite's own two positions (x_e = x cos θ + y sin θ,
-/// y_e = −x sin θ + y cos θ) instead of being computed again; only a satellite
-/// within a kilometre of the polar axis, where that loses precision, has them
-/// computed.
-#[inline]
-fn earth_fixed(sun_teme_km: &Vector, point: &EphemerisPoint) -> Vector {
-    let (t, e) = (&point.teme.position_km, &point.ecef.position_km);
-    let rho2 = t.x * t.x + t.y * t.y;
-    let (sin, cos) = if rho2 > 1.0 {
-        ((t.y * e.x - t.x * e.y) / rho2, (t.x * e.x + t.y * e.y) / rho2)
-    } else {
-        libm::sincos(point.gmst_rad)
-    };
-    Vector::new(cos * sun_teme_km.x + sin * sun_teme_km.y, -sin * sun_teme_km.x + cos * sun_teme_km.y, sun_teme_km.z)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// The shortcuts of the seen lighting give what the library's own
-    /// functions give: the rotation of the Sun, the phase angle, the magnitude.
+    /// functions give: the phase angle, the magnitude.
     #[test]
     fn the_seen_lighting_matches_the_plain_formulas() {
         use crate::frames::position_teme_to_ecef;
@@ -202,17 +193,17 @@ mod tests {
             let gmst = f64::from(k) * 0.7;
             let r = Vector::new(7_000.0 * theta.cos(), 6_000.0 * theta.sin(), 3_000.0 * (3.0 * theta).sin());
             let teme = StateVector { position_km: r, velocity_km_s: Vector::new(0.0, 7.5, 0.0) };
-            let (position_km, velocity_km_s) = teme_to_ecef(&teme.position_km, &teme.velocity_km_s, gmst);
+            let rotation = EarthRotation::new(gmst);
+            let (position_km, velocity_km_s) = rotation.teme_to_ecef(&teme.position_km, &teme.velocity_km_s);
             let p = EphemerisPoint {
                 time: Instant::from_unix_nanos(0),
                 teme,
                 ecef: StateVector { position_km, velocity_km_s },
-                gmst_rad: gmst,
+                rotation,
                 subpoint: Earth::Wgs84.subpoint(&position_km),
                 look: Some(site.look_angles(&position_km, &velocity_km_s)),
             };
             let sun_ecef = position_teme_to_ecef(&sun, gmst);
-            assert!((earth_fixed(&sun, &p) - sun_ecef).norm() < 1e-6, "{k}");
             let lit = lighting(&p, &sun, Some(&site), Some(-1.8));
             let seen = lit.seen.unwrap();
             let phase = phase_angle_deg(&position_km, &site.position_km, &sun_ecef);

@@ -1,20 +1,24 @@
-//! Reference frames: TEME → ECEF, ECEF ⇄ WGS84 geodetic, the thesis' spherical
-//! Earth, and topocentric look angles.
+//! Reference frames: TEME → ITRF (or the pseudo-Earth-fixed frame), ECEF ⇄
+//! WGS84 geodetic, the thesis' spherical Earth, and topocentric look angles.
 //!
-//! ECEF here is TEME rotated about Z by GMST (IAU-82), Vallado's `teme2ecef`
-//! without polar motion: a pseudo-Earth-fixed frame whose pole differs from the
-//! ITRF's by the polar motion, some tenths of an arcsecond. Against Orekit with
-//! IERS data that moves positions by up to 17 m at the surface and about 50 m at
-//! GEO.
+//! ECEF is TEME rotated about Z by GMST (IAU-82) at UT1, then by the polar
+//! motion into the ITRF: Vallado et al. 2006 (AIAA 2006-6753) §6, `teme2ecef`,
+//! with the IERS values of [`crate::eop`]. With [`EarthOrientation::None`]
+//! UT1 = UTC and the pole is not moved: the pseudo-Earth-fixed frame, whose
+//! pole differs from the ITRF's by some tenths of an arcsecond (up to 17 m at
+//! the surface and about 50 m at GEO) and whose longitudes by up to 0.9 s of
+//! rotation.
 //!
 //! The functions called once per sample take their sines and arctangents from
 //! the `libm` crate (musl's algorithms, within 1 ulp) rather than from the
 //! platform's libm: glibc's versions save and restore the rounding mode around
 //! every call, which cost about 10 ns of a 280 ns ephemeris point.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::constants::{EARTH_RADIUS_KM, EARTH_ROTATION_RAD_S, WGS84_A_KM, WGS84_B_KM, WGS84_E2};
+pub use crate::eop::EarthOrientation;
+use crate::time::Instant;
 
 /// A 3-vector in km or km/s, in the frame its name says.
 pub type Vector = Vector3<f64>;
@@ -57,34 +61,104 @@ pub fn position_teme_to_ecef(position_km: &Vector, gmst_rad: f64) -> Vector {
     EarthRotation::new(gmst_rad).position(position_km)
 }
 
-/// [`teme_to_ecef`] at one sidereal angle, its sine and cosine computed once
-/// for the many states of a catalog at one time.
+/// TEME → ECEF at one instant: the rotation by the sidereal angle, its sine
+/// and cosine computed once for the many states of a catalog at one time, and
+/// the polar motion where the Earth orientation has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EarthRotation {
+    angle_rad: f64,
     sin: f64,
     cos: f64,
+    /// The Earth's rotation rate, rad/s: 7.292115146706979e-5 (1 − LOD/86400).
+    rate_rad_s: f64,
+    /// Wᵀ, PEF → ITRF, where the pole is moved.
+    pole: Option<Matrix3<f64>>,
 }
 
 impl EarthRotation {
-    /// The rotation at sidereal angle `gmst_rad`.
+    /// The rotation at sidereal angle `gmst_rad`, with the nominal rotation
+    /// rate and no polar motion.
     #[inline]
     pub fn new(gmst_rad: f64) -> Self {
         let (sin, cos) = libm::sincos(gmst_rad);
-        Self { sin, cos }
+        Self { angle_rad: gmst_rad, sin, cos, rate_rad_s: EARTH_ROTATION_RAD_S, pole: None }
     }
 
-    /// A TEME state in ECEF, as [`teme_to_ecef`] gives it.
+    /// The rotation at `time` as `orientation` has it: GMST at UT1 = UTC +
+    /// (UT1 − UTC), the rate corrected by the length of day, and the polar
+    /// motion W = R2(x_p) R1(y_p) (IERS Conventions 2010, Eq. 5.3, s′
+    /// neglected: 0.05 mas a century), r_ITRF = Wᵀ r_PEF.
+    #[inline]
+    pub fn at(time: Instant, orientation: EarthOrientation) -> Self {
+        match orientation {
+            EarthOrientation::None => Self::new(time.gmst_rad()),
+            EarthOrientation::Iers(_) => {
+                let eop = orientation.at(time);
+                let (sx, cx) = small_sincos(eop.x_pole_rad);
+                let (sy, cy) = small_sincos(eop.y_pole_rad);
+                #[rustfmt::skip]
+                let pole = Matrix3::new(
+                    cx, 0.0, sx,
+                    sx * sy, cy, -cx * sy,
+                    -sx * cy, sy, cx * cy,
+                );
+                Self {
+                    rate_rad_s: EARTH_ROTATION_RAD_S * (1.0 - eop.lod_s / 86_400.0),
+                    pole: Some(pole),
+                    ..Self::new(time.gmst_ut1_rad(eop.ut1_minus_utc_s))
+                }
+            }
+        }
+    }
+
+    /// Whether the polar motion is applied: ITRF rather than the
+    /// pseudo-Earth-fixed frame.
+    #[inline]
+    pub fn moves_the_pole(&self) -> bool {
+        self.pole.is_some()
+    }
+
+    /// The sidereal angle at UT1, radians.
+    #[inline]
+    pub fn angle_rad(&self) -> f64 {
+        self.angle_rad
+    }
+
+    /// A TEME state in ECEF: r = Wᵀ R3(θ) r_teme; v = Wᵀ (R3(θ) v_teme − ω × R3(θ) r_teme).
     #[inline]
     pub fn teme_to_ecef(&self, position_km: &Vector, velocity_km_s: &Vector) -> (Vector, Vector) {
-        let r = self.position(position_km);
-        let v =
-            self.position(velocity_km_s) - Vector::new(-EARTH_ROTATION_RAD_S * r.y, EARTH_ROTATION_RAD_S * r.x, 0.0);
-        (r, v)
+        let r = self.spin(position_km);
+        let v = self.spin(velocity_km_s) - Vector::new(-self.rate_rad_s * r.y, self.rate_rad_s * r.x, 0.0);
+        match &self.pole {
+            None => (r, v),
+            Some(pole) => (pole * r, pole * v),
+        }
     }
 
-    /// A TEME position in ECEF, as [`position_teme_to_ecef`] gives it.
+    /// A TEME position in ECEF.
     #[inline]
     pub fn position(&self, position_km: &Vector) -> Vector {
+        let r = self.spin(position_km);
+        match &self.pole {
+            None => r,
+            Some(pole) => pole * r,
+        }
+    }
+
+    /// An ECEF position in TEME: the inverse of [`EarthRotation::position`].
+    #[inline]
+    pub fn position_in_teme(&self, position_km: &Vector) -> Vector {
+        let r = match &self.pole {
+            None => *position_km,
+            Some(pole) => pole.transpose() * position_km,
+        };
+        let (sin, cos) = (self.sin, self.cos);
+        Vector::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
+    }
+
+    /// R3(θ) r: TEME → PEF.
+    #[inline]
+    fn spin(&self, position_km: &Vector) -> Vector {
         let (sin, cos) = (self.sin, self.cos);
         Vector::new(
             cos * position_km.x + sin * position_km.y,
@@ -92,6 +166,14 @@ impl EarthRotation {
             position_km.z,
         )
     }
+}
+
+/// The sine and cosine of an angle of some arcseconds, by their series to
+/// x⁵ and x⁴ (exact in f64 below 1e-3 rad; the pole stays within 1e-5).
+#[inline]
+fn small_sincos(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    (x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)), 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0))
 }
 
 /// Longitude of an ECEF vector in degrees, [−180, 180).
@@ -186,13 +268,18 @@ impl Earth {
         }
     }
 
-    /// The sub-satellite point of a TEME position at sidereal angle `gmst_rad`:
-    /// longitude = right ascension − GMST (the thesis' View_SSP), latitude and
-    /// height from the distances to the axis and the equator, which the Earth's
-    /// rotation does not change. The same as [`Earth::subpoint`] of the ECEF
-    /// position, without rotating it.
+    /// The sub-satellite point of a TEME position under `rotation`: without
+    /// polar motion, longitude = right ascension − GMST (the thesis'
+    /// View_SSP), latitude and height from the distances to the axis and the
+    /// equator, which the Earth's rotation does not change (the same as
+    /// [`Earth::subpoint`] of the ECEF position, without rotating it); with
+    /// it, [`Earth::subpoint`] of the ITRF position.
     #[inline]
-    pub fn subpoint_of_teme(self, r_teme: &Vector, gmst_rad: f64) -> Geodetic {
+    pub fn subpoint_of_teme(self, r_teme: &Vector, rotation: &EarthRotation) -> Geodetic {
+        if rotation.pole.is_some() {
+            return self.subpoint(&rotation.position(r_teme));
+        }
+        let gmst_rad = rotation.angle_rad;
         let lon_deg = normalize_longitude_deg((libm::atan2(r_teme.y, r_teme.x) - gmst_rad).to_degrees());
         let rho2 = r_teme.x * r_teme.x + r_teme.y * r_teme.y;
         let (lat_deg, alt_km) = match self {
@@ -263,6 +350,9 @@ pub struct Site {
     east: Vector,
     north: Vector,
     up: Vector,
+    /// The Earth orientation that carries satellites from TEME to the site's
+    /// Earth-fixed frame.
+    pub orientation: EarthOrientation,
 }
 
 impl Site {
@@ -275,7 +365,19 @@ impl Site {
             east: Vector::new(-sin_lon, cos_lon, 0.0),
             north: Vector::new(-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat),
             up: up_vector(lat_deg, lon_deg),
+            orientation: EarthOrientation::None,
         }
+    }
+
+    /// The same site, with satellites carried to it by `orientation`.
+    pub fn with_orientation(self, orientation: EarthOrientation) -> Self {
+        Self { orientation, ..self }
+    }
+
+    /// TEME → this site's Earth-fixed frame at `time`.
+    #[inline]
+    pub fn rotation(&self, time: Instant) -> EarthRotation {
+        EarthRotation::at(time, self.orientation)
     }
 
     /// Elevation in degrees of an ECEF position seen from this site.

@@ -12,6 +12,8 @@
 //! * [`elements`]: TLE, 3LE and OMM (JSON, CCSDS KVN and XML, CelesTrak CSV)
 //!   parsing with precise errors (the thesis' Extract_Orbit).
 //! * [`time`]: UTC instants, Julian dates, GMST (IAU-82).
+//! * [`eop`]: the IERS Earth orientation series (UT1 − UTC, polar motion)
+//!   compiled in, newer IERS files, and their values at any instant.
 //! * [`propagate`]: SGP4/SDP4 (WGS72, AFSPC mode) and the thesis' two-body model
 //!   behind one interface, with the decay check.
 //! * [`frames`]: TEME → ECEF → WGS84 geodetic or the thesis' spherical Earth, and
@@ -50,6 +52,7 @@ pub mod conjunction;
 pub mod constants;
 pub mod doppler;
 pub mod elements;
+pub mod eop;
 pub mod ephemeris;
 pub mod formats;
 pub mod frames;

@@ -66,7 +66,7 @@ async fn run(config: Config) -> std::process::ExitCode {
             Ok(admin) => {
                 tracing::info!("admin (/healthz, /metrics) listening on http://{address}");
                 let settings = serve::Settings { max_connections: satrack::api::ADMIN_CONNECTIONS, ..settings };
-                Some(tokio::spawn(serve::serve(admin, satrack::api::admin_app(), settings, stopping())))
+                Some(tokio::spawn(serve::serve(admin, satrack::api::admin_app(&config), settings, stopping())))
             }
             Err(error) => {
                 tracing::error!("cannot listen on {address}: {error}");

@@ -19,10 +19,9 @@
 //!
 //! Sidereal time follows the IAU-82 expression that SGP4 itself uses (Vallado,
 //! *Fundamentals of Astrodynamics and Applications*, 4th ed., Eq. 3-47,
-//! `gstime`), evaluated with UT1 = UTC. |UT1 − UTC| is kept below 0.9 s by leap
-//! seconds, so this leaves at most 0.9 s × 7.29e-5 rad/s ≈ 0.0038° of Earth
-//! rotation, about 420 m on the equator; clients that need better apply UT1 − UTC
-//! themselves.
+//! `gstime`), at UT1: [`Instant::gmst_ut1_rad`] takes UT1 − UTC (from
+//! [`crate::eop`]), [`Instant::gmst_rad`] UT1 = UTC, which leaves up to 0.9 s
+//! of Earth rotation (0.0038°, about 420 m on the equator).
 
 use std::fmt;
 use std::str::FromStr;
@@ -262,7 +261,8 @@ impl Instant {
         (JD_UNIX_EPOCH + days as f64, rest as f64 / NANOS_PER_DAY as f64)
     }
 
-    /// Greenwich mean sidereal time in radians, [0, 2π), by IAU-82 with UT1 = UTC.
+    /// Greenwich mean sidereal time in radians, [0, 2π), by IAU-82 with UT1 = UTC
+    /// ([`Instant::gmst_ut1_rad`] with 0).
     ///
     /// Vallado's `gstime`:
     /// θ = 67310.54841 s + (876600 h + 8640184.812866 s) T + 0.093104 s T² − 6.2e-6 s T³,
@@ -280,11 +280,18 @@ impl Instant {
     /// ```
     #[inline]
     pub fn gmst_rad(self) -> f64 {
+        self.gmst_ut1_rad(0.0)
+    }
+
+    /// [`Instant::gmst_rad`] at UT1 = this UTC instant + `ut1_minus_utc_s`
+    /// (|UT1 − UTC| < 1 s), the sidereal angle of an Earth orientation series.
+    #[inline]
+    pub fn gmst_ut1_rad(self, ut1_minus_utc_s: f64) -> f64 {
         let days = self.unix_nanos.div_euclid(NANOS_PER_DAY);
         let rest = self.unix_nanos.rem_euclid(NANOS_PER_DAY);
         // Days since J2000 = (days − 10957) − 0.5 + rest/day; split to keep precision.
         let whole_days_since_j2000 = (days - 10_957) as f64;
-        let day_fraction = rest as f64 / NANOS_PER_DAY as f64 - 0.5;
+        let day_fraction = (rest as f64 + ut1_minus_utc_s * NANOS_PER_SECOND as f64) / NANOS_PER_DAY as f64 - 0.5;
         let t = (whole_days_since_j2000 + day_fraction) / 36_525.0;
         let seconds_of_day = 86_400.0 * day_fraction; // the 876600 h · T term, mod 1 day
         let theta_s = 67_310.548_41 + seconds_of_day + t * (8_640_184.812_866 + t * (0.093_104 - t * 6.2e-6));

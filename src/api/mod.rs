@@ -121,7 +121,7 @@ pub const ADMIN_CONNECTIONS: usize = 64;
 /// The admin listener's service (`--admin-bind`): `GET /healthz` and
 /// `GET /metrics`, and a 404 problem for anything else. It has no body to
 /// read and no work to do, so none of the compute layers.
-pub fn admin_app() -> Router {
+pub fn admin_app(config: &Config) -> Router {
     http::metrics::install();
     Router::new()
         .route("/healthz", axum::routing::get(routes::service::get_health))
@@ -132,6 +132,7 @@ pub fn admin_app() -> Router {
                 format!("the admin port serves /healthz and /metrics, not {}", uri.path()),
             )
         })
+        .layer(axum::Extension(routes::service::Health::of(config)))
         .layer(axum::middleware::from_fn(http::problem::problem_responses))
 }
 
@@ -148,5 +149,5 @@ pub fn app(config: &Config) -> Router {
             ApiError::status(StatusCode::NOT_FOUND, format!("no resource at {}; see /docs for the API", uri.path()))
         },
     );
-    finish(router, config)
+    finish(router.layer(axum::Extension(routes::service::Health::of(config))), config)
 }

@@ -2,10 +2,11 @@
 //! KVN: one message per conjunction, concatenated.
 //!
 //! A CDM's `REF_FRAME` is EME2000, GCRF or ITRF; SGP4's states are TEME, so
-//! each object's state is given in the Earth-fixed frame SGP4's TEME turns
-//! into by Greenwich mean sidereal time (IAU 1982), polar motion neglected:
-//! the pseudo-Earth-fixed frame, which differs from ITRF by under 20 m, and
-//! `REF_FRAME = ITRF` with a `COMMENT` that says so. The relative position and
+//! each object's state is given in ITRF: TEME turned by Greenwich mean
+//! sidereal time (IAU 1982) at UT1 and by the polar motion of the IERS series
+//! (Vallado et al. 2006). Under [`EarthOrientation::None`] UT1 = UTC and the
+//! pole is not moved (the pseudo-Earth-fixed frame, within some 20 m of
+//! ITRF), and a `COMMENT` says so. The relative position and
 //! velocity are in the primary's radial, transverse (in-track), normal
 //! (cross-track) frame from its TEME state, as the JSON's `miss_ric_km`.
 //! The covariances are the assumed ones of the request, diagonal in each
@@ -18,9 +19,11 @@ use std::io::{self, Write};
 use super::oem::{ascii, keyword};
 use super::{push_display, push_f64};
 use crate::conjunction::{Assessment, Assumptions, Party};
+use crate::frames::{EarthOrientation, EarthRotation};
 use crate::time::Instant;
 
-/// Writes one CDM per assessment, made at `created`.
+/// Writes one CDM per assessment, made at `created`, the states in the
+/// Earth-fixed frame of `orientation`.
 ///
 /// # Errors
 /// `out`'s.
@@ -28,6 +31,7 @@ pub fn conjunctions<'a>(
     out: &mut dyn Write,
     created: Instant,
     assumptions: &Assumptions,
+    orientation: EarthOrientation,
     assessments: impl Iterator<Item = &'a Assessment>,
 ) -> io::Result<()> {
     let mut text = Vec::with_capacity(4096);
@@ -36,13 +40,19 @@ pub fn conjunctions<'a>(
         if n > 0 {
             text.push(b'\n');
         }
-        message(&mut text, created, assumptions, assessment);
+        message(&mut text, created, assumptions, orientation, assessment);
         out.write_all(&text)?;
     }
     Ok(())
 }
 
-fn message(text: &mut Vec<u8>, created: Instant, assumptions: &Assumptions, a: &Assessment) {
+fn message(
+    text: &mut Vec<u8>,
+    created: Instant,
+    assumptions: &Assumptions,
+    orientation: EarthOrientation,
+    a: &Assessment,
+) {
     text.extend_from_slice(b"CCSDS_CDM_VERS = 1.0\n");
     text.extend_from_slice(b"COMMENT Screened by satrack from SGP4 element sets; covariances assumed, not estimated\n");
     keyword(text, "CREATION_DATE", |t| epoch(t, created));
@@ -65,11 +75,11 @@ fn message(text: &mut Vec<u8>, created: Instant, assumptions: &Assumptions, a: &
         text.extend_from_slice(b"COLLISION_PROBABILITY_METHOD = FOSTER-1992\n");
     }
     for (name, party) in [("OBJECT1", &a.primary), ("OBJECT2", &a.secondary)] {
-        object(text, name, party, a.tca, assumptions);
+        object(text, name, party, &EarthRotation::at(a.tca, orientation), assumptions);
     }
 }
 
-fn object(text: &mut Vec<u8>, name: &str, party: &Party, tca: Instant, assumptions: &Assumptions) {
+fn object(text: &mut Vec<u8>, name: &str, party: &Party, rotation: &EarthRotation, assumptions: &Assumptions) {
     keyword(text, "OBJECT", |t| t.extend_from_slice(name.as_bytes()));
     keyword(text, "OBJECT_DESIGNATOR", |t| push_display(t, party.norad_id));
     text.extend_from_slice(b"CATALOG_NAME = SATCAT\n");
@@ -77,11 +87,12 @@ fn object(text: &mut Vec<u8>, name: &str, party: &Party, tca: Instant, assumptio
     keyword(text, "INTERNATIONAL_DESIGNATOR", |t| ascii(t, party.designator.as_deref().unwrap_or("")));
     text.extend_from_slice(b"EPHEMERIS_NAME = NONE\nCOVARIANCE_METHOD = DEFAULT\nMANEUVERABLE = N/A\n");
     text.extend_from_slice(b"REF_FRAME = ITRF\n");
-    text.extend_from_slice(
-        b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982), polar motion neglected (pseudo-Earth-fixed)\n",
-    );
-    let (position, velocity) =
-        crate::frames::teme_to_ecef(&party.state.position_km, &party.state.velocity_km_s, tca.gmst_rad());
+    text.extend_from_slice(if rotation.moves_the_pole() {
+        b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982) at UT1 and the IERS polar motion\n".as_slice()
+    } else {
+        b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982), UT1 = UTC, polar motion neglected (pseudo-Earth-fixed)\n"
+    });
+    let (position, velocity) = rotation.teme_to_ecef(&party.state.position_km, &party.state.velocity_km_s);
     for (axis, value) in ["X", "Y", "Z"].iter().zip(position.iter()) {
         quantity(text, axis, *value, "km");
     }

@@ -1,7 +1,7 @@
 //! Sub-satellite tracks and their cutting at ±180° (RFC 7946 §3.1.9).
 
 use super::LonLat;
-use crate::frames::Earth;
+use crate::frames::{Earth, EarthOrientation, EarthRotation};
 use crate::propagate::{PropagationError, Propagator};
 use crate::time::Instant;
 
@@ -19,7 +19,8 @@ pub struct TrackSample {
 }
 
 /// The sub-satellite points at `times` (the thesis' View_SSP: longitude = right
-/// ascension − GMST, latitude from the Earth model).
+/// ascension − GMST, latitude from the Earth model), in the Earth-fixed frame
+/// of `orientation`.
 ///
 /// # Errors
 /// The first [`PropagationError`] met.
@@ -27,13 +28,14 @@ pub fn ground_track(
     propagator: &Propagator,
     times: &[Instant],
     earth: Earth,
+    orientation: EarthOrientation,
 ) -> Result<Vec<TrackSample>, PropagationError> {
     let states = propagator.states(times)?;
     Ok(times
         .iter()
         .zip(states)
         .map(|(&time, state)| {
-            let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
+            let point = earth.subpoint_of_teme(&state.position_km, &EarthRotation::at(time, orientation));
             TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km }
         })
         .collect())

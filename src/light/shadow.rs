@@ -21,7 +21,7 @@
 //! the satellite sees it.
 
 use crate::constants::{EARTH_RADIUS_KM, SUN_RADIUS_KM};
-use crate::frames::{Earth, Vector};
+use crate::frames::{Earth, EarthOrientation, EarthRotation, Vector};
 use crate::geo::track::TrackSample;
 use crate::light::sky::SunTrack;
 use crate::propagate::{PropagationError, Propagator};
@@ -163,6 +163,7 @@ pub fn lit_ground_track(
     propagator: &Propagator,
     times: &[Instant],
     earth: Earth,
+    orientation: EarthOrientation,
 ) -> Result<Vec<(TrackSample, f64)>, PropagationError> {
     let states = propagator.states(times)?;
     let (Some(&first), Some(&last)) = (times.iter().min(), times.iter().max()) else { return Ok(Vec::new()) };
@@ -171,7 +172,7 @@ pub fn lit_ground_track(
         .iter()
         .zip(states)
         .map(|(&time, state)| {
-            let point = earth.subpoint_of_teme(&state.position_km, time.gmst_rad());
+            let point = earth.subpoint_of_teme(&state.position_km, &EarthRotation::at(time, orientation));
             let sample = TrackSample { time, lat_deg: point.lat_deg, lon_deg: point.lon_deg, alt_km: point.alt_km };
             (sample, sunlit_fraction(&state.position_km, &sun.at(time)))
         })

@@ -22,7 +22,7 @@
 
 use crate::constants::MU_KM3_S2;
 use crate::elements::ElementSet;
-use crate::frames::{Site, azimuth_deg, teme_to_ecef};
+use crate::frames::{Site, azimuth_deg};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 use crate::work::Work;
@@ -233,7 +233,7 @@ impl Elevation<'_> {
         let time = self.time(offset_s);
         let state = sampler.at(time)?;
         // Only the position is needed: the velocity's rotation is left to the optimiser to drop.
-        let (r, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+        let (r, _) = self.site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
         // As in `Site::look_angles`, without the azimuth (most looks never report
         // it) and the range rate.
         let rho = self.site.east_north_up(&(r - self.site.position_km));
@@ -728,7 +728,7 @@ mod tests {
         let margin = |t: f64| {
             let time = start.checked_add_seconds(t).unwrap();
             let state = propagator.at(time).unwrap();
-            let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+            let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
             let look = site.look_angles(&r, &v);
             let mask = if points.is_empty() { f64::NEG_INFINITY } else { mask_at(&points, look.azimuth_deg) };
             horizon.refraction.apparent_deg(look.elevation_deg) - horizon.min_elevation_deg.max(mask)
@@ -827,7 +827,7 @@ mod tests {
         let (start, stop) = (set.epoch, set.epoch.checked_add_seconds(86_400.0).unwrap());
         let geometric = |time: Instant| {
             let state = propagator.at(time).unwrap();
-            let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+            let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
             site.look_angles(&r, &v).elevation_deg
         };
         for (threshold, refraction) in [

@@ -18,7 +18,7 @@
 //! which no Earth orbit's range rate does at 1 s.
 
 use crate::doppler::{Link, Tuning};
-use crate::frames::{Site, teme_to_ecef};
+use crate::frames::Site;
 use crate::propagate::{PropagationError, Propagator, Sampler};
 use crate::search::{bracketed_root, brent_maximum};
 use crate::time::Instant;
@@ -87,7 +87,7 @@ pub fn retune_work(propagator: &Propagator, aos: Instant, los: Instant, commands
 /// The range rate at `time` seen from `site`, km/s.
 fn range_rate(sampler: &mut Sampler<'_>, site: &Site, time: Instant) -> Result<f64, PropagationError> {
     let state = sampler.at(time)?;
-    let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+    let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
     Ok(site.look_angles(&r, &v).range_rate_km_s)
 }
 
@@ -244,7 +244,7 @@ mod tests {
                         next += 1;
                     }
                     let state = propagator.at(time).unwrap();
-                    let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+                    let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
                     let tuning = link.tuning(site.look_angles(&r, &v).range_rate_km_s);
                     let drift = moved(&tuning, &mine[next].tuning);
                     assert!(drift <= step_hz + 1e-3, "{time}: {drift} Hz from the command at {}", mine[next].time);

@@ -11,7 +11,7 @@
 //! then the retune commands, the tick, and LOS.
 
 use crate::doppler::Link;
-use crate::frames::{LookAngles, Site, teme_to_ecef};
+use crate::frames::{LookAngles, Site};
 use crate::passes::{Command, Pass, Pointing, Refraction, RetuneCommand, Rotator, RotatorPlan, retune};
 use crate::propagate::{OwnedSampler, PropagationError, Propagator};
 use crate::time::Instant;
@@ -112,7 +112,8 @@ pub fn stream_passes(
                         .iter()
                         .map(|&time| {
                             let state = sampler.at(time)?;
-                            let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+                            let (r, v) =
+                                station.site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
                             Ok(Pointing::seen(time, &station.site.look_angles(&r, &v), station.refraction))
                         })
                         .collect::<Result<Vec<_>, PropagationError>>()?;
@@ -249,7 +250,7 @@ impl Events {
 
     fn sample(&mut self, kind: EventKind, time: Instant) -> Result<StreamSample, PropagationError> {
         let state = self.sampler.at(time)?;
-        let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+        let (r, v) = self.site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
         let look = self.site.look_angles(&r, &v);
         let inside = self.passes.get(self.pass).filter(|p| self.started && time >= p.pass.aos && time <= p.pass.los);
         let command = match self.passes.get(self.pass) {

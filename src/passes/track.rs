@@ -15,7 +15,7 @@
 //! around TCA (where a near-zenith pass turns fastest, in a peak that can be
 //! narrower than the step), so it does not depend on the step.
 
-use crate::frames::{LookAngles, Site, teme_to_ecef};
+use crate::frames::{LookAngles, Site};
 use crate::propagate::{PropagationError, Propagator, Sampler};
 use crate::search::brent_maximum;
 use crate::time::Instant;
@@ -91,7 +91,7 @@ pub fn track_work(propagator: &Propagator, aos: Instant, los: Instant, step_s: f
 #[inline]
 fn sample(sampler: &mut Sampler<'_>, site: &Site, time: Instant) -> Result<(LookAngles, f64), PropagationError> {
     let state = sampler.at(time)?;
-    let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+    let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
     Ok(site.look_angles_and_azimuth_rate(&r, &v))
 }
 

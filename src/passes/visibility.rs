@@ -23,7 +23,7 @@
 
 use super::{Horizon, Look, Pass, PassEnds, Search};
 use crate::elements::ElementSet;
-use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
+use crate::frames::{Earth, Site, Vector, ecef_to_geodetic};
 use crate::light::magnitude::{magnitude, phase_angle_deg};
 use crate::light::shadow::shadow_margin;
 use crate::light::sky::SunTrack;
@@ -217,13 +217,13 @@ impl Search<'_> {
     /// The observer's Sun elevation at `t` from `observer`, degrees.
     fn sun_elevation_deg(&self, lighting: &Lighting<'_>, observer: &Site, t: f64) -> f64 {
         let time = self.elevation.time(t);
-        observer.elevation_deg(&position_teme_to_ecef(&lighting.sun.at(time), time.gmst_rad()))
+        observer.elevation_deg(&observer.rotation(time).position(&lighting.sun.at(time)))
     }
 
     /// The observer's position in TEME at `t`, km.
     fn site_teme(&self, t: f64) -> Vector {
-        let gmst = self.elevation.time(t).gmst_rad();
-        position_teme_to_ecef(&self.elevation.site.position_km, -gmst)
+        let site = self.elevation.site;
+        site.rotation(self.elevation.time(t)).position_in_teme(&site.position_km)
     }
 
     /// The Sun margin at `t`: non-negative while the Sun allows a sighting.

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use serde_json::{Value, json};
 
 use satrack::attitude::{Target, angle_between, attitude, from_xzy_deg, to_xzy_deg, zero_attitude};
-use satrack::frames::{Earth, Vector};
+use satrack::frames::{Earth, EarthRotation, Vector};
 use satrack::propagate::StateVector;
 use satrack::time::Instant;
 
@@ -105,7 +105,7 @@ async fn the_thesis_protocol_against_the_independent_reference() {
             // angle: 1e-9°.
             let solution = attitude(
                 &reference_state,
-                gmst,
+                &EarthRotation::new(gmst),
                 Target { lat_deg: f(&target["lat_deg"]), lon_deg: f(&target["lon_deg"]), alt_m: f(&target["alt_m"]) },
                 earth,
                 mask,
@@ -141,9 +141,10 @@ async fn the_thesis_protocol_against_the_independent_reference() {
             // ~1e-10 rad) and the reference's GMST carries 1e-11 rad of rounding (1e-8°
             // seen from 400 km); the reference's pointing is then matched to 1e-7°,
             // and the service's own answer is self-consistent to 1e-9°.
+            // The reference, as the thesis, takes UT1 = UTC and no polar motion.
             let body = json!({
                 "tle": tle, "strict": case["model"] == "sgp4", "model": case["model"], "earth": case["earth"],
-                "time": case["time"], "min_elevation_deg": mask,
+                "time": case["time"], "min_elevation_deg": mask, "earth_orientation": "none",
                 "target": {"lat_deg": target["lat_deg"], "lon_deg": target["lon_deg"], "alt_m": target["alt_m"]},
             });
             let reply = post("/v1/attitude", &body).await;
@@ -203,7 +204,8 @@ async fn figure_26_is_out_of_view_under_satracks_models() {
     // docs/conventions.md §1: a = 33720 km (n = 1.40273), i = 45°, e = 0.6, other elements 0,
     // epoch 2009 day 314, two hours after epoch, target lon 300° lat 30°.
     let tle = "Figure 26\n1 99999U 06001A 09314.00000000 -.00000000 00000-0 00000+0 0 0015\n2 99999 45.0000 000.0000 6000000 000.0000 000.0000 1.40273000 0018";
-    let body = json!({"tle": tle, "strict": false, "model": "kepler", "earth": "sphere", "time": "2009-11-10T02:00:00Z", "target": {"lat_deg": 30, "lon_deg": 300}});
+    let body = json!({"tle": tle, "strict": false, "model": "kepler", "earth": "sphere", "time": "2009-11-10T02:00:00Z",
+                      "target": {"lat_deg": 30, "lon_deg": 300}, "earth_orientation": "none"});
     let reply = post("/v1/attitude", &body).await.json();
     assert_eq!(reply["visible"], false);
     // Those figures are rounded to 0.01°; the independent reference has them exactly.
@@ -244,7 +246,13 @@ fn degenerate_cases_are_finite_and_correct() {
     let r = Vector::new(7_000.0 * theta.cos(), 7_000.0 * theta.sin(), 0.0);
     let v = Vector::new(-7.5 * theta.sin(), 7.5 * theta.cos(), 0.0);
     let state = StateVector { position_km: r, velocity_km_s: v };
-    let solution = attitude(&state, theta, Target { lat_deg: 0.0, lon_deg: 0.0, alt_m: 0.0 }, Earth::Sphere, 0.0);
+    let solution = attitude(
+        &state,
+        &EarthRotation::new(theta),
+        Target { lat_deg: 0.0, lon_deg: 0.0, alt_m: 0.0 },
+        Earth::Sphere,
+        0.0,
+    );
     let pointing = solution.pointing.unwrap();
     assert!(solution.off_nadir_deg < 1e-9);
     assert!(pointing.xzy_deg.iter().all(|a| a.is_finite() && a.abs() < 1e-9), "{:?}", pointing.xzy_deg);
@@ -297,7 +305,7 @@ proptest! {
         let lat = direction.z.asin().to_degrees();
         let lon = (direction.y.atan2(direction.x) - gmst).to_degrees();
         let earth = if sphere { Earth::Sphere } else { Earth::Wgs84 };
-        let solution = attitude(&state, gmst, Target { lat_deg: lat, lon_deg: lon, alt_m: 0.0 }, earth, 0.0);
+        let solution = attitude(&state, &EarthRotation::new(gmst), Target { lat_deg: lat, lon_deg: lon, alt_m: 0.0 }, earth, 0.0);
         prop_assume!(solution.visible);
         let pointing = solution.pointing.unwrap();
         prop_assert!(pointing.pointing_error_deg < 1e-9, "pointing error {}", pointing.pointing_error_deg);

@@ -9,7 +9,9 @@ use crate::common::*;
 async fn the_real_catalog_in_one_request() {
     let catalog = fixture_text("catalog/active-2023-07-04.txt");
     assert!(catalog.len() < 16 * 1024 * 1024, "fits the default body limit");
-    let reply = post("/v1/positions", &json!({"tle": catalog, "time": "2023-07-05T12:00:00.000Z"})).await;
+    // The reference chain takes UT1 = UTC and no polar motion.
+    let body = json!({"tle": catalog, "time": "2023-07-05T12:00:00.000Z", "earth_orientation": "none"});
+    let reply = post("/v1/positions", &body).await;
     assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body[..reply.body.len().min(500)]));
     assert_eq!(reply.content_type, "application/geo+json");
     let collection = reply.json();

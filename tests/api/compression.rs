@@ -24,7 +24,8 @@ fn ephemeris(samples: u32) -> Value {
         .checked_add_seconds(f64::from(samples - 1))
         .unwrap()
         .to_string();
-    json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": stop, "step_s": 1})
+    // Without polar motion ECEF z is TEME z: the ratios below are of that answer.
+    json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": stop, "step_s": 1, "earth_orientation": "none"})
 }
 
 fn whole_catalog() -> Value {

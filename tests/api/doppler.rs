@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 use satrack::doppler::Doppler;
 use satrack::elements::parse_tle;
 use satrack::ephemeris::point;
-use satrack::frames::{Earth, Site};
+use satrack::frames::{Earth, EarthOrientation, Site};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::Instant;
 
@@ -34,7 +34,10 @@ fn doppler_matches_an_independent_range_rate() {
         let o = &case["observer"];
         let site = Site::new(Earth::Wgs84, f(&o["lat_deg"]), f(&o["lon_deg"]), f(&o["alt_m"]));
         let time = Instant::parse_rfc3339(case["time"].as_str().unwrap()).unwrap();
-        let look = point(&mut propagator.sampler(), time, Earth::Wgs84, Some(&site)).unwrap().look.unwrap();
+        let look = point(&mut propagator.sampler(), time, Earth::Wgs84, EarthOrientation::None, Some(&site))
+            .unwrap()
+            .look
+            .unwrap();
         let frequency_hz = f(&case["frequency_hz"]);
         let d = Doppler::new(frequency_hz, look.range_rate_km_s);
         let expected_shift = f(&case["doppler_shift_hz"]);

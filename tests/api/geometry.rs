@@ -141,6 +141,8 @@ async fn tracks_match_the_reference_sub_satellite_points() {
         let body = json!({
             "tle": tle_of(track), "strict": track["model"] == "sgp4", "model": track["model"], "earth": track["earth"],
             "start": track["start"], "duration_s": step * (count - 1) as f64, "step_s": step, "points": true,
+            // The reference, as the thesis, takes UT1 = UTC and no polar motion.
+            "earth_orientation": "none",
         });
         let reply = post("/v1/ground-track", &body).await;
         assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
@@ -369,6 +371,8 @@ async fn footprints_hold_the_mask_and_match_brute_force_visibility() {
             "model": if case.model == Model::Sgp4 { "sgp4" } else { "kepler" },
             "earth": if case.earth == Earth::Wgs84 { "wgs84" } else { "sphere" },
             "time": case.time.to_string(), "min_elevation_deg": case.mask_deg,
+            // The library's area above is of the pseudo-Earth-fixed position.
+            "earth_orientation": "none",
         });
         let reply = post("/v1/footprint", &body).await;
         assert_eq!(reply.status, StatusCode::OK, "{}", case.name);

@@ -197,7 +197,9 @@ async fn eclipse_windows_are_bounded() {
 async fn every_ephemeris_point_says_how_it_is_lit_and_how_bright_it_looks() {
     let (lat, lon, alt_m) = (-30.0346, -51.2177, 10.0);
     let body = json!({"tle": ISS, "start": "2023-07-05T00:00:00Z", "stop": "2023-07-06T00:00:00Z", "step_s": 10,
-                      "observer": {"lat_deg": lat, "lon_deg": lon, "alt_m": alt_m}, "standard_magnitude": -1.8});
+                      "observer": {"lat_deg": lat, "lon_deg": lon, "alt_m": alt_m}, "standard_magnitude": -1.8,
+                      // The Sun's place below is turned by GMST at UTC alone.
+                      "earth_orientation": "none"});
     let reply = post("/v1/ephemeris", &body).await;
     assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
     let points = reply.json()["points"].as_array().unwrap().clone();

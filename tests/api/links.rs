@@ -38,7 +38,9 @@ async fn link_tunings_match_an_independent_range_rate() {
             .map(|&hz| json!({"name": format!("{hz}"), "downlink_hz": hz, "uplink_hz": hz}))
             .collect();
         let times: Vec<&Value> = cases.iter().map(|case| &case["time"]).collect();
-        let body = json!({"tle": tle, "observer": cases[0]["observer"], "times": times, "links": links});
+        // The reference's range rates take UT1 = UTC and no polar motion.
+        let body = json!({"tle": tle, "observer": cases[0]["observer"], "times": times, "links": links,
+                          "earth_orientation": "none"});
         let reply = post("/v1/ephemeris", &body).await;
         assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
         let points = reply.json()["points"].as_array().unwrap().clone();

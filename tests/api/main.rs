@@ -10,6 +10,7 @@ mod connections;
 mod cost;
 mod doppler;
 mod drive;
+mod earth_orientation;
 mod elements;
 mod formats;
 mod formats_kml;

@@ -136,7 +136,13 @@ async fn swagger_ui_loads_without_external_urls() {
 async fn health() {
     let reply = get("/healthz").await;
     assert_eq!(reply.status, StatusCode::OK);
-    assert_eq!(reply.json(), serde_json::json!({"status": "ok"}));
+    let health = reply.json();
+    assert_eq!(health["status"], "ok");
+    assert_eq!(health["earth_orientation"], "iers");
+    let series = satrack::eop::built_in();
+    let day = |t: satrack::time::Instant| t.to_string()[..10].to_owned();
+    assert_eq!(health["eop"]["last_measured_day"], day(series.last_measured_day()));
+    assert_eq!(health["eop"]["last_predicted_day"], day(series.last_day()));
 }
 
 #[test]

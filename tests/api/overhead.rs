@@ -5,7 +5,7 @@ use axum::http::StatusCode;
 use serde_json::{Value, json};
 
 use satrack::elements::parse_tle;
-use satrack::frames::{Earth, LookAngles, Site, teme_to_ecef};
+use satrack::frames::{Earth, EarthOrientation, LookAngles, Site};
 use satrack::light::shadow::{Illumination, sunlit_fraction};
 use satrack::propagate::{Model, Opsmode, Propagator};
 use satrack::time::Instant;
@@ -33,7 +33,9 @@ fn sets() -> Vec<String> {
 /// look angles, or its index and nothing when it fails.
 fn brute_force(sets: &[String]) -> Vec<(usize, Option<(LookAngles, Illumination)>)> {
     let time = Instant::parse_rfc3339(TIME).unwrap();
-    let site = Site::new(Earth::Wgs84, LAT_DEG, LON_DEG, ALT_M);
+    // As the service sees it by default: ITRF under the IERS series.
+    let site = Site::new(Earth::Wgs84, LAT_DEG, LON_DEG, ALT_M)
+        .with_orientation(EarthOrientation::Iers(satrack::eop::built_in()));
     let sun = satrack::light::sky::sun(time).position_teme_km;
     sets.iter()
         .enumerate()
@@ -44,7 +46,7 @@ fn brute_force(sets: &[String]) -> Vec<(usize, Option<(LookAngles, Illumination)
                     .with_opsmode(Opsmode::Afspc)
                     .with_max_days_from_epoch(3650.0);
                 let state = propagator.at(time).ok()?;
-                let (r, v) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+                let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
                 Some((site.look_angles(&r, &v), Illumination::of(sunlit_fraction(&state.position_km, &sun))))
             });
             (index, seen)

@@ -6,7 +6,7 @@ use serde_json::{Value, json};
 
 use satrack::elements::{ElementSet, parse_tle};
 use satrack::ephemeris::ephemeris;
-use satrack::frames::{Earth, Site};
+use satrack::frames::{Earth, EarthOrientation, Site};
 use satrack::passes::{Horizon, passes};
 use satrack::propagate::{Model, Propagator};
 use satrack::time::{Instant, time_grid};
@@ -109,7 +109,7 @@ fn multi_peaked_molniya_passes_have_their_highest_peak_as_tca() {
         let site = Site::new(Earth::Wgs84, 0.0, lon, 0.0);
         let found = passes(&set, &propagator, &site, start, stop, &Horizon::flat(5.0)).unwrap();
         let times = time_grid(start, stop, 1.0, 100_000).unwrap();
-        let scan = ephemeris(&propagator, &times, Earth::Wgs84, Some(&site)).unwrap();
+        let scan = ephemeris(&propagator, &times, Earth::Wgs84, EarthOrientation::None, Some(&site)).unwrap();
         let above: Vec<bool> = scan.iter().map(|p| p.look.unwrap().elevation_deg >= 5.0).collect();
         let rises = above.windows(2).filter(|w| !w[0] && w[1]).count() + usize::from(above[0]);
         assert_eq!(found.len(), rises, "lon {lon}");
@@ -148,7 +148,7 @@ fn assert_no_pass_lost(set: &ElementSet, site: &Site, start: Instant, days: f64,
     let stop = start.checked_add_seconds(days * 86_400.0).unwrap();
     let times = time_grid(start, stop, scan_s, 100_000).unwrap();
     let propagator = Propagator::new(set, Model::Sgp4).unwrap();
-    let Ok(scan) = ephemeris(&propagator, &times, Earth::Wgs84, Some(site)) else {
+    let Ok(scan) = ephemeris(&propagator, &times, Earth::Wgs84, EarthOrientation::None, Some(site)) else {
         return false;
     };
     let found = passes(set, &propagator, site, start, stop, &Horizon::flat(0.0)).unwrap();
@@ -203,7 +203,7 @@ fn passes_shorter_than_a_step_have_their_peak() {
                 continue;
             }
             let times = time_grid(pass.aos, pass.los, 0.01, 100_000).unwrap();
-            let scan = ephemeris(&propagator, &times, Earth::Wgs84, Some(&site)).unwrap();
+            let scan = ephemeris(&propagator, &times, Earth::Wgs84, EarthOrientation::None, Some(&site)).unwrap();
             let peak = scan
                 .iter()
                 .max_by(|a, b| a.look.unwrap().elevation_deg.total_cmp(&b.look.unwrap().elevation_deg))
@@ -259,7 +259,9 @@ async fn pass_times_are_printed_to_the_tenth_of_a_millisecond() {
     assert!(printed.len() >= 10, "{} passes", printed.len());
     let set = parse_tle(iss, true).unwrap();
     let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
-    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
+    // The service's default: ITRF under the IERS series.
+    let iers = EarthOrientation::Iers(satrack::eop::built_in());
+    let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0).with_orientation(iers);
     let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
     let found =
         passes(&set, &propagator, &site, start, start.checked_add_seconds(259_200.0).unwrap(), &Horizon::flat(0.0))
@@ -281,7 +283,7 @@ async fn pass_times_are_printed_to_the_tenth_of_a_millisecond() {
             let shown = Instant::parse_rfc3339(text).unwrap();
             worst_time_s = worst_time_s.max(shown.seconds_since(time).abs());
             assert!((f(&pass[&format!("{event}_azimuth_deg")]) - azimuth).abs() < 1e-9, "{event} {text}: azimuth");
-            let look = ephemeris(&propagator, &[shown], Earth::Wgs84, Some(&site)).unwrap()[0].look.unwrap();
+            let look = ephemeris(&propagator, &[shown], Earth::Wgs84, iers, Some(&site)).unwrap()[0].look.unwrap();
             worst_azimuth_deg = worst_azimuth_deg.max(angle_diff_deg(look.azimuth_deg, azimuth));
         }
     }

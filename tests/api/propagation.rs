@@ -7,7 +7,7 @@ use serde_json::json;
 
 use satrack::elements::parse_tle;
 use satrack::ephemeris::ephemeris;
-use satrack::frames::{Earth, Site};
+use satrack::frames::{Earth, EarthOrientation, Site};
 use satrack::propagate::{Model, Opsmode, PropagationError, Propagator};
 use satrack::time::Instant;
 
@@ -154,7 +154,7 @@ fn catalog_objects_match_python_sgp4_and_the_reference_chain() {
         let times: Vec<Instant> =
             expected_samples.iter().map(|s| Instant::parse_rfc3339(s["time"].as_str().unwrap()).unwrap()).collect();
         for (site_index, site) in observers.iter().enumerate() {
-            let points = ephemeris(&propagator, &times, Earth::Wgs84, Some(site)).unwrap();
+            let points = ephemeris(&propagator, &times, Earth::Wgs84, EarthOrientation::None, Some(site)).unwrap();
             for (point, expected) in points.iter().zip(expected_samples) {
                 let what = format!("{} at {}", case["norad_id"], expected["time"]);
                 assert_eq!(expected["error"], 0);
@@ -165,7 +165,7 @@ fn catalog_objects_match_python_sgp4_and_the_reference_chain() {
                     assert!(d <= 1e-5, "{what}: TEME position off by {d} km");
                     let d = distance(point.teme.velocity_km_s.into(), vec3(&expected["velocity_teme_km_s"]));
                     assert!(d <= 1e-8, "{what}: TEME velocity off by {d} km/s");
-                    let d = (point.gmst_rad - f(&expected["gmst_rad"])).abs();
+                    let d = (point.rotation.angle_rad() - f(&expected["gmst_rad"])).abs();
                     worst_gmst = worst_gmst.max(d);
                     let d = distance(point.ecef.position_km.into(), vec3(&expected["position_ecef_km"]));
                     assert!(d <= 1e-5, "{what}: ECEF position off by {d} km");
@@ -223,8 +223,14 @@ fn chain_agrees_with_skyfield_once_ut1_is_accounted_for() {
         let set = parse_tle(&format!("{}\n{}", tle["line1"].as_str().unwrap(), tle["line2"].as_str().unwrap()), true)
             .unwrap();
         let time = Instant::parse_rfc3339(case["time"].as_str().unwrap()).unwrap();
-        let point =
-            ephemeris(&Propagator::new(&set, Model::Sgp4).unwrap(), &[time], Earth::Wgs84, Some(&site)).unwrap()[0];
+        let point = ephemeris(
+            &Propagator::new(&set, Model::Sgp4).unwrap(),
+            &[time],
+            Earth::Wgs84,
+            EarthOrientation::None,
+            Some(&site),
+        )
+        .unwrap()[0];
         let sky = &case["skyfield"];
         // UT1 − UTC < 0: the Earth lags its UTC angle, longitudes are larger.
         let rotation_deg = -f(&case["dut1_s"]) * satrack::constants::EARTH_ROTATION_RAD_S.to_degrees();
@@ -255,7 +261,7 @@ fn kepler_model_matches_an_independent_two_body_computation() {
             samples.iter().map(|s| Instant::parse_rfc3339(s["time"].as_str().unwrap()).unwrap()).collect();
         assert!(times.contains(&Instant::parse_rfc3339("2009-11-24T00:00:00Z").unwrap()));
         assert!(times.contains(&Instant::parse_rfc3339("2009-11-27T22:16:11Z").unwrap()));
-        let points = ephemeris(&propagator, &times, Earth::Sphere, None).unwrap();
+        let points = ephemeris(&propagator, &times, Earth::Sphere, EarthOrientation::None, None).unwrap();
         for (point, expected) in points.iter().zip(samples) {
             let what = format!("{} at {}", case["name"], expected["time"]);
             let d = distance(point.teme.position_km.into(), vec3(&expected["position_teme_km"]));
@@ -309,9 +315,12 @@ async fn ephemeris_matches_the_library_and_reports_look_angles() {
     let body = json!({"tle": ISS, "times": ["2008-09-20T12:25:40.104Z", "2008-09-20T13:00:00Z"], "observer": {"lat_deg": -30.0346, "lon_deg": 308.7823, "alt_m": 10}});
     let json = post("/v1/ephemeris", &body).await.json();
     let set = parse_tle(ISS, true).unwrap();
-    let site = Site::new(Earth::Wgs84, -30.0346, 308.7823, 10.0);
+    // The service's default: ITRF under the IERS series.
+    let iers = EarthOrientation::Iers(satrack::eop::built_in());
+    let site = Site::new(Earth::Wgs84, -30.0346, 308.7823, 10.0).with_orientation(iers);
     let time = Instant::parse_rfc3339("2008-09-20T13:00:00Z").unwrap();
-    let point = ephemeris(&Propagator::new(&set, Model::Sgp4).unwrap(), &[time], Earth::Wgs84, Some(&site)).unwrap()[0];
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let point = ephemeris(&propagator, &[time], Earth::Wgs84, iers, Some(&site)).unwrap()[0];
     let p = &json["points"][1];
     assert_eq!(vec3(&p["position_teme_km"]), <[f64; 3]>::from(point.teme.position_km));
     assert_eq!(f(&p["elevation_deg"]), point.look.unwrap().elevation_deg);

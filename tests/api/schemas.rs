@@ -224,7 +224,8 @@ async fn geojson_geometries_have_typed_coordinates() {
         json!({"type": "Feature", "geometry": geometry, "properties": {
             "name": null, "norad_id": 1, "time": "2023-07-05T00:00:00Z", "subpoint": {"lat_deg": 0, "lon_deg": 0},
             "alt_km": 400, "min_elevation_deg": 0, "earth_central_angle_deg": 20, "ground_radius_km": 2000,
-            "earth": "wgs84", "pole": null, "vertices": 4, "empty": false}})
+            "earth": "wgs84", "earth_orientation": "iers", "eop": "measured", "pole": null, "vertices": 4,
+            "empty": false}})
     };
     let ring = json!([[0, 0], [1, 0], [1, 1], [0, 0]]);
     assert!(footprint.is_valid(&feature(json!({"type": "Polygon", "coordinates": [ring]}))));

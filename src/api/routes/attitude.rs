@@ -14,10 +14,12 @@ use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::{Location, elevation_mask};
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, state_at};
 use crate::api::shared::time::optional_time;
 use crate::attitude::{Target, attitude};
+use crate::frames::EarthRotation;
 use crate::time::Instant;
 use crate::work::Work;
 
@@ -31,7 +33,7 @@ request! {
     }))]
     pub struct AttitudeRequest {
         source: orbit,
-        groups: [],
+        groups: [orientation],
         /// The time (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub time: Option<String>,
@@ -108,6 +110,9 @@ pub struct AttitudeResponse {
     /// Which satellite.
     #[serde(flatten)]
     pub satellite: SatelliteHeader,
+    /// The Earth orientation of the target's place in TEME.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The time, RFC 3339.
     #[schema(format = DateTime)]
     pub time: String,
@@ -168,12 +173,14 @@ pub async fn compute_attitude(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<AttitudeRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
         let (target, time) = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
         let time = time.unwrap_or(set.epoch);
         let teme = state_at(job, &propagator, time, Work::default())?;
-        let solution = attitude(&teme, time.gmst_rad(), target, request.earth.into(), request.min_elevation_deg);
+        let rotation = EarthRotation::at(time, orientation);
+        let solution = attitude(&teme, &rotation, target, request.earth.into(), request.min_elevation_deg);
         let reason = (!solution.visible).then(|| {
             format!(
                 "the target sees the satellite at {:.3}° elevation, below the {}° mask (central angle {:.3}° against at most {:.3}°)",
@@ -186,6 +193,7 @@ pub async fn compute_attitude(
         let pointing = solution.pointing;
         Ok(Encoded::json(AttitudeResponse {
             satellite: SatelliteHeader::of(&set),
+            orientation: OrientationUsed::over(orientation, time, time),
             time: time.to_string(),
             visible: solution.visible,
             reason,

@@ -12,6 +12,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::runtime::encoding::file_stamp;
 use crate::api::shared::lighting::check_lighting;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
@@ -20,6 +21,7 @@ use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotato
 use crate::api::shared::time::Window;
 use crate::catalog::{Catalog, CatalogFailure};
 use crate::config::Limits;
+use crate::eop::EarthOrientation;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::formats::geojson::LazySeq;
 use crate::frames::Site;
@@ -42,7 +44,7 @@ request! {
     }))]
     pub struct CatalogPassesRequest {
         source: catalog,
-        groups: [stations, filters, visibility, magnitude, format(PassesFormat)],
+        groups: [stations, orientation, filters, visibility, magnitude, format(PassesFormat)],
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
@@ -69,11 +71,12 @@ struct CheckedCatalogPasses {
 
 impl CatalogPassesRequest {
     /// Checks the stations, the masks and the window against `limits`.
-    fn check(&self, limits: &Limits) -> Result<CheckedCatalogPasses, ApiError> {
+    fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedCatalogPasses, ApiError> {
         let stations = check_stations(
             self.observer.as_ref(),
             self.observers.as_deref(),
             self.earth,
+            orientation,
             self.min_elevation_deg,
             limits.max_stations,
         )?;
@@ -111,6 +114,9 @@ pub struct CatalogPassesResponse {
     /// Window end.
     #[schema(format = DateTime)]
     pub stop: String,
+    /// The Earth orientation of the look angles.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The elevation mask, degrees.
     pub min_elevation_deg: f64,
     /// The passes of every satellite, by AOS (then by index).
@@ -127,6 +133,8 @@ pub struct CatalogPassesResponse {
 struct CatalogPassesBody<I: Iterator<Item = CatalogPassDto>> {
     start: String,
     stop: String,
+    #[serde(flatten)]
+    orientation: OrientationUsed,
     min_elevation_deg: f64,
     passes: LazySeq<I>,
     errors: Vec<CatalogErrorDto>,
@@ -159,8 +167,9 @@ pub async fn compute_catalog_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<CatalogPassesRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Catalog, move |job| {
-        let CheckedCatalogPasses { stations, filter, start, stop } = request.check(job.limits())?;
+        let CheckedCatalogPasses { stations, filter, start, stop } = request.check(job.limits(), orientation)?;
         let source = request.catalog_source();
         let entries = source.entries(job)?;
         let options = source.options(job);
@@ -237,6 +246,7 @@ pub async fn compute_catalog_passes(
         Ok(Encoded::json(CatalogPassesBody {
             start: start.to_string(),
             stop: stop.to_string(),
+            orientation: OrientationUsed::over(orientation, start, stop),
             min_elevation_deg: request.min_elevation_deg,
             passes: LazySeq::new(passes),
             errors: errors.into_iter().map(CatalogErrorDto::from).collect(),

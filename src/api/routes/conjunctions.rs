@@ -47,7 +47,7 @@ request! {
     }))]
     pub struct ConjunctionsRequest {
         source: catalog,
-        groups: [format(ConjunctionsFormat)],
+        groups: [orientation, format(ConjunctionsFormat)],
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_conjunction_days (7 days by default).
@@ -309,6 +309,8 @@ pub async fn compute_conjunctions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<ConjunctionsRequest>,
 ) -> Result<Response, ApiError> {
+    // The CDM's ITRF states follow it; the JSON and CSV states are TEME.
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Catalog, move |job| {
         let CheckedConjunctions { start, stop, assumptions } = request.check(job.limits())?;
         let limit = job.limits().max_conjunction_work;
@@ -403,7 +405,7 @@ pub async fn compute_conjunctions(
             ConjunctionsFormat::Cdm => {
                 let created = crate::api::runtime::encoding::now();
                 Ok(Encoded::file(Format::Cdm, &stem, move |out| {
-                    crate::formats::cdm::conjunctions(out, created, &assumptions, assessments.iter())
+                    crate::formats::cdm::conjunctions(out, created, &assumptions, orientation, assessments.iter())
                 }))
             }
             ConjunctionsFormat::Json => {

@@ -16,11 +16,13 @@ use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
 use crate::api::shared::observer::Location;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::radio::{DopplerDto, LinkTuningDto, Links, check_frequency, check_links};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName, count_within};
 use crate::api::shared::time::parse_time;
 use crate::config::Limits;
+use crate::eop::EarthOrientation;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
 use crate::formats::csv::{self, EphemerisColumns};
 use crate::formats::geojson::LazySeq;
@@ -42,7 +44,7 @@ request! {
     }))]
     pub struct EphemerisRequest {
         source: orbit,
-        groups: [magnitude, radio, links, format(EphemerisFormat)],
+        groups: [orientation, magnitude, radio, links, format(EphemerisFormat)],
         /// First time of the grid (RFC 3339). With `stop` and `step_s`; not with `times`.
         #[serde(default)]
         pub start: Option<String>,
@@ -93,7 +95,9 @@ pub struct EphemerisPointDto {
     pub position_teme_km: [f64; 3],
     /// Velocity in TEME, km/s.
     pub velocity_teme_km_s: [f64; 3],
-    /// Position in ECEF (TEME rotated by GMST, no polar motion), km.
+    /// Position in ECEF, km: ITRF under `earth_orientation: iers` (TEME turned
+    /// by GMST at UT1 and by the polar motion), TEME turned by GMST at UTC
+    /// under `none`.
     pub position_ecef_km: [f64; 3],
     /// Velocity in ECEF, relative to the rotating Earth, km/s.
     pub velocity_ecef_km_s: [f64; 3],
@@ -187,6 +191,9 @@ pub struct EphemerisResponse {
     pub model: ModelName,
     /// The Earth model used.
     pub earth: EarthName,
+    /// The Earth orientation of the `_ecef` vectors and the look angles.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// Frame of the `_teme` vectors: always "TEME".
     pub frame: String,
     /// The samples, in the order of the grid or of `times`.
@@ -201,6 +208,8 @@ struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
     satellite: SatelliteHeader,
     model: ModelName,
     earth: EarthName,
+    #[serde(flatten)]
+    orientation: OrientationUsed,
     frame: &'static str,
     points: LazySeq<I>,
 }
@@ -218,7 +227,7 @@ struct CheckedEphemeris {
 
 impl EphemerisRequest {
     /// Checks the grid or the times against `limits`, then the observer.
-    fn check(&self, limits: &Limits) -> Result<CheckedEphemeris, ApiError> {
+    fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedEphemeris, ApiError> {
         let times = self.times(limits.max_samples)?;
         if let Some(observer) = &self.observer {
             observer.validate("/observer")?;
@@ -245,7 +254,11 @@ impl EphemerisRequest {
                 "the links' tunings come in the JSON answer only: drop links, or ask for json",
             )));
         }
-        Ok(CheckedEphemeris { times, site: self.observer.map(|o| o.site(self.earth.into())), links })
+        Ok(CheckedEphemeris {
+            times,
+            site: self.observer.map(|o| o.site(self.earth.into()).with_orientation(orientation)),
+            links,
+        })
     }
 
     fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
@@ -278,9 +291,10 @@ impl EphemerisRequest {
 
 /// Compute an ephemeris.
 ///
-/// States in TEME, Earth-fixed positions (TEME rotated by GMST IAU-82, UT1 = UTC,
-/// no polar motion), sub-satellite latitude, longitude and height, and, with an
-/// observer, look angles. Every point says how the satellite is lit (the
+/// States in TEME, Earth-fixed positions (ITRF: TEME rotated by GMST IAU-82
+/// at UT1 and by the polar motion of the IERS series; with
+/// `earth_orientation: none`, by GMST at UTC alone), sub-satellite latitude,
+/// longitude and height, and, with an observer, look angles. Every point says how the satellite is lit (the
 /// conical shadow of a spherical Earth and Sun, with the apparent Sun), and
 /// with an observer the Sun's elevation there, the phase angle and, given
 /// `standard_magnitude`, the visual magnitude; with an observer and
@@ -308,8 +322,9 @@ pub async fn compute_ephemeris(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { mut times, site, links } = request.check(job.limits())?;
+        let CheckedEphemeris { mut times, site, links } = request.check(job.limits(), orientation)?;
         let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
         if ordered {
             // An OEM's states come in increasing time order, each epoch once;
@@ -340,7 +355,7 @@ pub async fn compute_ephemeris(
         let points = move |times: Vec<Instant>, states: Vec<StateVector>| {
             let sun = SunTrack::new(first, last);
             times.into_iter().zip(states).map(move |(time, teme)| {
-                let point = point_from_state(time, teme, earth, site.as_ref());
+                let point = point_from_state(time, teme, earth, orientation, site.as_ref());
                 let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
                 (point, lit)
             })
@@ -350,6 +365,7 @@ pub async fn compute_ephemeris(
                 satellite: SatelliteHeader::of(&set),
                 model: request.model,
                 earth: request.earth,
+                orientation: OrientationUsed::over(orientation, first, last),
                 frame: "TEME",
                 points: LazySeq::new(points(times, states).map(move |(point, lit)| {
                     EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz, links.as_ref())
@@ -375,7 +391,7 @@ pub async fn compute_ephemeris(
                 })
             }
             EphemerisFormat::Kml | EphemerisFormat::Czml => {
-                track_file(&request, &stem, set.name(), set.norad_id(), times, states)
+                track_file(&request, orientation, &stem, set.name(), set.norad_id(), times, states)
             }
         })
     })
@@ -387,6 +403,7 @@ pub async fn compute_ephemeris(
 /// rest of the JSON point left out.
 fn track_file(
     request: &EphemerisRequest,
+    orientation: EarthOrientation,
     stem: &str,
     name: Option<&str>,
     norad_id: u64,
@@ -400,9 +417,13 @@ fn track_file(
     data.insert("norad_id".into(), norad_id.into());
     data.insert("model".into(), serde_json::json!(request.model));
     data.insert("earth".into(), serde_json::json!(request.earth));
+    let used = OrientationUsed::of_times(orientation, &times);
+    data.insert("earth_orientation".into(), serde_json::json!(used.earth_orientation));
+    data.insert("eop".into(), serde_json::json!(used.eop));
     Encoded::file(format, stem, move |out| {
         let satellite = Satellite { name: name.as_deref(), norad_id };
-        let points = times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, None));
+        let points =
+            times.iter().zip(states).map(|(&time, teme)| point_from_state(time, teme, earth, orientation, None));
         if format == Format::Kml {
             kml::ephemeris(out, satellite, &data, &times, points.map(|p| p.subpoint))
         } else {

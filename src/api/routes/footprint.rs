@@ -19,13 +19,14 @@ use crate::api::shared::format::{GeometryFormat, drawn};
 use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::elevation_mask;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, state_at};
 use crate::api::shared::time::optional_time;
 use crate::formats::geojson::area_geometry;
 use crate::formats::geojson::properties;
 use crate::formats::{Satellite, czml, kml};
-use crate::frames::teme_to_ecef;
+use crate::frames::EarthRotation;
 use crate::geo::footprint::footprint;
 use crate::time::Instant;
 use crate::work::Work;
@@ -39,7 +40,7 @@ request! {
     #[schema(example = json!({"tle": ISS_2023, "time": "2023-07-05T03:00:00Z", "min_elevation_deg": 10}))]
     pub struct FootprintRequest {
         source: orbit,
-        groups: [format(GeometryFormat)],
+        groups: [orientation, format(GeometryFormat)],
         /// The time (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub time: Option<String>,
@@ -95,6 +96,7 @@ pub async fn compute_footprint(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<FootprintRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
         let time = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
@@ -102,7 +104,8 @@ pub async fn compute_footprint(
         // The boundary: `points` azimuths, densified; a few solver steps each.
         let boundary = Work::evaluations(8 * request.points as u64);
         let state = state_at(job, &propagator, time, boundary)?;
-        let (r_ecef, _) = teme_to_ecef(&state.position_km, &state.velocity_km_s, time.gmst_rad());
+        let r_ecef = EarthRotation::at(time, orientation).position(&state.position_km);
+        let used = OrientationUsed::over(orientation, time, time);
         let area = footprint(&r_ecef, request.earth.into(), request.min_elevation_deg, request.points);
         let own = json!({
                 "name": set.name(),
@@ -114,6 +117,8 @@ pub async fn compute_footprint(
                 "earth_central_angle_deg": area.earth_central_angle_deg,
                 "ground_radius_km": area.ground_radius_km,
                 "earth": request.earth,
+                "earth_orientation": used.earth_orientation,
+                "eop": used.eop,
                 "pole": area.pole.map(crate::geo::footprint::Pole::name),
                 "vertices": area.boundary.len(),
                 "empty": area.polygons.is_empty(),
@@ -175,6 +180,9 @@ pub struct FootprintProperties {
     pub ground_radius_km: f64,
     /// The Earth model used.
     pub earth: EarthName,
+    /// The Earth orientation of the subpoint and the area.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The pole the area contains, if any.
     #[schema(required = true)]
     pub pole: Option<Pole>,

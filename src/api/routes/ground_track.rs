@@ -18,6 +18,7 @@ use crate::api::runtime::encoding::Format;
 use crate::api::shared::format::{GeometryFormat, drawn};
 use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::IlluminationName;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023, ModelName};
 use crate::api::shared::time::{optional_time, stop_after};
@@ -41,7 +42,7 @@ request! {
     #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
     pub struct GroundTrackRequest {
         source: orbit,
-        groups: [format(GeometryFormat)],
+        groups: [orientation, format(GeometryFormat)],
         /// First sample (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -84,7 +85,8 @@ impl GroundTrackRequest {
 /// feature cut at the antimeridian with the crossing point on both the +180 and
 /// the −180 edge (so Leaflet, MapLibre and OpenLayers draw it as is), and with
 /// `points: true` one Point feature per sample. The track feature's properties:
-/// name, norad_id, start, stop, step_s, samples, model, earth.
+/// name, norad_id, start, stop, step_s, samples, model, earth,
+/// earth_orientation, eop.
 ///
 /// With `split_by_illumination: true` the track is one MultiLineString feature
 /// per illumination state present, in the order "sunlit", "penumbra", "umbra"
@@ -114,6 +116,7 @@ pub async fn compute_ground_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<GroundTrackRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
         let start = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
@@ -137,19 +140,20 @@ pub async fn compute_ground_track(
                 "/duration_s",
                 "ask for a shorter track",
             )?;
-            lit_ground_track(&propagator, &times, request.earth.into())
+            lit_ground_track(&propagator, &times, request.earth.into(), orientation)
                 .map_err(|e| ApiError::propagation(&e, "/start"))?
                 .into_iter()
                 .map(|(sample, fraction)| (sample, Some(fraction)))
                 .collect()
         } else {
-            ground_track(&propagator, &times, request.earth.into())
+            ground_track(&propagator, &times, request.earth.into(), orientation)
                 .map_err(|e| ApiError::propagation(&e, "/start"))?
                 .into_iter()
                 .map(|sample| (sample, None))
                 .collect()
         };
         crate::api::http::metrics::propagations(samples.len());
+        let used = OrientationUsed::of_times(orientation, &times);
         let path: Vec<[f64; 2]> = samples.iter().map(|(s, _)| [s.lon_deg, s.lat_deg]).collect();
         let header = json!({
             "name": set.name(),
@@ -160,6 +164,8 @@ pub async fn compute_ground_track(
             "samples": samples.len(),
             "model": request.model,
             "earth": request.earth,
+            "earth_orientation": used.earth_orientation,
+            "eop": used.eop,
         });
         let lines: Vec<Line> = if request.split_by_illumination {
             let states: Vec<Illumination> = samples.iter().map(|(_, f)| Illumination::of(f.unwrap_or(1.0))).collect();
@@ -285,6 +291,9 @@ pub struct TrackProperties {
     pub model: ModelName,
     /// The Earth model used.
     pub earth: EarthName,
+    /// The Earth orientation followed.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// With `split_by_illumination`: the state this part of the track is drawn in.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub illumination: Option<IlluminationName>,

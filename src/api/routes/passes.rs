@@ -14,6 +14,7 @@ use crate::api::http::problem::InputError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::header::{SatelliteHeader, Span};
 use crate::api::shared::lighting::check_lighting;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::passes::{PassDto, PassesFormat, pass_filter, pass_schedule};
 use crate::api::shared::radio::{Links, admit_retunes, check_frequency, check_links, check_retune};
 use crate::api::shared::request::request;
@@ -21,6 +22,7 @@ use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
 use crate::api::shared::stations::{CheckedStation, check_stations, refuse_rotators};
 use crate::api::shared::time::Window;
 use crate::config::Limits;
+use crate::eop::EarthOrientation;
 use crate::formats::csv::{PassColumns, PassRecord};
 use crate::light::sky::SunTrack;
 use crate::passes::{
@@ -41,7 +43,7 @@ request! {
     }))]
     pub struct PassesRequest {
         source: orbit,
-        groups: [stations, filters, visibility, magnitude, radio, links, retune, format(PassesFormat)],
+        groups: [stations, orientation, filters, visibility, magnitude, radio, links, retune, format(PassesFormat)],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -79,11 +81,12 @@ struct CheckedPasses {
 impl PassesRequest {
     /// Checks the stations, the masks, the window against `limits`, and the
     /// track's step and frequency.
-    fn check(&self, limits: &Limits) -> Result<CheckedPasses, ApiError> {
+    fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedPasses, ApiError> {
         let stations = check_stations(
             self.observer.as_ref(),
             self.observers.as_deref(),
             self.earth,
+            orientation,
             self.min_elevation_deg,
             limits.max_stations,
         )?;
@@ -159,6 +162,9 @@ pub struct PassesResponse {
     /// The window.
     #[serde(flatten)]
     pub window: Span,
+    /// The Earth orientation of the look angles.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The elevation mask, degrees (of the stations without their own).
     pub min_elevation_deg: f64,
     /// The passes, by AOS (with `observers`, of every station; those with the
@@ -195,8 +201,9 @@ pub async fn compute_passes(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PassesRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let checked = request.check(job.limits())?;
+        let checked = request.check(job.limits(), orientation)?;
         let (set, propagator) = request.source().propagator(job)?;
         let (start, stop) = checked.window.bounds(set.epoch)?;
         let stations = &checked.stations;
@@ -276,6 +283,7 @@ pub async fn compute_passes(
         Ok(Encoded::json(PassesResponse {
             satellite: SatelliteHeader::of(&set),
             window: Span::new(start, stop),
+            orientation: OrientationUsed::over(orientation, start, stop),
             min_elevation_deg: request.min_elevation_deg,
             passes,
         }))

@@ -18,12 +18,14 @@ use crate::api::runtime::encoding::{Format, file_stamp};
 use crate::api::shared::format::offered_formats;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::observer::{Observer, RefractionName};
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::radio::{DopplerDto, check_frequency};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{CATALOG_SET_BYTES, CatalogErrorDto};
 use crate::api::shared::source::{EarthName, HasCatalogSource, ISS_2023, MERIDIAN_7_2023};
 use crate::api::shared::time::parse_time;
 use crate::catalog::{Catalog, CatalogFailure, CatalogPosition, Overhead};
+use crate::eop::EarthOrientation;
 use crate::formats::csv::{self, PositionColumns, PositionRecord};
 use crate::formats::geojson::{features_json, features_json_bytes, write_positions};
 use crate::formats::kml::{self, Mark};
@@ -41,7 +43,7 @@ request! {
     }))]
     pub struct PositionsRequest {
         source: catalog,
-        groups: [radio, format(PositionsFormat)],
+        groups: [orientation, radio, format(PositionsFormat)],
         /// The time, RFC 3339.
         pub time: String,
         /// Earth model for the sub-satellite points (and the station's vertical).
@@ -80,12 +82,12 @@ struct CheckedPositions {
 impl PositionsRequest {
     /// Checks the time, the observer and the mask: the fields the catalog's own
     /// parse does not check.
-    fn check(&self) -> Result<CheckedPositions, ApiError> {
+    fn check(&self, orientation: EarthOrientation) -> Result<CheckedPositions, ApiError> {
         let time = parse_time(&self.time, "/time")?;
         let site = match &self.observer {
             Some(observer) => {
                 observer.validate("/observer")?;
-                Some(observer.site(self.earth.into()))
+                Some(observer.site(self.earth.into()).with_orientation(orientation))
             }
             None => None,
         };
@@ -156,8 +158,9 @@ pub async fn compute_positions(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<PositionsRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Catalog, move |job| {
-        let CheckedPositions { time, site, horizon } = request.check()?;
+        let CheckedPositions { time, site, horizon } = request.check(orientation)?;
         let source = request.catalog_source();
         let entries = source.entries(job)?;
         let options = source.options(job);
@@ -176,7 +179,8 @@ pub async fn compute_positions(
         let earth = request.earth.into();
         let found = match site {
             None => {
-                let results = catalog.positions(time, earth).map_err(|e| ApiError::propagation(&e, "/time"))?;
+                let results =
+                    catalog.positions(time, earth, orientation).map_err(|e| ApiError::propagation(&e, "/time"))?;
                 crate::api::http::metrics::propagations(results.len());
                 Found::Positions(results)
             }
@@ -202,6 +206,9 @@ pub async fn compute_positions(
         let mut foreign = JsonObject::new();
         foreign.insert("time".into(), json!(time.to_string()));
         foreign.insert("count".into(), json!(count));
+        let used = OrientationUsed::over(orientation, time, time);
+        foreign.insert("earth_orientation".into(), json!(used.earth_orientation));
+        foreign.insert("eop".into(), json!(used.eop));
         foreign.insert("errors".into(), json!(errors.into_iter().map(CatalogErrorDto::from).collect::<Vec<_>>()));
         if request.format == PositionsFormat::Kml {
             return Ok(Encoded::file(Format::Kml, &format!("positions-{}", file_stamp(time)), move |out| {
@@ -268,6 +275,9 @@ pub struct PositionsResponse {
     pub time: String,
     /// How many features there are.
     pub count: u64,
+    /// The Earth orientation of the subpoints and look angles.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The sets that failed, by index.
     pub errors: Vec<CatalogErrorDto>,
 }
@@ -416,7 +426,7 @@ mod tests {
         let entries = parse_catalog(&lines.join("\n"), true);
         let catalog = Catalog::new(&entries, &CatalogOptions::default());
         let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
-        let positions = catalog.positions(time, Earth::Wgs84).unwrap();
+        let positions = catalog.positions(time, Earth::Wgs84, Default::default()).unwrap();
         let records: Vec<_> = positions.iter().filter_map(|p| p.as_ref().ok().map(PositionRecord::Position)).collect();
         assert_eq!(records.len(), 1_000);
         let (written, serialized) = both_ways(&records, None);

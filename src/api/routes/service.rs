@@ -1,30 +1,75 @@
 //! Service endpoints: health, the OpenAPI document and its Swagger UI.
 
-use axum::Json;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::IntoResponse;
+use axum::{Extension, Json};
 use serde::Serialize;
 use utoipa::ToSchema;
 use utoipa_axum::{router::OpenApiRouter, routes};
 
 use crate::api::AppState;
+use crate::config::{Config, EarthOrientationName};
 
-/// Liveness and readiness.
-#[derive(Debug, Serialize, ToSchema)]
+/// Liveness and readiness, and the Earth orientation series served.
+#[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct Health {
     /// Always "ok" when the process serves requests.
     #[schema(example = "ok")]
     pub status: &'static str,
+    /// The Earth orientation of requests without `earth_orientation`.
+    pub earth_orientation: EarthOrientationName,
+    /// The IERS series of UT1 − UTC and polar motion.
+    pub eop: EopSeriesDto,
+}
+
+/// The days an Earth orientation series covers.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct EopSeriesDto {
+    /// `built-in` (compiled in) or `file` (`--eop-file`).
+    #[schema(example = "built-in")]
+    pub source: &'static str,
+    /// Its first day (0h UTC), YYYY-MM-DD.
+    #[schema(example = "1973-01-02")]
+    pub first_day: String,
+    /// Its last day of measured values; predictions follow.
+    #[schema(example = "2026-12-03")]
+    pub last_measured_day: String,
+    /// Its last day of predicted values: past it the last values are held
+    /// and answers say `"eop": "extrapolated"`.
+    #[schema(example = "2027-12-10")]
+    pub last_predicted_day: String,
+}
+
+impl Health {
+    /// The health of a server with this configuration.
+    pub fn of(config: &Config) -> Self {
+        let series = config.eop_series().unwrap_or_else(|_| crate::eop::built_in());
+        let day = |t: crate::time::Instant| t.to_string()[..10].to_owned();
+        Self {
+            status: "ok",
+            earth_orientation: config.earth_orientation,
+            eop: EopSeriesDto {
+                source: if config.eop_file.is_some() { "file" } else { "built-in" },
+                first_day: day(series.first_day()),
+                last_measured_day: day(series.last_measured_day()),
+                last_predicted_day: day(series.last_day()),
+            },
+        }
+    }
 }
 
 /// Health check.
 ///
 /// 200 while the process serves requests; for liveness and readiness probes.
+/// The answer also says which Earth orientation series the server holds and
+/// the days it covers: measured up to `last_measured_day`, predicted to
+/// `last_predicted_day`. Give a newer IERS file with `--eop-file` before
+/// answers past it say `"eop": "extrapolated"`.
 #[utoipa::path(get, path = "/healthz", tag = "service", operation_id = "get_health",
     responses((status = 200, description = "Serving", body = Health)))]
-pub async fn get_health() -> Json<Health> {
-    Json(Health { status: "ok" })
+pub async fn get_health(Extension(health): Extension<Health>) -> Json<Health> {
+    Json(health)
 }
 
 /// The OpenAPI 3.1 document.

@@ -12,9 +12,11 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
 use crate::api::shared::observer::Location;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
-use crate::frames::{Earth, Site, Vector, ecef_to_geodetic, position_teme_to_ecef};
+use crate::eop::EarthOrientation;
+use crate::frames::{Earth, EarthRotation, Site, Vector, ecef_to_geodetic};
 use crate::light::sky::{self, Body};
 use crate::time::Instant;
 use crate::work::Work;
@@ -25,7 +27,7 @@ request! {
     #[schema(example = json!({"time": "2023-07-05T03:00:00Z", "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10}}))]
     pub struct SkyRequest {
         source: none,
-        groups: [],
+        groups: [orientation],
         /// The time (RFC 3339), in the years 1950–2050.
         pub time: String,
         /// A ground observer (WGS84): adds each body's azimuth and elevation.
@@ -36,12 +38,12 @@ request! {
 
 impl SkyRequest {
     /// Checks the time and the observer.
-    fn check(&self) -> Result<(Instant, Option<Site>), ApiError> {
+    fn check(&self, orientation: EarthOrientation) -> Result<(Instant, Option<Site>), ApiError> {
         let time = sky_time(&self.time, "/time")?;
         if let Some(observer) = &self.observer {
             observer.validate("/observer")?;
         }
-        Ok((time, self.observer.map(|o| o.site(Earth::Wgs84))))
+        Ok((time, self.observer.map(|o| o.site(Earth::Wgs84).with_orientation(orientation))))
     }
 }
 
@@ -68,8 +70,8 @@ pub struct SkyBody {
 }
 
 impl SkyBody {
-    fn new(body: &Body, time: Instant, site: Option<&Site>) -> Self {
-        let ecef = position_teme_to_ecef(&body.position_teme_km, time.gmst_rad());
+    fn new(body: &Body, rotation: &EarthRotation, site: Option<&Site>) -> Self {
+        let ecef = rotation.position(&body.position_teme_km);
         let subpoint = ecef_to_geodetic(&ecef);
         let look = site.map(|site| site.look_angles(&ecef, &Vector::zeros()));
         Self {
@@ -103,6 +105,9 @@ pub struct SkyResponse {
     /// The time, RFC 3339.
     #[schema(format = DateTime)]
     pub time: String,
+    /// The Earth orientation of the subpoints and look angles.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The Sun.
     pub sun: SkyBody,
     /// The Moon.
@@ -121,15 +126,22 @@ pub async fn compute_sky(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<SkyRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let (time, site) = request.check()?;
+        let (time, site) = request.check(orientation)?;
+        let rotation = EarthRotation::at(time, orientation);
         job.admit(Work::evaluations(2), 0, "/time", "")?;
         let (sun, moon) = (sky::sun(time), sky::moon(time));
         let (phase_angle_deg, illuminated_fraction) = sky::moon_phase(&moon, &sun);
         Ok(Encoded::json(SkyResponse {
             time: time.to_string(),
-            sun: SkyBody::new(&sun, time, site.as_ref()),
-            moon: SkyMoon { body: SkyBody::new(&moon, time, site.as_ref()), phase_angle_deg, illuminated_fraction },
+            orientation: OrientationUsed::over(orientation, time, time),
+            sun: SkyBody::new(&sun, &rotation, site.as_ref()),
+            moon: SkyMoon {
+                body: SkyBody::new(&moon, &rotation, site.as_ref()),
+                phase_angle_deg,
+                illuminated_fraction,
+            },
         }))
     })
     .await

@@ -14,12 +14,13 @@ use crate::api::http::geojson::{Area, FeatureCollectionType, FeatureType, Pole};
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
 use crate::api::shared::observer::LatLon;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
 use crate::formats::geojson::LazyFeatureCollection;
 use crate::formats::geojson::area_geometry;
 use crate::formats::geojson::properties;
-use crate::frames::{ecef_to_geodetic, position_teme_to_ecef};
+use crate::frames::{EarthRotation, ecef_to_geodetic};
 use crate::geo::footprint::MAX_VERTICES;
 use crate::light::sky::{self};
 use crate::light::terminator::night;
@@ -36,7 +37,7 @@ request! {
     #[schema(example = json!({"time": "2023-06-21T12:00:00Z", "twilight": true}))]
     pub struct TerminatorRequest {
         source: none,
-        groups: [],
+        groups: [orientation],
         /// The time (RFC 3339), in the years 1950–2050.
         pub time: String,
         /// Add the regions where the Sun's centre is below −6°, −12° and −18°
@@ -93,6 +94,7 @@ pub async fn compute_terminator(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<TerminatorRequest>,
 ) -> Result<Response, ApiError> {
+    let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
         let time = request.check()?;
         let depths = if request.twilight { &DEPTHS_DEG[..] } else { &DEPTHS_DEG[..1] };
@@ -104,10 +106,13 @@ pub async fn compute_terminator(
             "/points",
             "ask for fewer points",
         )?;
-        let sun = position_teme_to_ecef(&sky::sun(time).position_teme_km, time.gmst_rad());
+        let sun = EarthRotation::at(time, orientation).position(&sky::sun(time).position_teme_km);
         let subsolar = ecef_to_geodetic(&sun);
+        let used = OrientationUsed::over(orientation, time, time);
         let header = json!({
             "time": time.to_string(),
+            "earth_orientation": used.earth_orientation,
+            "eop": used.eop,
             "subsolar": {"lat_deg": subsolar.lat_deg, "lon_deg": subsolar.lon_deg},
         });
         let features: Vec<Feature> = depths
@@ -143,6 +148,9 @@ pub struct Terminator {
     pub time: String,
     /// Where the Sun is at the zenith (geodetic).
     pub subsolar: LatLon,
+    /// The Earth orientation of the regions.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
 }
 
 /// Where the Sun's centre stands below an elevation.
@@ -165,6 +173,9 @@ pub struct NightProperties {
     pub time: String,
     /// Where the Sun is at the zenith (geodetic).
     pub subsolar: LatLon,
+    /// The Earth orientation of the region.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
     /// The Sun's centre stands below this elevation in the region, degrees.
     pub sun_elevation_below_deg: f64,
     /// The dark poles the region contains, if any.

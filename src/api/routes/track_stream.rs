@@ -21,11 +21,13 @@ use crate::api::runtime::compression::EVENT_STREAM;
 use crate::api::runtime::compute::{Encoded, Job, Pool, StreamSlot, compute, prepare};
 use crate::api::runtime::encoding::now;
 use crate::api::shared::observer::Observer;
+use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::passes::{RotatorPassDto, TrackSampleDto};
 use crate::api::shared::radio::{Links, RetuneDto, admit_retunes, check_links, check_retune};
 use crate::api::shared::request::request;
 use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2023};
 use crate::api::shared::time::{parse_time, pass_time};
+use crate::eop::EarthOrientation;
 use crate::frames::Site;
 use crate::passes::stream::{
     EventKind, Events, MAX_STREAM_S, RATE_RANGE_HZ, Station, StreamEvent, StreamPass, StreamSample, pass_time_count,
@@ -47,7 +49,7 @@ request! {
     }))]
     pub struct TrackStreamRequest {
         source: orbit,
-        groups: [links, retune],
+        groups: [orientation, links, retune],
         /// The ground station, with its horizon, refraction and rotator.
         pub observer: Observer,
         /// Elevation mask, degrees in [0, 90].
@@ -95,8 +97,8 @@ struct CheckedStream {
 impl TrackStreamRequest {
     /// Checks the station, the rate, the length (at most `max_stream_s`),
     /// the start (`now` without one) and the links.
-    fn check(&self, now: Instant, max_stream_s: f64) -> Result<CheckedStream, ApiError> {
-        let (site, horizon) = self.observer.station(self.earth, self.min_elevation_deg)?;
+    fn check(&self, now: Instant, max_stream_s: f64, orientation: EarthOrientation) -> Result<CheckedStream, ApiError> {
+        let (site, horizon) = self.observer.station(self.earth, orientation, self.min_elevation_deg)?;
         let rotator = self.observer.rotator("/observer")?;
         if !RATE_RANGE_HZ.contains(&self.rate_hz) {
             return Err(ApiError::invalid(InputError::at(
@@ -237,12 +239,17 @@ pub struct StreamEndDto {
     /// The stream's end.
     #[schema(format = DateTime)]
     pub time: String,
+    /// The Earth orientation the stream's look angles followed.
+    #[serde(flatten)]
+    pub orientation: OrientationUsed,
 }
 
 /// How a stream's events are written.
 struct Writer {
     links: Option<Links>,
     refraction: crate::passes::Refraction,
+    orientation: EarthOrientation,
+    start: Instant,
 }
 
 impl Writer {
@@ -288,8 +295,12 @@ impl Writer {
         out.write_all(b"\n\n")
     }
 
-    fn end(out: &mut impl Write, stop: Instant) -> std::io::Result<()> {
-        let data = serde_json::to_vec(&StreamEndDto { time: pass_time(stop) }).map_err(std::io::Error::other)?;
+    fn end(&self, out: &mut impl Write, stop: Instant) -> std::io::Result<()> {
+        let end = StreamEndDto {
+            time: pass_time(stop),
+            orientation: OrientationUsed::over(self.orientation, self.start, stop),
+        };
+        let data = serde_json::to_vec(&end).map_err(std::io::Error::other)?;
         out.write_all(b"event: end\ndata: ")?;
         out.write_all(&data)?;
         out.write_all(b"\n\n")
@@ -352,9 +363,15 @@ pub async fn stream_track(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<TrackStreamRequest>,
 ) -> Result<Response, ApiError> {
-    let checked = request.check(now(), state.limits.max_stream_s as f64)?;
+    let orientation = state.orientation(request.earth_orientation);
+    let checked = request.check(now(), state.limits.max_stream_s as f64, orientation)?;
     let slot = state.stream_slot()?;
-    let writer = Writer { links: checked.links.clone(), refraction: checked.horizon.refraction };
+    let writer = Writer {
+        links: checked.links.clone(),
+        refraction: checked.horizon.refraction,
+        orientation,
+        start: checked.start,
+    };
     if !checked.live {
         return compute(&state, Pool::Own, move |job| {
             let mut events = events(job, &request, &checked)?;
@@ -365,7 +382,7 @@ pub async fn stream_track(
                     writer.write(&mut out, events.passes(), event)?;
                 }
                 if !events.failed() {
-                    Writer::end(&mut out, events.stop())?;
+                    writer.end(&mut out, events.stop())?;
                 }
                 out.flush()
             }))
@@ -425,7 +442,7 @@ impl http_body::Body for Live {
                 return Poll::Ready(None);
             }
             let mut out = Vec::new();
-            let _ = Writer::end(&mut out, events.stop());
+            let _ = this.writer.end(&mut out, events.stop());
             return Poll::Ready(Some(Ok(http_body::Frame::data(out.into()))));
         };
         let offset =

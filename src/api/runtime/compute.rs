@@ -41,7 +41,8 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compression::{Coding, Compressor, Started};
 use crate::api::runtime::encoding::{Format, filename};
 use crate::cancel::Cancel;
-use crate::config::{Config, Limits};
+use crate::config::{Config, EarthOrientationName, Limits};
+use crate::eop::{EarthOrientation, EopSeries};
 use crate::work::Work;
 
 /// Bytes of an answer handed to the connection at a time.
@@ -65,6 +66,10 @@ pub struct AppState {
     pub limits: Limits,
     /// The OpenAPI document, pretty-printed.
     pub openapi: Arc<str>,
+    /// The Earth orientation series: `--eop-file`'s, or the one compiled in.
+    pub eop: &'static EopSeries,
+    /// The Earth orientation of requests that do not give one.
+    pub default_orientation: EarthOrientationName,
     runner: Arc<Runner>,
 }
 
@@ -95,6 +100,9 @@ impl AppState {
         Self {
             limits,
             openapi,
+            // `Config::validate` has read the file at start.
+            eop: config.eop_series().unwrap_or_else(|_| crate::eop::built_in()),
+            default_orientation: config.earth_orientation,
             runner: Arc::new(Runner {
                 slots: Arc::new(Semaphore::new(permits(config.concurrency_limit))),
                 streams: Arc::new(Semaphore::new(permits(limits.max_streams))),
@@ -104,6 +112,16 @@ impl AppState {
                 timeout,
                 write_timeout: Duration::from_secs(config.write_timeout_s),
             }),
+        }
+    }
+}
+
+impl AppState {
+    /// The Earth orientation a request asked for, or the server's default.
+    pub fn orientation(&self, asked: Option<EarthOrientationName>) -> EarthOrientation {
+        match asked.unwrap_or(self.default_orientation) {
+            EarthOrientationName::Iers => EarthOrientation::Iers(self.eop),
+            EarthOrientationName::None => EarthOrientation::None,
         }
     }
 }

@@ -355,15 +355,21 @@ station_struct! {
 }
 
 impl Observer {
-    /// The observer of a pass search (`/observer`) as a site on `earth`, with
-    /// its horizon (`/min_elevation_deg` and the mask) checked too.
+    /// The observer of a pass search (`/observer`) as a site on `earth` that
+    /// sees satellites through `orientation`, with its horizon
+    /// (`/min_elevation_deg` and the mask) checked too.
     ///
     /// # Errors
     /// 422 naming the field.
-    pub fn station(&self, earth: EarthName, min_elevation_deg: f64) -> Result<(Site, Horizon), ApiError> {
+    pub fn station(
+        &self,
+        earth: EarthName,
+        orientation: crate::eop::EarthOrientation,
+        min_elevation_deg: f64,
+    ) -> Result<(Site, Horizon), ApiError> {
         self.validate("/observer")?;
         elevation_mask(min_elevation_deg, "/min_elevation_deg")?;
-        Ok((self.site(earth.into()), self.sky().horizon("/observer", min_elevation_deg)?))
+        Ok((self.site(earth.into()).with_orientation(orientation), self.sky().horizon("/observer", min_elevation_deg)?))
     }
 
     /// The observer as a site on `earth`.

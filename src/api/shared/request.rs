@@ -29,6 +29,7 @@
 //!
 //! The groups:
 //! * `stations`: `observer`, or `observers` for several (exactly one).
+//! * `orientation`: `earth_orientation`, `iers` or `none`.
 //! * `filters`: `min_max_elevation_deg` and `min_duration_s`, which passes to keep.
 //! * `visibility`: `max_sun_elevation_deg` and `visible_only`.
 //! * `magnitude`: `standard_magnitude`.
@@ -68,6 +69,20 @@ macro_rules! request {
             #[serde(default, deserialize_with = "crate::api::http::body::stations")]
             #[schema(min_items = 1)]
             pub observers: Option<Vec<$crate::api::shared::stations::Station>>,
+        ] [$($rest)*]);
+    };
+    (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [orientation $($rest:tt)*]) => {
+        $crate::api::shared::request::request!(@group $head $source $body [$($fields)*
+            /// The Earth orientation of the Earth-fixed answers (ECEF,
+            /// latitudes and longitudes, look angles, passes, the Sun's place
+            /// in the sky): `iers`, ITRF with UT1 − UTC and the polar motion of
+            /// the server's IERS series (Vallado et al. 2006), or `none`, UT1 =
+            /// UTC and no polar motion (the pseudo-Earth-fixed frame, up to
+            /// some 20 m and 0.9 s of rotation from ITRF). The server's
+            /// --earth-orientation (`iers` unless set) when absent; the answer's
+            /// `eop` says how the series' values were found.
+            #[serde(default)]
+            pub earth_orientation: Option<$crate::config::EarthOrientationName>,
         ] [$($rest)*]);
     };
     (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [filters $($rest:tt)*]) => {

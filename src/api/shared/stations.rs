@@ -70,7 +70,8 @@ pub fn refuse_rotators(stations: &[CheckedStation], why: &str) -> Result<(), Api
 /// Checks the stations of a search: exactly one of `observer` and `observers`;
 /// ranges, masks (the request's `min_elevation_deg` for a station without its
 /// own), at most `max_stations`, ids non-empty, at most
-/// [`MAX_STATION_ID_CHARS`] and unique.
+/// [`MAX_STATION_ID_CHARS`] and unique. The sites are on `earth`, and see
+/// satellites through `orientation`.
 ///
 /// # Errors
 /// 422 at the offending field's pointer.
@@ -78,12 +79,13 @@ pub fn check_stations(
     observer: Option<&Observer>,
     observers: Option<&[Station]>,
     earth: EarthName,
+    orientation: crate::eop::EarthOrientation,
     min_elevation_deg: f64,
     max_stations: u64,
 ) -> Result<Vec<CheckedStation>, ApiError> {
     let stations = match (observer, observers) {
         (Some(observer), None) => {
-            let (site, horizon) = observer.station(earth, min_elevation_deg)?;
+            let (site, horizon) = observer.station(earth, orientation, min_elevation_deg)?;
             let rotator = observer.rotator("/observer")?;
             return Ok(vec![CheckedStation { id: None, site, horizon, rotator }]);
         }
@@ -130,7 +132,7 @@ pub fn check_stations(
         };
         checked.push(CheckedStation {
             id: Some(station.id.clone()),
-            site: station.location().site(earth.into()),
+            site: station.location().site(earth.into()).with_orientation(orientation),
             horizon: station.sky().horizon(&pointer, least)?,
             rotator: station.rotator(&pointer)?,
         });

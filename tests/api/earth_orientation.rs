@@ -1,0 +1,279 @@
+//! Earth orientation: ITRF with the IERS series against Skyfield's and
+//! Orekit's, passes against Orekit's, today's answers under `none`, and what
+//! answers and /healthz say of the series (tests/fixtures/eop/generate.py).
+
+use axum::http::StatusCode;
+use serde_json::{Value, json};
+
+use crate::common::*;
+
+fn fixture() -> Value {
+    fixture_json("eop/orekit.json")
+}
+
+fn tle(track: &Value) -> String {
+    format!(
+        "{}\n{}\n{}",
+        track["name"].as_str().unwrap(),
+        track["line1"].as_str().unwrap(),
+        track["line2"].as_str().unwrap()
+    )
+}
+
+/// Every sample's ECEF state from `/v1/ephemeris` at the fixture's times.
+async fn ecef_points(track: &Value, earth_orientation: &str) -> Value {
+    let times: Vec<&str> = track["samples"].as_array().unwrap().iter().map(|s| s["time"].as_str().unwrap()).collect();
+    let body = json!({"tle": tle(track), "times": times, "earth_orientation": earth_orientation});
+    let reply = post("/v1/ephemeris", &body).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    reply.json()
+}
+
+/// Over a day of a LEO, a GEO and a Molniya orbit at 60 s: the ECEF
+/// positions are Skyfield's TEME → ITRF (GMST 1982 at UT1, then the pole, as
+/// Vallado et al. 2006 give it) of python-sgp4's states with Orekit's EOP
+/// values to 1 mm and 1 µm/s (once Skyfield's rotation rate is taken for
+/// Vallado's); the TEME states python-sgp4's to 1 mm.
+/// Orekit's own ITRF differs from that chain by what its generator records
+/// (1.05 m at LEO, 6.5 m at GEO): Orekit sets TEME on the IAU 1980 pole
+/// without the EOP nutation corrections, where Vallado's chain sets it on
+/// the true pole. satrack is as far from Orekit as the chain is, to 1 cm.
+#[tokio::test]
+async fn itrf_is_vallados_chain_with_the_iers_series() {
+    let fixture = fixture();
+    for track in fixture["tracks"].as_array().unwrap() {
+        let id = track["id"].as_str().unwrap();
+        let answer = ecef_points(track, "iers").await;
+        assert_eq!(answer["earth_orientation"], "iers");
+        assert_eq!(answer["eop"], "measured", "{id}");
+        let (mut teme, mut skyfield, mut velocity, mut orekit, mut chain) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut teme_velocity = 0.0f64;
+        for (point, sample) in answer["points"].as_array().unwrap().iter().zip(track["samples"].as_array().unwrap()) {
+            let ecef = vec3(&point["position_ecef_km"]);
+            teme = teme.max(distance(vec3(&point["position_teme_km"]), vec3(&sample["teme"]["position_km"])));
+            teme_velocity =
+                teme_velocity.max(distance(vec3(&point["velocity_teme_km_s"]), vec3(&sample["teme"]["velocity_km_s"])));
+            skyfield = skyfield.max(distance(ecef, vec3(&sample["skyfield_itrf"]["position_km"])));
+            // Skyfield turns the Earth at GMST 1982's rate, 2π (1 +
+            // 8640184.812866 / (86400 · 36525)) a day; Vallado's chain at
+            // 7.292115146706979e-5 rad/s (1 − LOD/86400): 7.1e-12 rad/s less.
+            // (The LOD, checked against Orekit's in the library, moves it by
+            // 8e-13 rad/s a millisecond.)
+            let time = satrack::time::Instant::parse_rfc3339(point["time"].as_str().unwrap()).unwrap();
+            let lod_s = satrack::eop::built_in().at(time).lod_s;
+            let rate = 7.292_115_146_706_979e-5 * (1.0 - lod_s / 86_400.0);
+            let skyfield_rate = std::f64::consts::TAU * (1.0 + 8_640_184.812_866 / (86_400.0 * 36_525.0)) / 86_400.0;
+            let v = vec3(&sample["skyfield_itrf"]["velocity_km_s"]);
+            let dw = skyfield_rate - rate;
+            let v = [v[0] - dw * ecef[1], v[1] + dw * ecef[0], v[2]];
+            velocity = velocity.max(distance(vec3(&point["velocity_ecef_km_s"]), v));
+            orekit = orekit.max(distance(ecef, vec3(&sample["itrf"]["position_km"])));
+            chain = chain
+                .max(distance(vec3(&sample["skyfield_itrf"]["position_km"]), vec3(&sample["itrf"]["position_km"])));
+        }
+        eprintln!(
+            "{id}: TEME {:.3} mm, {:.3} µm/s; ITRF vs Skyfield {:.3} mm, {:.3} µm/s; vs Orekit {:.3} m (the chains differ by {:.3} m)",
+            teme * 1e6,
+            teme_velocity * 1e9,
+            skyfield * 1e6,
+            velocity * 1e9,
+            orekit * 1e3,
+            chain * 1e3
+        );
+        assert!(teme < 1e-6, "{id}: TEME off python-sgp4 by {teme} km");
+        assert!(skyfield < 1e-6, "{id}: ITRF off Skyfield by {} m", skyfield * 1e3);
+        assert!(velocity < 1e-9, "{id}: ITRF velocity off Skyfield by {velocity} km/s");
+        assert!((orekit - chain).abs() < 1e-5, "{id}: {orekit} km from Orekit, the chains {chain} km apart");
+    }
+}
+
+/// The ground track follows the ITRF: its longitudes and latitudes are
+/// those of the ephemeris' ECEF positions, which are Skyfield's (above).
+#[tokio::test]
+async fn the_ground_track_follows_the_iers_series() {
+    let fixture = fixture();
+    let track = &fixture["tracks"][0];
+    let start = track["start"].as_str().unwrap();
+    let body = |orientation: &str| {
+        json!({"tle": tle(track), "start": start, "duration_s": 86_400, "step_s": 60, "points": true,
+               "earth_orientation": orientation})
+    };
+    let iers = post("/v1/ground-track", &body("iers")).await.json();
+    let none = post("/v1/ground-track", &body("none")).await.json();
+    assert_eq!(iers["features"][0]["properties"]["earth_orientation"], "iers");
+    assert_eq!(iers["features"][0]["properties"]["eop"], "measured");
+    assert_eq!(none["features"][0]["properties"]["eop"], "none");
+    let ephemeris = ecef_points(track, "iers").await;
+    let points: Vec<&Value> = iers["features"].as_array().unwrap()[1..].iter().collect();
+    assert_eq!(points.len(), 1441);
+    let (mut worst, mut moved) = (0.0f64, 0.0f64);
+    for ((feature, point), other) in
+        points.iter().zip(ephemeris["points"].as_array().unwrap()).zip(&none["features"].as_array().unwrap()[1..])
+    {
+        let c = &feature["geometry"]["coordinates"];
+        worst = worst.max(angle_diff_deg(f(&c[0]), f(&point["lon_deg"]))).max((f(&c[1]) - f(&point["lat_deg"])).abs());
+        moved = moved.max(angle_diff_deg(f(&c[0]), f(&other["geometry"]["coordinates"][0])));
+    }
+    assert!(worst < 1e-9, "{worst}°");
+    // UT1 − UTC was −0.033 s: 0.033 s of rotation, 0.00014° of longitude,
+    // and the pole's 0.5″ moves longitudes at 52° by up to 0.00018° more.
+    eprintln!("the ground track moved by {moved}° of longitude at most");
+    assert!((1e-4..4e-4).contains(&moved), "{moved}°");
+}
+
+/// AOS and LOS over Porto Alegre for two days are Orekit's (an
+/// `ElevationDetector` on its TLE propagator, ITRF with the same EOP) to
+/// 5 ms; from Svalbard the ISS never rises, there as here.
+#[tokio::test]
+async fn passes_are_orekits_to_five_milliseconds() {
+    let fixture = fixture();
+    for case in fixture["passes"].as_array().unwrap() {
+        let station = &case["station"];
+        let body = json!({
+            "tle": tle(&fixture["tracks"][0]),
+            "observer": {"lat_deg": station["lat_deg"], "lon_deg": station["lon_deg"],
+                         "alt_m": f(&station["height_km"]) * 1e3},
+            "start": case["window_start"], "duration_s": 2 * 86_400,
+        });
+        let reply = post("/v1/passes", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let answer = reply.json();
+        assert_eq!(answer["eop"], "measured");
+        let passes = answer["passes"].as_array().unwrap();
+        let expected = case["passes"].as_array().unwrap();
+        assert_eq!(passes.len(), expected.len(), "{}", station["id"]);
+        let seconds = |value: &Value| satrack::time::Instant::parse_rfc3339(value.as_str().unwrap()).unwrap();
+        let (mut worst, mut highest) = (0.0f64, 0.0f64);
+        for (pass, reference) in passes.iter().zip(expected) {
+            for key in ["aos", "los"] {
+                worst = worst.max(seconds(&pass[key]).seconds_since(seconds(&reference[key])).abs());
+            }
+            highest = highest.max((f(&pass["max_elevation_deg"]) - f(&reference["max_elevation_deg"])).abs());
+        }
+        eprintln!(
+            "{}: {} passes, AOS/LOS within {:.3} ms of Orekit, the highest elevations within {highest:.2e}°",
+            station["id"],
+            passes.len(),
+            worst * 1e3
+        );
+        assert!(worst < 5e-3, "{worst} s");
+        // The chains' 1.05 m seen from 420 km (the ISS overhead): 1.4e-4°.
+        assert!(highest < 1.5e-4, "{highest}°");
+    }
+}
+
+/// `none` gives the answers of before the series, bit for bit: TEME turned
+/// by GMST at UTC, no polar motion.
+#[tokio::test]
+async fn none_is_gmst_at_utc_alone() {
+    let fixture = fixture();
+    let track = &fixture["tracks"][1];
+    let answer = ecef_points(track, "none").await;
+    assert_eq!(answer["eop"], "none");
+    for point in answer["points"].as_array().unwrap().iter().step_by(60) {
+        let time = satrack::time::Instant::parse_rfc3339(point["time"].as_str().unwrap()).unwrap();
+        let r = satrack::frames::Vector::from(vec3(&point["position_teme_km"]));
+        let v = satrack::frames::Vector::from(vec3(&point["velocity_teme_km_s"]));
+        let (r_ecef, v_ecef) = satrack::frames::teme_to_ecef(&r, &v, time.gmst_rad());
+        assert_eq!(vec3(&point["position_ecef_km"]), <[f64; 3]>::from(r_ecef));
+        assert_eq!(vec3(&point["velocity_ecef_km_s"]), <[f64; 3]>::from(v_ecef));
+    }
+}
+
+/// Answers say how the series' values were found; /healthz gives its days.
+#[tokio::test]
+async fn answers_say_measured_predicted_or_extrapolated() {
+    let health = get("/healthz").await.json();
+    assert_eq!(health["earth_orientation"], "iers");
+    assert_eq!(health["eop"]["source"], "built-in");
+    assert_eq!(health["eop"]["first_day"], "1973-01-02");
+    let last_measured = health["eop"]["last_measured_day"].as_str().unwrap().to_owned();
+    let last = health["eop"]["last_predicted_day"].as_str().unwrap().to_owned();
+    assert!(last_measured < last, "{health}");
+    let iss = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+    for (time, orientation, eop) in [
+        ("2023-07-05T12:00:00Z".to_owned(), "iers", "measured"),
+        (format!("{last_measured}T12:00:00Z"), "iers", "predicted"),
+        (format!("{last}T00:00:00Z"), "iers", "predicted"),
+        (format!("{last}T00:00:01Z"), "iers", "extrapolated"),
+        ("1972-06-01T00:00:00Z".to_owned(), "iers", "extrapolated"),
+        ("2023-07-05T12:00:00Z".to_owned(), "none", "none"),
+    ] {
+        let body = json!({"time": time, "observer": {"lat_deg": 0, "lon_deg": 0}, "earth_orientation": orientation});
+        let answer = post("/v1/sky", &body).await.json();
+        assert_eq!(answer["eop"], eop, "{time} {orientation}: {answer}");
+        assert_eq!(answer["earth_orientation"], orientation);
+        let body = json!({"tle": iss, "time": time, "earth_orientation": orientation});
+        let answer = post("/v1/positions", &body).await.json();
+        assert_eq!(answer["eop"], eop, "{time} {orientation}: {answer}");
+    }
+    let problem = assert_problem(
+        &post("/v1/sky", &json!({"time": "2023-07-05T12:00:00Z", "earth_orientation": "itrf"})).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    );
+    assert_eq!(problem["errors"][0]["pointer"], "/earth_orientation", "{problem}");
+}
+
+/// `--eop-file` replaces the series: a file whose UT1 − UTC is 0.5 s more
+/// turns the Earth by 0.5 s more; /healthz says it is a file. A file that is
+/// no IERS finals file stops the server at start.
+#[tokio::test]
+async fn an_eop_file_replaces_the_series() {
+    let original = "73 1 2 41684.00 I  0.120733 0.009786  0.136966 0.015902  I 0.8084178 0.0002710  0.0000 0.1916  P    -0.766    0.199    -0.720    0.300   .143000   .137000   .8075000   -18.637    -3.667  ";
+    let dir = std::env::temp_dir().join(format!("satrack-eop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Four days of July 2023 with UT1 − UTC = 0.5 s and no polar motion.
+    let lines: Vec<String> = [60130, 60131, 60132, 60133]
+        .iter()
+        .map(|mjd| {
+            let mut line = original.to_owned();
+            line.replace_range(7..15, &format!("{mjd}.00"));
+            line.replace_range(18..27, "  0.00000");
+            line.replace_range(37..46, "  0.00000");
+            line.replace_range(58..68, " 0.5000000");
+            line.truncate(134);
+            line
+        })
+        .collect();
+    let path = dir.join("finals2000A.all");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let config = satrack::config::Config { eop_file: Some(path.clone()), ..satrack::config::Config::default() };
+    config.validate().unwrap();
+    let app = satrack::api::app(&config);
+    let send = |body: Value| {
+        let app = app.clone();
+        async move {
+            use tower::ServiceExt;
+            let request = axum::http::Request::post("/v1/sky")
+                .header("content-type", "application/json")
+                .body(axum::body::Body::from(body.to_string()))
+                .unwrap();
+            let response = app.oneshot(request).await.unwrap();
+            let bytes = http_body_util::BodyExt::collect(response.into_body()).await.unwrap().to_bytes();
+            serde_json::from_slice::<Value>(&bytes).unwrap()
+        }
+    };
+    let at = |orientation: &str| json!({"time": "2023-07-06T00:00:00Z", "earth_orientation": orientation});
+    let (iers, none) = (send(at("iers")).await, send(at("none")).await);
+    assert_eq!(iers["eop"], "measured", "{iers}");
+    let lon = |answer: &Value| f(&answer["sun"]["subpoint"]["lon_deg"]);
+    // The Earth turned 0.5 s × 360.9856°/day further east: the subsolar
+    // point 0.0020889° further west.
+    let turned = lon(&none) - lon(&iers);
+    assert!((turned - 0.5 * 360.985_647 / 86_400.0).abs() < 1e-9, "{turned}");
+    let health = {
+        use tower::ServiceExt;
+        let response =
+            app.clone().oneshot(axum::http::Request::get("/healthz").body(axum::body::Body::empty()).unwrap()).await;
+        let bytes = http_body_util::BodyExt::collect(response.unwrap().into_body()).await.unwrap().to_bytes();
+        serde_json::from_slice::<Value>(&bytes).unwrap()
+    };
+    assert_eq!(health["eop"]["source"], "file");
+    assert_eq!(health["eop"]["first_day"], "2023-07-05");
+    let broken = dir.join("broken.all");
+    std::fs::write(&broken, "this is no finals file\n").unwrap();
+    let config = satrack::config::Config { eop_file: Some(broken), ..satrack::config::Config::default() };
+    let error = config.validate().unwrap_err();
+    assert!(error.contains("--eop-file") && error.contains("no day with a UT1-UTC value"), "{error}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
