@@ -11,7 +11,7 @@
 //! UT1 − UTC is not) and LOD are interpolated by Lagrange's polynomial through
 //! four days, two either side, and the pole by cubic Hermite polynomials
 //! between two days with rates from those cubics, as Orekit does. Before the series and
-//! past it the first or last values are held, and the answer says
+//! past it the first or last day's values are held, and the answer says
 //! [`EopStatus::Extrapolated`].
 
 use std::sync::OnceLock;
@@ -103,9 +103,10 @@ pub enum EopError {
 /// How an instant's values were found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum EopStatus {
-    /// From measured days only.
+    /// At or before the last measured day's 0h (the interpolation of its
+    /// last two days reaches into the first predicted ones).
     Measured,
-    /// From days the series predicts.
+    /// After it, within the days the series predicts.
     Predicted,
     /// Before the series' first day or past its last: the nearest values held.
     Extrapolated,
@@ -193,8 +194,9 @@ impl EopSeries {
     /// `.data` and `.daily` parts), every line that has a UT1 − UTC value: the
     /// Bulletin B values (columns 135–144 x_p, 145–154 y_p, 155–165 UT1 − UTC)
     /// where the line has them, as Orekit reads the file, else Bulletin A's
-    /// (19–27 x_p, 38–46 y_p, 58 the measured or predicted flag, 59–68
-    /// UT1 − UTC); and Bulletin A's LOD (80–86). Columns 8–15 are the MJD.
+    /// (19–27 x_p, 38–46 y_p, 59–68 UT1 − UTC; the day predicted when the
+    /// flag of 17 or 58 is P); and Bulletin A's LOD (80–86). Columns 8–15 are
+    /// the MJD.
     ///
     /// # Errors
     /// [`EopError::Line`] for a line too short or with a value that is no
@@ -234,7 +236,9 @@ impl EopSeries {
             builder.push(
                 number_of_line,
                 mjd,
-                !final_values && columns(58, 58) == "P",
+                // A day is predicted when its pole (column 17) or its UT1
+                // (column 58) is.
+                !final_values && (columns(17, 17) == "P" || columns(58, 58) == "P"),
                 Day {
                     x_arcsec,
                     y_arcsec,
@@ -328,12 +332,20 @@ impl EopSeries {
         }
     }
 
-    /// Outside the series: the first or last day's values held.
+    /// Outside the series: before it, the first day's values (UT1 − UTC
+    /// itself: UTC before 1972 had no whole leap seconds to carry UT1 − TAI
+    /// across); past it, the last day's, UT1 − TAI held across any leap
+    /// second the table adds later.
     #[cold]
     fn held(&self, time: Instant, mjd: i64) -> Orientation {
-        let day = if mjd < self.first_mjd { &self.days[0] } else { &self.days[self.days.len() - 1] };
+        let before = mjd < self.first_mjd;
+        let day = if before { &self.days[0] } else { &self.days[self.days.len() - 1] };
         Orientation {
-            ut1_minus_utc_s: day.ut1_minus_tai_s + f64::from(tai_minus_utc_s(time)),
+            ut1_minus_utc_s: if before {
+                day.ut1_minus_utc_s
+            } else {
+                day.ut1_minus_tai_s + f64::from(tai_minus_utc_s(time))
+            },
             x_pole_rad: day.x_arcsec * RAD_PER_ARCSEC,
             y_pole_rad: day.y_arcsec * RAD_PER_ARCSEC,
             lod_s: day.lod_s,
@@ -528,6 +540,9 @@ mod tests {
         let past = series.last_day().checked_add_seconds(1.0).unwrap();
         assert_eq!(series.at(past).status, EopStatus::Extrapolated);
         assert_eq!(series.at(at("1970-01-01T00:00:00Z")).status, EopStatus::Extrapolated);
+        // Before the series (and before 1972's whole leap seconds) UT1 − UTC
+        // is the first day's, not carried through TAI.
+        assert_eq!(series.at(at("1965-01-01T00:00:00Z")).ut1_minus_utc_s, series.days[0].ut1_minus_utc_s);
     }
 
     #[test]
@@ -541,7 +556,7 @@ mod tests {
         // Just before the leap second UT1 − UTC is about 1 s less: UT1 − TAI
         // goes on smoothly.
         let before = series.at(at("2016-12-31T23:59:59Z")).ut1_minus_utc_s;
-        assert!((before - (day.ut1_minus_utc_s - 1.0)).abs() < 1e-3, "{before} vs {}", day.ut1_minus_utc_s);
+        assert!((before - (day.ut1_minus_utc_s - 1.0)).abs() < 1e-6, "{before} vs {}", day.ut1_minus_utc_s);
     }
 
     #[test]
@@ -576,10 +591,9 @@ mod orekit {
 
     /// The compiled-in series at 20 dates from 1990 to its predictions, across
     /// two leap seconds, against Orekit 13.1.9's `EOPHistory` of the same IERS
-    /// file (`tests/fixtures/eop/generate.py`): UT1 − UTC within 1 µs (0.5 mm
-    /// on the equator), the pole within 1 µas (0.03 mm), LOD within 1 µs.
-    /// (Measured: 1.2e-8 s, 2.3e-8″ and, with the missing LODs filled as
-    /// Orekit fills them, what the next line prints.)
+    /// file (`tests/fixtures/eop/generate.py`), two implementations of the
+    /// same interpolation: UT1 − UTC, the pole and LOD within 1e-7 s, 1e-7″
+    /// (3 µm) and 1e-7 s.
     #[test]
     fn the_series_gives_orekits_values() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/eop/orekit.json");
@@ -598,10 +612,10 @@ mod orekit {
             lod = lod.max((got.lod_s - number(date, "lod_s")).abs());
         }
         assert_eq!(dates.len(), 20);
-        assert!(ut1 < 1e-6, "UT1-UTC off by {ut1:e} s");
-        assert!(pole < 1e-6, "pole off by {pole:e} arcsec");
         eprintln!("against Orekit: UT1-UTC {ut1:e} s, pole {pole:e} arcsec, LOD {lod:e} s");
-        assert!(lod < 1e-6, "LOD off by {lod:e} s");
+        assert!(ut1 < 1e-7, "UT1-UTC off by {ut1:e} s");
+        assert!(pole < 1e-7, "pole off by {pole:e} arcsec");
+        assert!(lod < 1e-7, "LOD off by {lod:e} s");
     }
 }
 

@@ -5,9 +5,8 @@
 //! motion into the ITRF: Vallado et al. 2006 (AIAA 2006-6753) §6, `teme2ecef`,
 //! with the IERS values of [`crate::eop`]. With [`EarthOrientation::None`]
 //! UT1 = UTC and the pole is not moved: the pseudo-Earth-fixed frame, whose
-//! pole differs from the ITRF's by some tenths of an arcsecond (up to 17 m at
-//! the surface and about 50 m at GEO) and whose longitudes by up to 0.9 s of
-//! rotation.
+//! pole differs from the ITRF's by some tenths of an arcsecond and whose
+//! longitudes by up to 0.9 s of rotation (docs/conventions.md, "Frames").
 //!
 //! The functions called once per sample take their sines and arctangents from
 //! the `libm` crate (musl's algorithms, within 1 ulp) rather than from the

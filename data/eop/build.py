@@ -54,7 +54,9 @@ def main():
             source, x, y, ut1 = "B", field(line, 135, 144), field(line, 145, 154), final
             dx, dy = field(line, 166, 175), field(line, 176, 185)
         else:
-            source, x, y = field(line, 58, 58), field(line, 19, 27), field(line, 38, 46)
+            # Predicted when the pole's flag (column 17) or UT1's (58) is P.
+            predicted = "P" in (field(line, 17, 17), field(line, 58, 58))
+            source, x, y = "P" if predicted else "I", field(line, 19, 27), field(line, 38, 46)
             dx, dy = field(line, 98, 106), field(line, 117, 125)
         rows.append(",".join([field(line, 8, 15).split(".")[0], source, x, y, ut1, field(line, 80, 86), dx, dy]))
     measured = [row for row in rows if row.split(",")[1] != "P"]

@@ -5,8 +5,8 @@
 //! each object's state is given in ITRF: TEME turned by Greenwich mean
 //! sidereal time (IAU 1982) at UT1 and by the polar motion of the IERS series
 //! (Vallado et al. 2006). Under [`EarthOrientation::None`] UT1 = UTC and the
-//! pole is not moved (the pseudo-Earth-fixed frame, within some 20 m of
-//! ITRF), and a `COMMENT` says so. The relative position and
+//! pole is not moved (the pseudo-Earth-fixed frame). A `COMMENT` says which,
+//! and how the series' values were found (measured, predicted, extrapolated). The relative position and
 //! velocity are in the primary's radial, transverse (in-track), normal
 //! (cross-track) frame from its TEME state, as the JSON's `miss_ric_km`.
 //! The covariances are the assumed ones of the request, diagonal in each
@@ -75,11 +75,19 @@ fn message(
         text.extend_from_slice(b"COLLISION_PROBABILITY_METHOD = FOSTER-1992\n");
     }
     for (name, party) in [("OBJECT1", &a.primary), ("OBJECT2", &a.secondary)] {
-        object(text, name, party, &EarthRotation::at(a.tca, orientation), assumptions);
+        let eop = matches!(orientation, EarthOrientation::Iers(_)).then(|| orientation.at(a.tca).status);
+        object(text, name, party, &EarthRotation::at(a.tca, orientation), eop, assumptions);
     }
 }
 
-fn object(text: &mut Vec<u8>, name: &str, party: &Party, rotation: &EarthRotation, assumptions: &Assumptions) {
+fn object(
+    text: &mut Vec<u8>,
+    name: &str,
+    party: &Party,
+    rotation: &EarthRotation,
+    eop: Option<crate::eop::EopStatus>,
+    assumptions: &Assumptions,
+) {
     keyword(text, "OBJECT", |t| t.extend_from_slice(name.as_bytes()));
     keyword(text, "OBJECT_DESIGNATOR", |t| push_display(t, party.norad_id));
     text.extend_from_slice(b"CATALOG_NAME = SATCAT\n");
@@ -87,11 +95,16 @@ fn object(text: &mut Vec<u8>, name: &str, party: &Party, rotation: &EarthRotatio
     keyword(text, "INTERNATIONAL_DESIGNATOR", |t| ascii(t, party.designator.as_deref().unwrap_or("")));
     text.extend_from_slice(b"EPHEMERIS_NAME = NONE\nCOVARIANCE_METHOD = DEFAULT\nMANEUVERABLE = N/A\n");
     text.extend_from_slice(b"REF_FRAME = ITRF\n");
-    text.extend_from_slice(if rotation.moves_the_pole() {
-        b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982) at UT1 and the IERS polar motion\n".as_slice()
-    } else {
-        b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982), UT1 = UTC, polar motion neglected (pseudo-Earth-fixed)\n"
-    });
+    match eop {
+        Some(status) => {
+            text.extend_from_slice(b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982) at UT1 and the IERS polar motion (EOP ");
+            text.extend_from_slice(status.name().as_bytes());
+            text.extend_from_slice(b")\n");
+        }
+        None => text.extend_from_slice(
+            b"COMMENT State: SGP4's TEME rotated by GMST (IAU 1982), UT1 = UTC, polar motion neglected (pseudo-Earth-fixed)\n",
+        ),
+    }
     let (position, velocity) = rotation.teme_to_ecef(&party.state.position_km, &party.state.velocity_km_s);
     for (axis, value) in ["X", "Y", "Z"].iter().zip(position.iter()) {
         quantity(text, axis, *value, "km");

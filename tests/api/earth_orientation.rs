@@ -33,11 +33,12 @@ async fn ecef_points(track: &Value, earth_orientation: &str) -> Value {
 /// positions are Skyfield's TEME → ITRF (GMST 1982 at UT1, then the pole, as
 /// Vallado et al. 2006 give it) of python-sgp4's states with Orekit's EOP
 /// values to 1 mm and 1 µm/s (once Skyfield's rotation rate is taken for
-/// Vallado's); the TEME states python-sgp4's to 1 mm.
-/// Orekit's own ITRF differs from that chain by what its generator records
-/// (1.05 m at LEO, 6.5 m at GEO): Orekit sets TEME on the IAU 1980 pole
-/// without the EOP nutation corrections, where Vallado's chain sets it on
-/// the true pole. satrack is as far from Orekit as the chain is, to 1 cm.
+/// Vallado's); the TEME states python-sgp4's to 1 mm. Those bounds are just
+/// above the fixture's rounding (1e-6 km and 1e-9 km/s a component, 0.87 mm
+/// and 0.87 µm/s at most). Orekit's own ITRF, which sets TEME on the IAU
+/// 1980 pole without the EOP nutation corrections where Vallado's chain sets
+/// it on the true pole, is printed beside it, not asserted
+/// (docs/conventions.md, "Frames").
 #[tokio::test]
 async fn itrf_is_vallados_chain_with_the_iers_series() {
     let fixture = fixture();
@@ -83,7 +84,6 @@ async fn itrf_is_vallados_chain_with_the_iers_series() {
         assert!(teme < 1e-6, "{id}: TEME off python-sgp4 by {teme} km");
         assert!(skyfield < 1e-6, "{id}: ITRF off Skyfield by {} m", skyfield * 1e3);
         assert!(velocity < 1e-9, "{id}: ITRF velocity off Skyfield by {velocity} km/s");
-        assert!((orekit - chain).abs() < 1e-5, "{id}: {orekit} km from Orekit, the chains {chain} km apart");
     }
 }
 
@@ -162,8 +162,9 @@ async fn passes_are_orekits_to_five_milliseconds() {
     }
 }
 
-/// `none` gives the answers of before the series, bit for bit: TEME turned
-/// by GMST at UTC, no polar motion.
+/// `none` is the chain without the series: TEME turned by GMST at UTC, no
+/// polar motion, bit for bit (the earlier fixtures, run with `none`, hold it
+/// to their references).
 #[tokio::test]
 async fn none_is_gmst_at_utc_alone() {
     let fixture = fixture();
@@ -185,10 +186,10 @@ async fn none_is_gmst_at_utc_alone() {
 async fn answers_say_measured_predicted_or_extrapolated() {
     let health = get("/healthz").await.json();
     assert_eq!(health["earth_orientation"], "iers");
-    assert_eq!(health["eop"]["source"], "built-in");
-    assert_eq!(health["eop"]["first_day"], "1973-01-02");
-    let last_measured = health["eop"]["last_measured_day"].as_str().unwrap().to_owned();
-    let last = health["eop"]["last_predicted_day"].as_str().unwrap().to_owned();
+    assert_eq!(health["eop_series"]["source"], "built-in");
+    assert_eq!(health["eop_series"]["first_day"], "1973-01-02");
+    let last_measured = health["eop_series"]["last_measured_day"].as_str().unwrap().to_owned();
+    let last = health["eop_series"]["last_predicted_day"].as_str().unwrap().to_owned();
     assert!(last_measured < last, "{health}");
     let iss = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
     for (time, orientation, eop) in [
@@ -268,8 +269,8 @@ async fn an_eop_file_replaces_the_series() {
         let bytes = http_body_util::BodyExt::collect(response.unwrap().into_body()).await.unwrap().to_bytes();
         serde_json::from_slice::<Value>(&bytes).unwrap()
     };
-    assert_eq!(health["eop"]["source"], "file");
-    assert_eq!(health["eop"]["first_day"], "2023-07-05");
+    assert_eq!(health["eop_series"]["source"], "file");
+    assert_eq!(health["eop_series"]["first_day"], "2023-07-05");
     let broken = dir.join("broken.all");
     std::fs::write(&broken, "this is no finals file\n").unwrap();
     let config = satrack::config::Config { eop_file: Some(broken), ..satrack::config::Config::default() };

@@ -141,8 +141,8 @@ async fn health() {
     assert_eq!(health["earth_orientation"], "iers");
     let series = satrack::eop::built_in();
     let day = |t: satrack::time::Instant| t.to_string()[..10].to_owned();
-    assert_eq!(health["eop"]["last_measured_day"], day(series.last_measured_day()));
-    assert_eq!(health["eop"]["last_predicted_day"], day(series.last_day()));
+    assert_eq!(health["eop_series"]["last_measured_day"], day(series.last_measured_day()));
+    assert_eq!(health["eop_series"]["last_predicted_day"], day(series.last_day()));
 }
 
 #[test]

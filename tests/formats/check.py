@@ -379,10 +379,12 @@ CONJUNCTIONS = {
 }
 
 
-@check("conjunctions CDM: ccsds-ndm, every message the JSON's conjunction")
-def conjunctions_cdm():
-    answer, text = answers("/v1/conjunctions", CONJUNCTIONS, "cdm", "text/plain; charset=us-ascii", "cdm")
+def cdm_messages(orientation):
+    body = {**CONJUNCTIONS, "earth_orientation": orientation}
+    answer, text = answers("/v1/conjunctions", body, "cdm", "text/plain; charset=us-ascii", "cdm")
     text = text.decode("ascii")
+    said = "(EOP measured)" if orientation == "iers" else "UT1 = UTC, polar motion neglected"
+    assert text.count(said) == 2 * text.count("CCSDS_CDM_VERS"), f"{orientation}: every object says {said}"
     messages = ["CCSDS_CDM_VERS" + m for m in text.split("CCSDS_CDM_VERS")[1:]]
     same(len(messages), len(answer["conjunctions"]), "one CDM per conjunction")
     assert len(messages) == 3, len(messages)
@@ -407,13 +409,24 @@ def conjunctions_cdm():
             same(segment.metadata.object_name, party["name"], "name")
             state = segment.data.state_vector
             itrf = [state.x.value, state.y.value, state.z.value]
-            # Earth-fixed: the TEME position turned about z, so its z and norm are the JSON's.
-            close(itrf[2], party["position_teme_km"][2], "z, km")
+            # Earth-fixed: the TEME position turned, so its norm is the JSON's;
+            # without EOP turned about z alone, so its z is too, and with them
+            # tilted by the polar motion (under 1", 35 m at 7,000 km).
             close(math.hypot(*itrf), math.hypot(*party["position_teme_km"]), "|r|, km")
+            if orientation == "none":
+                close(itrf[2], party["position_teme_km"][2], "z, km")
+            else:
+                assert abs(itrf[2] - party["position_teme_km"][2]) < 0.035, ("z, km", itrf[2], party)
             sigma = CONJUNCTIONS.get("sigma_ric_km", [0.1, 0.3, 0.1])
             covariance = segment.data.covariance_matrix
             for term, s in zip([covariance.cr_r, covariance.ct_t, covariance.cn_n], sigma):
                 close(term.value, (s * 1e3) ** 2, "assumed covariance, m**2")
+
+
+@check("conjunctions CDM: ccsds-ndm, every message the JSON's conjunction, in ITRF and without EOP")
+def conjunctions_cdm():
+    for orientation in ["iers", "none"]:
+        cdm_messages(orientation)
 
 
 print(f"formats: {results['passed']} passed, {results['failed']} failed")

@@ -78,7 +78,9 @@ pub struct OrbitResponse {
     /// Velocity at `time`, km/s.
     pub velocity_km_s: [f64; 3],
     /// Greenwich mean sidereal time at `time` (IAU-82, UT1 = UTC), degrees: the
-    /// angle from TEME X to the Greenwich meridian, for drawing the Earth.
+    /// angle from TEME X to the Greenwich meridian, for drawing the Earth. It
+    /// is not the ITRF's (the other routes' default `earth_orientation`),
+    /// which turns by up to 0.9 s more or less and tilts by the polar motion.
     pub gmst_deg: f64,
 }
 

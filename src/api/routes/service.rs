@@ -20,7 +20,7 @@ pub struct Health {
     /// The Earth orientation of requests without `earth_orientation`.
     pub earth_orientation: EarthOrientationName,
     /// The IERS series of UT1 − UTC and polar motion.
-    pub eop: EopSeriesDto,
+    pub eop_series: EopSeriesDto,
 }
 
 /// The days an Earth orientation series covers.
@@ -44,13 +44,18 @@ pub struct EopSeriesDto {
 impl Health {
     /// The health of a server with this configuration.
     pub fn of(config: &Config) -> Self {
-        let series = config.eop_series().unwrap_or_else(|_| crate::eop::built_in());
+        // `Config::validate` has read the file at start; a library user who
+        // skipped it gets the series compiled in, as AppState does, and is told so.
+        let (source, series) = match config.eop_series() {
+            Ok(series) if config.eop_file.is_some() => ("file", series),
+            _ => ("built-in", crate::eop::built_in()),
+        };
         let day = |t: crate::time::Instant| t.to_string()[..10].to_owned();
         Self {
             status: "ok",
             earth_orientation: config.earth_orientation,
-            eop: EopSeriesDto {
-                source: if config.eop_file.is_some() { "file" } else { "built-in" },
+            eop_series: EopSeriesDto {
+                source,
                 first_day: day(series.first_day()),
                 last_measured_day: day(series.last_measured_day()),
                 last_predicted_day: day(series.last_day()),

@@ -77,8 +77,9 @@ macro_rules! request {
             /// latitudes and longitudes, look angles, passes, the Sun's place
             /// in the sky): `iers`, ITRF with UT1 − UTC and the polar motion of
             /// the server's IERS series (Vallado et al. 2006), or `none`, UT1 =
-            /// UTC and no polar motion (the pseudo-Earth-fixed frame, up to
-            /// some 20 m and 0.9 s of rotation from ITRF). The server's
+            /// UTC and no polar motion (the pseudo-Earth-fixed frame: up to
+            /// 0.9 s of rotation and the pole's tenths of an arcsecond off
+            /// ITRF). The server's
             /// --earth-orientation (`iers` unless set) when absent; the answer's
             /// `eop` says how the series' values were found.
             #[serde(default)]
