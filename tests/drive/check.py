@@ -13,6 +13,18 @@ import time
 
 
 def ask(port, command):
+    # The dummy daemons now and then reset a connection opened just after
+    # the last one closed: ask again, three times at most.
+    for attempt in range(3):
+        try:
+            return ask_once(port, command)
+        except ConnectionError:
+            if attempt == 2:
+                raise
+            time.sleep(0.5)
+
+
+def ask_once(port, command):
     with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
         s.sendall(command.encode() + b"\n")
         data = b""
