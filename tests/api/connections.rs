@@ -331,11 +331,22 @@ fn junk_methods_do_not_grow_metrics_and_disconnects_leave_the_gauge_and_are_coun
     assert!(text.len() < 32_000, "/metrics is {} bytes", text.len());
     assert!(!text.contains("JUNK"));
     assert!(text.contains(r#"method="other""#), "{text}");
-    // Clients that leave while their request is computed.
+    // Clients that leave while their request is computed: each leaves once
+    // the server counts its request in flight (besides /metrics itself), so
+    // a loaded machine cannot have it leave before the request was read.
     for _ in 0..3 {
         let mut leaving = server.connect();
         leaving.write_all(&post("/v1/ephemeris", &big_ephemeris())).unwrap();
-        std::thread::sleep(Duration::from_millis(20));
+        let deadline = Instant::now() + Duration::from_secs(20);
+        let in_flight = |text: &str| {
+            text.lines()
+                .find_map(|l| l.strip_prefix("satrack_http_requests_in_flight ")?.parse::<f64>().ok())
+                .unwrap_or(0.0)
+        };
+        while in_flight(&server.metrics()) < 2.0 {
+            assert!(Instant::now() < deadline, "the ephemeris request never came in flight");
+            std::thread::sleep(Duration::from_millis(5));
+        }
         drop(leaving);
     }
     let deadline = Instant::now() + Duration::from_secs(20);
