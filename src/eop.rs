@@ -164,14 +164,6 @@ impl EarthOrientation {
             Self::Iers(series) => series.at(time),
         }
     }
-
-    /// The name requests give it: `none` or `iers`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::Iers(_) => "iers",
-        }
-    }
 }
 
 /// The series compiled into the library, read on first use.
@@ -318,13 +310,27 @@ impl EopSeries {
             x_pole_rad: cubic(&segment.x_arcsec, fraction) * RAD_PER_ARCSEC,
             y_pole_rad: cubic(&segment.y_arcsec, fraction) * RAD_PER_ARCSEC,
             lod_s: cubic(&segment.lod_s, fraction),
-            status: self.status(mjd, fraction),
+            status: self.status_of(mjd, fraction),
+        }
+    }
+
+    /// How [`EopSeries::at`] finds the values at `time`, without finding them.
+    pub fn status(&self, time: Instant) -> EopStatus {
+        const NANOS_PER_DAY: i64 = 86_400_000_000_000;
+        let nanos = time.unix_nanos();
+        let mjd = nanos.div_euclid(NANOS_PER_DAY) + UNIX_EPOCH_MJD;
+        let fraction = nanos.rem_euclid(NANOS_PER_DAY) as f64 / NANOS_PER_DAY as f64;
+        let last_mjd = self.last_mjd();
+        if mjd < self.first_mjd || mjd > last_mjd || (mjd == last_mjd && fraction > 0.0) {
+            EopStatus::Extrapolated
+        } else {
+            self.status_of(mjd, fraction)
         }
     }
 
     /// Measured up to the last measured day's 0h, predicted after it.
     #[inline]
-    fn status(&self, mjd: i64, fraction: f64) -> EopStatus {
+    fn status_of(&self, mjd: i64, fraction: f64) -> EopStatus {
         if mjd > self.last_measured_mjd || (mjd == self.last_measured_mjd && fraction > 0.0) {
             EopStatus::Predicted
         } else {
@@ -640,6 +646,7 @@ mod segments {
             let fraction = (time.unix_nanos().rem_euclid(86_400_000_000_000)) as f64 / 86_400e9;
             let [u, x, y, l] = series.interpolated(mjd, fraction);
             let got = series.at(time);
+            assert_eq!(series.status(time), got.status, "{time}");
             ut1 = ut1.max((got.ut1_minus_utc_s - (u + series.days[day as usize].tai_minus_utc_s)).abs());
             pole =
                 pole.max((got.x_pole_rad / RAD_PER_ARCSEC - x).abs()).max((got.y_pole_rad / RAD_PER_ARCSEC - y).abs());

@@ -31,7 +31,7 @@ impl EopName {
     pub fn over(orientation: EarthOrientation, first: Instant, last: Instant) -> Self {
         match orientation {
             EarthOrientation::None => Self::None,
-            EarthOrientation::Iers(series) => match series.at(first).status.max(series.at(last).status) {
+            EarthOrientation::Iers(series) => match series.status(first).max(series.status(last)) {
                 EopStatus::Measured => Self::Measured,
                 EopStatus::Predicted => Self::Predicted,
                 EopStatus::Extrapolated => Self::Extrapolated,
