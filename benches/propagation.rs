@@ -429,16 +429,17 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
     group.bench_function("json", |b| {
         b.iter(|| {
             out.clear();
-            let dtos = points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None, None));
+            let dtos =
+                points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None, None, Default::default()));
             serde_json::to_writer(&mut out, &satrack::formats::geojson::LazySeq::new(dtos)).unwrap();
             black_box(out.len())
         })
     });
-    let columns = EphemerisColumns { observer: true, magnitude: false, frequency_hz: None };
+    let columns = EphemerisColumns { observer: true, magnitude: false, frequency_hz: None, frames: Default::default() };
     group.bench_function("csv", |b| {
         b.iter(|| {
             out.clear();
-            satrack::formats::csv::ephemeris(&mut out, columns, points.iter().copied()).unwrap();
+            satrack::formats::csv::ephemeris(&mut out, columns, points.iter().map(|&(p, lit)| (p, lit, None))).unwrap();
             black_box(out.len())
         })
     });
@@ -474,15 +475,34 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
     group.bench_function("oem", |b| {
         b.iter(|| {
             out.clear();
-            satrack::formats::oem::ephemeris(&mut out, &object, set.epoch, &times, &states).unwrap();
+            satrack::formats::oem::ephemeris(&mut out, &object, set.epoch, "TEME", &times, &states).unwrap();
             black_box(out.len())
         })
     });
     group.finish();
 }
 
+/// TEME → GCRF at one instant ([`satrack::frames::GcrfRotation::at`]: the
+/// IAU 2006/2000A X, Y, s series and the ERA), against one raw SGP4
+/// propagation of the ISS: the ratio is what a GCRF state costs in
+/// propagations (`work::GCRF_ROTATION`).
+fn gcrf_rotation(c: &mut Criterion) {
+    let set = parse_tle(CASES[0].1, true).unwrap();
+    let constants = sgp4::Constants::from_elements_afspc_compatibility_mode(&set.elements).unwrap();
+    let iers = iers();
+    let mut group = c.benchmark_group("gcrf_rotation");
+    group.bench_function("raw_sgp4", |b| {
+        b.iter(|| black_box(constants.propagate_afspc_compatibility_mode(sgp4::MinutesSinceEpoch(black_box(90.0)))))
+    });
+    group.bench_function("teme_to_gcrf", |b| {
+        b.iter(|| black_box(satrack::frames::GcrfRotation::at(black_box(set.epoch), iers)))
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    gcrf_rotation,
     bench,
     ground_track_24h,
     catalog_passes_24h,

@@ -377,8 +377,11 @@ impl Config {
             return Ok(series);
         }
         let text = std::fs::read_to_string(path).map_err(|e| format!("--eop-file {}: {e}", path.display()))?;
-        let series =
-            crate::eop::EopSeries::parse_finals(&text).map_err(|e| format!("--eop-file {}: {e}", path.display()))?;
+        // A finals2000A file's nutation columns are dX, dY (IAU 2000); a
+        // finals file's are dψ, dε (IAU 1980), which GCRF does not use.
+        let nutation_offsets = path.file_name().is_some_and(|name| name.to_string_lossy().contains("2000A"));
+        let series = crate::eop::EopSeries::parse_finals(&text, nutation_offsets)
+            .map_err(|e| format!("--eop-file {}: {e}", path.display()))?;
         let series: &'static crate::eop::EopSeries = Box::leak(Box::new(series));
         read.push((path.clone(), series));
         Ok(series)

@@ -40,16 +40,23 @@ struct Day {
     /// Length of day minus 86 400 s, seconds; where the file leaves it empty
     /// (the predictions), −dUT1/dt from the neighbouring days.
     lod_s: f64,
+    /// The celestial pole offsets dX, dY from the IAU 2006/2000A model,
+    /// milliarcseconds; 0 where the file leaves them empty.
+    dx_mas: f64,
+    dy_mas: f64,
 }
 
 /// One day's interpolants, each a cubic c₀ + c₁t + c₂t² + c₃t³ in the
-/// day's fraction t ∈ [0, 1): UT1 − TAI (s), x_p and y_p (arcsec), LOD (s).
+/// day's fraction t ∈ [0, 1): UT1 − TAI (s), x_p and y_p (arcsec), LOD (s),
+/// dX and dY (mas).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Segment {
     ut1_minus_tai_s: [f64; 4],
     x_arcsec: [f64; 4],
     y_arcsec: [f64; 4],
     lod_s: [f64; 4],
+    dx_mas: [f64; 4],
+    dy_mas: [f64; 4],
     /// TAI − UTC of the day (a leap second ends a day, so the whole of it).
     tai_minus_utc_s: f64,
 }
@@ -134,14 +141,26 @@ pub struct Orientation {
     pub y_pole_rad: f64,
     /// Length of day minus 86 400 s, seconds.
     pub lod_s: f64,
+    /// The celestial pole offset dX from the IAU 2006/2000A
+    /// precession-nutation, radians.
+    pub dx_rad: f64,
+    /// The celestial pole offset dY, radians.
+    pub dy_rad: f64,
     /// How the values were found.
     pub status: EopStatus,
 }
 
 impl Orientation {
     /// UT1 = UTC, no polar motion: the orientation of [`EarthOrientation::None`].
-    pub const NONE: Self =
-        Self { ut1_minus_utc_s: 0.0, x_pole_rad: 0.0, y_pole_rad: 0.0, lod_s: 0.0, status: EopStatus::Measured };
+    pub const NONE: Self = Self {
+        ut1_minus_utc_s: 0.0,
+        x_pole_rad: 0.0,
+        y_pole_rad: 0.0,
+        lod_s: 0.0,
+        dx_rad: 0.0,
+        dy_rad: 0.0,
+        status: EopStatus::Measured,
+    };
 }
 
 /// Which Earth orientation Earth-fixed answers follow.
@@ -188,13 +207,16 @@ impl EopSeries {
     /// where the line has them, as Orekit reads the file, else Bulletin A's
     /// (19–27 x_p, 38–46 y_p, 59–68 UT1 − UTC; the day predicted when the
     /// flag of 17 or 58 is P); and Bulletin A's LOD (80–86). Columns 8–15 are
-    /// the MJD.
+    /// the MJD. The celestial pole offsets are read from a `finals2000A` file
+    /// (`nutation_offsets`: B's 166–175 dX and 176–185 dY, else A's 98–106 and
+    /// 117–125, mas); a `finals` file (IAU 1980) has dψ, dε there instead,
+    /// which are not read (dX = dY = 0).
     ///
     /// # Errors
     /// [`EopError::Line`] for a line too short or with a value that is no
     /// number, or days out of order; [`EopError::Empty`] for a file without
     /// any UT1 − UTC value.
-    pub fn parse_finals(text: &str) -> Result<Self, EopError> {
+    pub fn parse_finals(text: &str, nutation_offsets: bool) -> Result<Self, EopError> {
         let mut builder = Builder::default();
         for (index, line) in text.lines().enumerate() {
             let number_of_line = index + 1;
@@ -225,6 +247,18 @@ impl EopSeries {
                     value(59, 68, "UT1-UTC (columns 59-68)")?,
                 )
             };
+            let offset = |first: usize, last: usize, what| {
+                let text = columns(first, last);
+                if !nutation_offsets || text.trim().is_empty() { Ok(0.0) } else { value(first, last, what) }
+            };
+            let (dx_mas, dy_mas) = if final_values {
+                (
+                    offset(166, 175, "Bulletin B dX (columns 166-175)")?,
+                    offset(176, 185, "Bulletin B dY (columns 176-185)")?,
+                )
+            } else {
+                (offset(98, 106, "dX (columns 98-106)")?, offset(117, 125, "dY (columns 117-125)")?)
+            };
             builder.push(
                 number_of_line,
                 mjd,
@@ -238,6 +272,8 @@ impl EopSeries {
                     ut1_minus_tai_s: 0.0,
                     tai_minus_utc_s: 0.0,
                     lod_s: if lod.trim().is_empty() { f64::NAN } else { value(80, 86, "LOD (columns 80-86)")? / 1e3 },
+                    dx_mas,
+                    dy_mas,
                 },
             )?;
         }
@@ -251,9 +287,10 @@ impl EopSeries {
         for (index, line) in text.lines().enumerate().filter(|(_, line)| !line.starts_with('#')).skip(1) {
             let line_number = index + 1;
             let fields: Vec<&str> = line.split(',').collect();
-            let [mjd, flag, x, y, ut1, lod, ..] = fields[..] else {
-                return Err(EopError::Line { line: line_number, message: "fewer than 6 fields".into() });
+            let [mjd, flag, x, y, ut1, lod, dx, dy] = fields[..] else {
+                return Err(EopError::Line { line: line_number, message: "expected 8 fields".into() });
             };
+            let offset = |text: &str, what| if text.is_empty() { Ok(0.0) } else { number(text, line_number, what) };
             builder.push(
                 line_number,
                 number(mjd, line_number, "mjd")?,
@@ -265,6 +302,8 @@ impl EopSeries {
                     ut1_minus_tai_s: 0.0,
                     tai_minus_utc_s: 0.0,
                     lod_s: if lod.is_empty() { f64::NAN } else { number(lod, line_number, "lod_ms")? / 1e3 },
+                    dx_mas: offset(dx, "dx_mas")?,
+                    dy_mas: offset(dy, "dy_mas")?,
                 },
             )?;
         }
@@ -310,6 +349,8 @@ impl EopSeries {
             x_pole_rad: cubic(&segment.x_arcsec, fraction) * RAD_PER_ARCSEC,
             y_pole_rad: cubic(&segment.y_arcsec, fraction) * RAD_PER_ARCSEC,
             lod_s: cubic(&segment.lod_s, fraction),
+            dx_rad: cubic(&segment.dx_mas, fraction) * RAD_PER_ARCSEC / 1e3,
+            dy_rad: cubic(&segment.dy_mas, fraction) * RAD_PER_ARCSEC / 1e3,
             status: self.status_of(mjd, fraction),
         }
     }
@@ -355,6 +396,8 @@ impl EopSeries {
             x_pole_rad: day.x_arcsec * RAD_PER_ARCSEC,
             y_pole_rad: day.y_arcsec * RAD_PER_ARCSEC,
             lod_s: day.lod_s,
+            dx_rad: day.dx_mas * RAD_PER_ARCSEC / 1e3,
+            dy_rad: day.dy_mas * RAD_PER_ARCSEC / 1e3,
             status: EopStatus::Extrapolated,
         }
     }
@@ -362,8 +405,8 @@ impl EopSeries {
     /// The interpolants at `fraction` of day `mjd` (within the series), as
     /// [`EopSeries::at`] describes them, evaluated from the days: what the
     /// day's [`Segment`] is made of. Returns UT1 − TAI (s), x_p and y_p
-    /// (arcsec) and LOD (s).
-    fn interpolated(&self, mjd: i64, fraction: f64) -> [f64; 4] {
+    /// (arcsec), LOD (s), dX and dY (mas, by the same Lagrange polynomial as LOD).
+    fn interpolated(&self, mjd: i64, fraction: f64) -> [f64; 6] {
         let last_mjd = self.last_mjd();
         // Four days around the instant, the day before it to two after, or
         // the series' first or last four.
@@ -373,14 +416,16 @@ impl EopSeries {
         let from = (first - self.first_mjd) as usize;
         let days = &self.days[from..from + points];
         let weights = lagrange_weights(x, points);
-        let (mut ut1_minus_tai_s, mut lod_s) = (0.0, 0.0);
+        let (mut ut1_minus_tai_s, mut lod_s, mut dx_mas, mut dy_mas) = (0.0, 0.0, 0.0, 0.0);
         for (day, weight) in days.iter().zip(weights) {
             // UT1 − TAI is continuous across a leap second; UT1 − UTC is not.
             ut1_minus_tai_s += weight * day.ut1_minus_tai_s;
             lod_s += weight * day.lod_s;
+            dx_mas += weight * day.dx_mas;
+            dy_mas += weight * day.dy_mas;
         }
         let (x_arcsec, y_arcsec) = self.pole_arcsec(mjd, fraction);
-        [ut1_minus_tai_s, x_arcsec, y_arcsec, lod_s]
+        [ut1_minus_tai_s, x_arcsec, y_arcsec, lod_s, dx_mas, dy_mas]
     }
 }
 
@@ -520,6 +565,8 @@ impl Builder {
                     x_arcsec: of(1),
                     y_arcsec: of(2),
                     lod_s: of(3),
+                    dx_mas: of(4),
+                    dy_mas: of(5),
                     tai_minus_utc_s: series.days[i].tai_minus_utc_s,
                 }
             })
@@ -574,7 +621,7 @@ mod tests {
 73 1 4 41686.00 I  0.117227 0.011039  0.134348 0.013616  I 0.8027895 0.0002710  2.6599 0.1916  P    -0.738    0.199    -0.662    0.300   .139000   .131000   .8012000   -18.669    -3.621  \n\
 73 1 5 41687.00 P  0.115800 0.011039  0.133000 0.013616  P 0.8000000 0.0002710                                                                                                      \n\
 73 1 6 41688.00                                                                                                                                                                            \n";
-        let series = EopSeries::parse_finals(text).unwrap();
+        let series = EopSeries::parse_finals(text, true).unwrap();
         assert_eq!(series.days.len(), 4);
         // Bulletin B's values where the line has them, as the compiled-in series.
         assert_eq!(series.days[..2], built_in().days[..2]);
@@ -585,9 +632,12 @@ mod tests {
         let slope = [0.8075, 0.8044, 0.8012, 0.8].iter().zip([-1.0 / 3.0, 1.5, -3.0, 11.0 / 6.0]).map(|(u, w)| u * w);
         assert!((series.days[3].lod_s + slope.sum::<f64>()).abs() < 1e-12, "{}", series.days[3].lod_s);
         let broken = text.replace("41685.00", "41695.00");
-        assert!(matches!(EopSeries::parse_finals(&broken), Err(EopError::Line { line: 2, .. })));
-        assert_eq!(EopSeries::parse_finals("no data\n"), Err(EopError::Empty));
-        assert!(matches!(EopSeries::parse_finals(&text.replace(".8044000", ".80x4000")), Err(EopError::Line { .. })));
+        assert!(matches!(EopSeries::parse_finals(&broken, true), Err(EopError::Line { line: 2, .. })));
+        assert_eq!(EopSeries::parse_finals("no data\n", true), Err(EopError::Empty));
+        assert!(matches!(
+            EopSeries::parse_finals(&text.replace(".8044000", ".80x4000"), true),
+            Err(EopError::Line { .. })
+        ));
     }
 }
 
@@ -644,7 +694,7 @@ mod segments {
             let time =
                 Instant::from_unix_nanos((mjd - UNIX_EPOCH_MJD) * 86_400_000_000_000 + (fraction * 86_400e9) as i64);
             let fraction = (time.unix_nanos().rem_euclid(86_400_000_000_000)) as f64 / 86_400e9;
-            let [u, x, y, l] = series.interpolated(mjd, fraction);
+            let [u, x, y, l, ..] = series.interpolated(mjd, fraction);
             let got = series.at(time);
             assert_eq!(series.status(time), got.status, "{time}");
             ut1 = ut1.max((got.ut1_minus_utc_s - (u + series.days[day as usize].tai_minus_utc_s)).abs());

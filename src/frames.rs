@@ -167,6 +167,131 @@ impl EarthRotation {
     }
 }
 
+/// TEME → GCRF at one instant.
+///
+/// TEME's pole is the celestial intermediate pole and its x axis the mean
+/// equinox along TEME's equator, GMST's origin; the CIO, the origin of the
+/// Earth rotation angle θ_ERA, lies on the same equator. So
+/// r_CIRS = R3(a) r_TEME with a = θ_GMST − θ_ERA, both at UT1, and
+/// r_GCRS = C(X + dX, Y + dY, s)ᵀ r_CIRS with X, Y, s of the IAU 2006/2000A
+/// precession-nutation (SOFA's `xys06a` and `c2ixys`, from the `sofars`
+/// crate) and the series' celestial pole offsets. This is the ITRF chain of
+/// [`EarthRotation::at`] continued from the ITRF to the GCRS (IERS
+/// Conventions 2010, Eq. 5.1), the polar motion cancelling on the way; with
+/// [`EarthOrientation::None`], UT1 = UTC and dX = dY = 0.
+///
+/// TEME turns against the GCRF with the precession in right ascension,
+/// ȧ = 7.1e-12 rad/s, which the velocity carries (0.05 mm/s at LEO); the
+/// pole's own precession and nutation, a few 1e-12 rad/s, are left out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GcrfRotation {
+    /// r_GCRS = Q r_TEME.
+    q: Matrix3<f64>,
+    /// ȧ, rad/s.
+    spin_rad_s: f64,
+}
+
+impl GcrfRotation {
+    /// The rotation at `time` under `orientation` (36 µs, the cost of about
+    /// 180 propagations: [`GcrfTrack`] interpolates it for many samples).
+    pub fn at(time: Instant, orientation: EarthOrientation) -> Self {
+        Self::with_pole(time, orientation, celestial_pole(time))
+    }
+
+    /// The rotation with the pole's X, Y and the CIO locator s at `time` given.
+    fn with_pole(time: Instant, orientation: EarthOrientation, [x, y, s]: [f64; 3]) -> Self {
+        let eop = orientation.at(time);
+        let c = sofars::pnp::c2ixys(x + eop.dx_rad, y + eop.dy_rad, s);
+        let (whole, fraction) = time.julian_date();
+        let era = sofars::erst::era00(whole, fraction + eop.ut1_minus_utc_s / 86_400.0);
+        let (sin, cos) = libm::sincos(time.gmst_ut1_rad(eop.ut1_minus_utc_s) - era);
+        #[rustfmt::skip]
+        let spin = Matrix3::new(
+            cos, sin, 0.0,
+            -sin, cos, 0.0,
+            0.0, 0.0, 1.0,
+        );
+        // GMST's rate less the ERA's: 8640184.812866 s + 0.186208 s T per
+        // Julian century of 3 155 760 000 s, against 0.00273781191135448 turns a day.
+        let t = time.tt_julian_centuries();
+        let gmst_rate = 1.0 + (8_640_184.812_866 + 0.186_208 * t) / 3_155_760_000.0;
+        let spin_rad_s = (gmst_rate - 1.002_737_811_911_354_5) * std::f64::consts::TAU / 86_400.0;
+        Self { q: Matrix3::from_fn(|i, j| c[j][i]) * spin, spin_rad_s }
+    }
+
+    /// A TEME position in the GCRF.
+    #[inline]
+    pub fn position(&self, position_km: &Vector) -> Vector {
+        self.q * position_km
+    }
+
+    /// A TEME state in the GCRF: r = Q r_TEME, v = Q (v_TEME − ȧ ẑ × r_TEME).
+    #[inline]
+    pub fn state(&self, position_km: &Vector, velocity_km_s: &Vector) -> (Vector, Vector) {
+        let spun = Vector::new(-self.spin_rad_s * position_km.y, self.spin_rad_s * position_km.x, 0.0);
+        (self.q * position_km, self.q * (velocity_km_s - spun))
+    }
+}
+
+/// X, Y of the celestial intermediate pole in the GCRS and the CIO locator
+/// s at `time`, radians: IAU 2006/2000A, SOFA's `xys06a`.
+fn celestial_pole(time: Instant) -> [f64; 3] {
+    const J2000_JD: f64 = 2_451_545.0;
+    let (x, y, s) = sofars::pnp::xys06a(J2000_JD, time.tt_seconds_since_j2000() / 86_400.0);
+    [x, y, s]
+}
+
+/// [`GcrfRotation`]s over a span: the celestial pole's X, Y, s computed
+/// every three hours and interpolated between by Lagrange's cubic through the
+/// four nodes around each time (within 2 µas of the series: the shortest of
+/// its terms above 0.1 mas have periods of 5 days and more), the rest exact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GcrfTrack {
+    start: Instant,
+    nodes: Vec<[f64; 3]>,
+}
+
+impl GcrfTrack {
+    /// Seconds between nodes.
+    pub const STEP_S: f64 = 10_800.0;
+
+    /// A track covering `start` to `stop`.
+    pub fn new(start: Instant, stop: Instant) -> Self {
+        let first = start.checked_add_seconds(-Self::STEP_S).unwrap_or(start);
+        let nodes = (0..Self::node_count(start, stop))
+            .map_while(|k| first.checked_add_seconds(k as f64 * Self::STEP_S))
+            .map(celestial_pole)
+            .collect();
+        Self { start: first, nodes }
+    }
+
+    /// How many nodes [`GcrfTrack::new`] computes for the span, each the cost
+    /// of one [`GcrfRotation::at`]: one before `start`, two after `stop`.
+    pub fn node_count(start: Instant, stop: Instant) -> u64 {
+        (stop.seconds_since(start).max(0.0) / Self::STEP_S).ceil() as u64 + 4
+    }
+
+    /// The rotation at `time` under `orientation`: exact outside the track.
+    pub fn at(&self, time: Instant, orientation: EarthOrientation) -> GcrfRotation {
+        let offset = time.seconds_since(self.start) / Self::STEP_S;
+        let i = offset.floor() - 1.0;
+        if !(i >= 0.0 && i + 3.0 < self.nodes.len() as f64) {
+            return GcrfRotation::at(time, orientation);
+        }
+        let (i, f) = (i as usize, offset - i);
+        let nodes = &self.nodes[i..i + 4];
+        // Lagrange's weights through the nodes 0, 1, 2, 3 at f ∈ [1, 2).
+        let weights = [
+            -(f - 1.0) * (f - 2.0) * (f - 3.0) / 6.0,
+            f * (f - 2.0) * (f - 3.0) / 2.0,
+            -f * (f - 1.0) * (f - 3.0) / 2.0,
+            f * (f - 1.0) * (f - 2.0) / 6.0,
+        ];
+        let pole = std::array::from_fn(|q| nodes.iter().zip(weights).map(|(node, w)| w * node[q]).sum());
+        GcrfRotation::with_pole(time, orientation, pole)
+    }
+}
+
 /// The sine and cosine of an angle of some arcseconds, by their series to
 /// x⁵ and x⁴ (exact in f64 below 1e-3 rad; the pole stays within 1e-5).
 #[inline]
@@ -485,5 +610,73 @@ mod tests {
         let v = Vector::new(0.0, EARTH_ROTATION_RAD_S * 42_164.0, 0.0);
         let (_, v_ecef) = teme_to_ecef(&r, &v, 0.3);
         assert!(v_ecef.norm() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod gcrf {
+    use super::*;
+
+    /// TEME → GCRF against the chain of two independent tools
+    /// (`tests/fixtures/eop/generate.py`): Skyfield's TEME → ITRF with
+    /// Orekit's EOP, then Orekit's ITRF → GCRF (IERS 2010 conventions), for a
+    /// LEO, a GEO and a Molniya set over a day: positions within 5 mm, and
+    /// velocities within the rates left out, the pole's precession and
+    /// nutation (under 1e-11 rad/s, times |r|). Under [`EarthOrientation::None`]
+    /// only dX, dY are lost (UT1 − UTC turns GMST and the ERA alike): some cm.
+    #[test]
+    fn teme_to_gcrf_follows_skyfield_and_orekit() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/eop/gcrf.json");
+        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let vector =
+            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let iers = EarthOrientation::Iers(crate::eop::built_in());
+        let mut compared = 0;
+        for track in fixture["tracks"].as_array().unwrap() {
+            let (mut dr, mut dv, mut spin, mut dr_none) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for sample in track["samples"].as_array().unwrap() {
+                let time = Instant::parse_rfc3339(sample["time"].as_str().unwrap()).unwrap();
+                let (r, v) = (vector(&sample["teme"]["position_km"]), vector(&sample["teme"]["velocity_km_s"]));
+                let (rg, vg) = GcrfRotation::at(time, iers).state(&r, &v);
+                dr = dr.max((rg - vector(&sample["gcrf"]["position_km"])).norm() * 1e3);
+                let off = (vg - vector(&sample["gcrf"]["velocity_km_s"])).norm();
+                (dv, spin) = (dv.max(off * 1e6), spin.max(off / r.norm()));
+                dr_none = dr_none.max((GcrfRotation::at(time, EarthOrientation::None).position(&r) - rg).norm() * 1e3);
+                compared += 1;
+            }
+            eprintln!(
+                "{}: GCRF within {dr:.4} m, {dv:.4} mm/s ({spin:.1e} rad/s); none moves it {dr_none:.3} m",
+                track["id"]
+            );
+            assert!(dr < 5e-3, "{}: GCRF position off by {dr} m", track["id"]);
+            assert!(spin < 1e-11, "{}: GCRF velocity off by {dv} mm/s, {spin:e} rad/s", track["id"]);
+            // dX, dY are below 1 mas: 0.25 m at 50,000 km.
+            assert!(dr_none > 0.0 && dr_none < 0.25, "{}: {dr_none} m", track["id"]);
+        }
+        assert_eq!(compared, 3 * 145);
+    }
+
+    /// The track's interpolated rotations against the exact ones over 40
+    /// days at 7 min 13 s: within 2 µas (0.4 mm at GEO).
+    #[test]
+    fn the_track_interpolates_the_celestial_pole() {
+        let start = Instant::parse_rfc3339("2023-07-05T02:38:00Z").unwrap();
+        let stop = start.checked_add_seconds(40.0 * 86_400.0).unwrap();
+        let iers = EarthOrientation::Iers(crate::eop::built_in());
+        let track = GcrfTrack::new(start, stop);
+        assert_eq!(track.nodes.len() as u64, GcrfTrack::node_count(start, stop));
+        let mut worst = 0.0f64;
+        for k in 0..=8_000 {
+            let time = start.checked_add_seconds(f64::from(k) * 433.0).unwrap().min(stop);
+            let (a, b) = (track.at(time, iers), GcrfRotation::at(time, iers));
+            let d = a.q * b.q.transpose();
+            worst = worst.max((d - d.transpose()).norm() / 2.0_f64.sqrt() / 2.0);
+        }
+        let micro_arcsec = worst.to_degrees() * 3.6e9;
+        eprintln!("track within {micro_arcsec:.3} µas");
+        assert!(micro_arcsec < 2.0, "{micro_arcsec} µas");
+        // Outside the track, the exact rotation.
+        let outside = stop.checked_add_seconds(86_400.0).unwrap();
+        assert_eq!(track.at(outside, iers), GcrfRotation::at(outside, iers));
     }
 }

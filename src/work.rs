@@ -23,6 +23,11 @@
 /// `per_sample` (benches/README.md), rounded up.
 pub const RESONANCE_STEP: f64 = 0.5;
 
+/// The cost of one TEME → GCRF rotation ([`crate::frames::GcrfRotation`]: the
+/// IAU 2006/2000A series), in propagations: the ratio of the criterion bench
+/// `gcrf_rotation`'s two figures (benches/README.md), rounded up.
+pub const GCRF_ROTATION: f64 = 180.0;
+
 /// Minutes per step of SDP4's resonance integrator.
 pub const RESONANCE_STEP_MIN: f64 = 720.0;
 
@@ -39,6 +44,11 @@ impl Work {
     /// `steps` steps of the resonance integrator.
     pub fn resonance_steps(steps: u64) -> Self {
         Self((steps as f64 * RESONANCE_STEP).ceil() as u64)
+    }
+
+    /// `count` TEME → GCRF rotations ([`GCRF_ROTATION`] propagations each).
+    pub fn gcrf_rotations(count: u64) -> Self {
+        Self((count as f64 * GCRF_ROTATION).ceil() as u64)
     }
 
     /// The propagations, as a number.

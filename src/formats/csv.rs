@@ -36,6 +36,7 @@ use crate::doppler::Doppler;
 use crate::ephemeris::{EphemerisPoint, Lighting};
 use crate::light::shadow::Illumination;
 use crate::passes::Pass;
+use crate::propagate::StateVector;
 use crate::time::Instant;
 
 /// A CSV document being written, one record at a time.
@@ -146,34 +147,40 @@ pub struct EphemerisColumns {
     pub magnitude: bool,
     /// The Doppler of a link at this frequency, Hz (with an observer).
     pub frequency_hz: Option<f64>,
+    /// Which states: TEME, ECEF, GCRF.
+    pub frames: StateFrames,
 }
 
-/// The columns of every ephemeris: time, TEME and ECEF states, sub-satellite point.
-const EPHEMERIS: [&str; 16] = [
-    "time_utc",
-    "x_teme_km",
-    "y_teme_km",
-    "z_teme_km",
-    "vx_teme_km_s",
-    "vy_teme_km_s",
-    "vz_teme_km_s",
-    "x_ecef_km",
-    "y_ecef_km",
-    "z_ecef_km",
-    "vx_ecef_km_s",
-    "vy_ecef_km_s",
-    "vz_ecef_km_s",
-    "lat_deg",
-    "lon_deg",
-    "alt_km",
-];
+/// Which frames an ephemeris gives the states in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateFrames {
+    /// TEME, the propagator's.
+    pub teme: bool,
+    /// ECEF: the ITRF, or the pseudo-Earth-fixed frame.
+    pub ecef: bool,
+    /// GCRF ([`crate::frames::GcrfRotation`]).
+    pub gcrf: bool,
+}
+
+impl Default for StateFrames {
+    /// TEME and ECEF.
+    fn default() -> Self {
+        Self { teme: true, ecef: true, gcrf: false }
+    }
+}
+
+/// The columns of a state in TEME, ECEF and GCRF.
+const TEME: [&str; 6] = ["x_teme_km", "y_teme_km", "z_teme_km", "vx_teme_km_s", "vy_teme_km_s", "vz_teme_km_s"];
+const ECEF: [&str; 6] = ["x_ecef_km", "y_ecef_km", "z_ecef_km", "vx_ecef_km_s", "vy_ecef_km_s", "vz_ecef_km_s"];
+const GCRF: [&str; 6] = ["x_gcrf_km", "y_gcrf_km", "z_gcrf_km", "vx_gcrf_km_s", "vy_gcrf_km_s", "vz_gcrf_km_s"];
 const LOOK: [&str; 4] = ["azimuth_deg", "elevation_deg", "range_km", "range_rate_km_s"];
 const DOPPLER: [&str; 4] = ["doppler_factor", "doppler_shift_hz", "received_frequency_hz", "uplink_frequency_hz"];
 
 /// Writes an ephemeris, one record per point with its lighting, in the order given.
 ///
-/// The columns are those of the JSON points: `time_utc`, the TEME and ECEF
-/// states (`x_teme_km` … `vz_ecef_km_s`), `lat_deg`, `lon_deg`, `alt_km`; with
+/// The columns are those of the JSON points: `time_utc`, the states in the
+/// frames asked (`x_teme_km` … `vz_teme_km_s`, `x_ecef_km` …, `x_gcrf_km` …;
+/// a point's GCRF state is the third of its item), `lat_deg`, `lon_deg`, `alt_km`; with
 /// an observer `azimuth_deg`, `elevation_deg`, `range_km`, `range_rate_km_s`;
 /// `illumination`, `sunlit_fraction`; with an observer `sun_elevation_deg`,
 /// `phase_angle_deg`, then `magnitude` and the Doppler columns as `columns` asks.
@@ -183,9 +190,16 @@ const DOPPLER: [&str; 4] = ["doppler_factor", "doppler_shift_hz", "received_freq
 pub fn ephemeris(
     out: &mut dyn Write,
     columns: EphemerisColumns,
-    points: impl Iterator<Item = (EphemerisPoint, Lighting)>,
+    points: impl Iterator<Item = (EphemerisPoint, Lighting, Option<StateVector>)>,
 ) -> io::Result<()> {
-    let mut header: Vec<&str> = EPHEMERIS.to_vec();
+    let frames = columns.frames;
+    let mut header = vec!["time_utc"];
+    for (asked, names) in [(frames.teme, TEME), (frames.ecef, ECEF), (frames.gcrf, GCRF)] {
+        if asked {
+            header.extend(names);
+        }
+    }
+    header.extend(["lat_deg", "lon_deg", "alt_km"]);
     if columns.observer {
         header.extend(LOOK);
     }
@@ -200,10 +214,11 @@ pub fn ephemeris(
         }
     }
     let mut csv = CsvWriter::new(out, &header)?;
-    for (point, lit) in points {
+    for (point, lit, gcrf) in points {
         csv.time(point.time);
-        for v in [point.teme.position_km, point.teme.velocity_km_s, point.ecef.position_km, point.ecef.velocity_km_s] {
-            for x in v.iter() {
+        let states = [(frames.teme, Some(point.teme)), (frames.ecef, Some(point.ecef)), (frames.gcrf, gcrf)];
+        for state in states.iter().filter_map(|&(asked, state)| state.filter(|_| asked)) {
+            for x in state.position_km.iter().chain(state.velocity_km_s.iter()) {
                 csv.number(*x);
             }
         }

@@ -21,7 +21,7 @@
 //! let state = StateVector { position_km: [6778.0, 0.0, 0.0].into(), velocity_km_s: [0.0, 7.67, 0.0].into() };
 //! let object = OemObject { name: "ISS (ZARYA)", id: "1998-067A", comment: "SGP4" };
 //! let mut out = Vec::new();
-//! ephemeris(&mut out, &object, t, &[t], &[state])?;
+//! ephemeris(&mut out, &object, t, "TEME", &[t], &[state])?;
 //! let text = String::from_utf8(out)?;
 //! assert!(text.starts_with("CCSDS_OEM_VERS = 2.0\n"));
 //! assert!(text.ends_with("\n2023-07-05T00:00:00.000 6778.0 0.0 0.0 0.0 7.67 0.0\n"));
@@ -47,7 +47,8 @@ pub struct OemObject<'a> {
 }
 
 /// Writes an OEM of the `states` at `times` (as many, in increasing time
-/// order as the standard has them), made at `created`.
+/// order as the standard has them) in `frame` (`TEME` or `GCRF`, the
+/// standard's names), made at `created`.
 ///
 /// `START_TIME` and `STOP_TIME` are the first and the last time; no times
 /// write the header and metadata of an empty span at `created`.
@@ -58,6 +59,7 @@ pub fn ephemeris(
     out: &mut dyn Write,
     object: &OemObject<'_>,
     created: Instant,
+    frame: &str,
     times: &[Instant],
     states: &[StateVector],
 ) -> io::Result<()> {
@@ -70,7 +72,9 @@ pub fn ephemeris(
     text.extend_from_slice(b"ORIGINATOR = SATRACK\n\nMETA_START\n");
     keyword(&mut text, "OBJECT_NAME", |t| ascii(t, object.name));
     keyword(&mut text, "OBJECT_ID", |t| ascii(t, object.id));
-    text.extend_from_slice(b"CENTER_NAME = EARTH\nREF_FRAME = TEME\nTIME_SYSTEM = UTC\n");
+    text.extend_from_slice(b"CENTER_NAME = EARTH\n");
+    keyword(&mut text, "REF_FRAME", |t| ascii(t, frame));
+    text.extend_from_slice(b"TIME_SYSTEM = UTC\n");
     keyword(&mut text, "START_TIME", |t| epoch(t, start));
     keyword(&mut text, "STOP_TIME", |t| epoch(t, stop));
     text.extend_from_slice(b"META_STOP\n\n");
@@ -136,7 +140,7 @@ mod tests {
     fn an_empty_ephemeris_spans_its_creation() {
         let t = Instant::parse_rfc3339("2023-07-05T00:00:00Z").unwrap();
         let mut out = Vec::new();
-        ephemeris(&mut out, &OemObject { name: "", id: "25544", comment: "" }, t, &[], &[]).unwrap();
+        ephemeris(&mut out, &OemObject { name: "", id: "25544", comment: "" }, t, "TEME", &[], &[]).unwrap();
         let text = String::from_utf8(out).unwrap();
         assert!(text.contains("\nOBJECT_NAME = UNKNOWN\n"), "{text}");
         assert!(

@@ -278,3 +278,65 @@ async fn an_eop_file_replaces_the_series() {
     assert!(error.contains("--eop-file") && error.contains("no day with a UT1-UTC value"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `frames: ["GCRF"]` over a day of a LEO, a GEO and a Molniya orbit at
+/// 600 s: the GCRF states are those of Skyfield's TEME → ITRF continued by
+/// Orekit's ITRF → GCRF (IERS 2010 conventions, the same IERS file) to 5 mm,
+/// and the velocities within 1e-11 rad/s × |r| (the pole's precession and
+/// nutation rates, which the rotation leaves out); the answer has no TEME or
+/// ECEF state. Orekit's own TEME → GCRF, on its uncorrected IAU 1980 pole,
+/// is printed, not asserted (docs/conventions.md, "Frames"). An OEM asked in
+/// GCRF says so and carries the same states; a frame asked twice is a 422.
+#[tokio::test]
+async fn gcrf_states_follow_skyfield_and_orekit() {
+    let fixture = fixture_json("eop/gcrf.json");
+    for track in fixture["tracks"].as_array().unwrap() {
+        let id = track["id"].as_str().unwrap();
+        let samples = track["samples"].as_array().unwrap();
+        let times: Vec<&str> = samples.iter().map(|s| s["time"].as_str().unwrap()).collect();
+        let body = json!({"tle": tle(track), "times": times, "frames": ["GCRF"]});
+        let reply = post("/v1/ephemeris", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let answer = reply.json();
+        assert_eq!(answer["frames"], json!(["GCRF"]));
+        let (mut position, mut spin, mut orekit) = (0.0f64, 0.0f64, 0.0f64);
+        let points = answer["points"].as_array().unwrap();
+        for (point, sample) in points.iter().zip(samples) {
+            assert!(point.get("position_teme_km").is_none() && point.get("velocity_ecef_km_s").is_none());
+            let r = vec3(&point["position_gcrf_km"]);
+            position = position.max(distance(r, vec3(&sample["gcrf"]["position_km"])));
+            let dv = distance(vec3(&point["velocity_gcrf_km_s"]), vec3(&sample["gcrf"]["velocity_km_s"]));
+            spin = spin.max(dv / distance(r, [0.0; 3]));
+            orekit = orekit.max(distance(r, vec3(&sample["orekit_teme_to_gcrf"]["position_km"])));
+        }
+        assert_eq!(points.len(), samples.len());
+        eprintln!(
+            "{id}: GCRF within {:.2} mm ({spin:.1e} rad/s); Orekit's TEME -> GCRF {orekit:.3} km off",
+            position * 1e6
+        );
+        assert!(position < 5e-6, "{id}: GCRF off by {} m", position * 1e3);
+        assert!(spin < 1e-11, "{id}: GCRF velocity off by {spin:e} rad/s");
+
+        // The OEM in GCRF: its states are the JSON's (to the OEM's digits).
+        let oem =
+            post("/v1/ephemeris", &json!({"tle": tle(track), "times": times, "frames": ["GCRF"], "format": "oem"}))
+                .await;
+        assert_eq!(oem.status, StatusCode::OK);
+        let text = String::from_utf8(oem.body.clone()).unwrap();
+        assert!(text.contains("REF_FRAME = GCRF\n"), "{text}");
+        let first = text.lines().find(|line| line.starts_with(&times[0][..19])).unwrap();
+        let x: f64 = first.split_whitespace().nth(1).unwrap().parse().unwrap();
+        assert!((x - points[0]["position_gcrf_km"][0].as_f64().unwrap()).abs() < 1e-6, "{first}");
+    }
+    let track = &fixture["tracks"][0];
+    let twice = post(
+        "/v1/ephemeris",
+        &json!({"tle": tle(track), "times": [track["start"]], "frames": ["GCRF", "TEME", "GCRF"]}),
+    )
+    .await;
+    assert_eq!(twice.status, StatusCode::UNPROCESSABLE_ENTITY);
+    let problem = String::from_utf8_lossy(&twice.body);
+    assert!(problem.contains("/frames/2"), "{problem}");
+    let none = post("/v1/ephemeris", &json!({"tle": tle(track), "times": [track["start"]], "frames": []})).await;
+    assert_eq!(none.status, StatusCode::UNPROCESSABLE_ENTITY);
+}

@@ -24,11 +24,11 @@ use crate::api::shared::time::parse_time;
 use crate::config::Limits;
 use crate::eop::EarthOrientation;
 use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
-use crate::formats::csv::{self, EphemerisColumns};
+use crate::formats::csv::{self, EphemerisColumns, StateFrames};
 use crate::formats::geojson::LazySeq;
 use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};
-use crate::frames::Site;
+use crate::frames::{GcrfRotation, GcrfTrack, Site};
 use crate::light::sky::SunTrack;
 use crate::propagate::StateVector;
 use crate::time::{Instant, time_grid};
@@ -64,7 +64,53 @@ request! {
         /// Earth model for latitude, longitude and height (and the observer's vertical).
         #[serde(default)]
         pub earth: EarthName,
+        /// The frames of the states, each once: `TEME` (the propagator's),
+        /// `ECEF` (the ITRF under `earth_orientation: iers`) and `GCRF`. An OEM
+        /// is written in GCRF when `frames` has GCRF and not TEME, else in TEME.
+        #[serde(default = "default_frames")]
+        #[schema(min_items = 1, max_items = 3, default = json!(["TEME", "ECEF"]))]
+        pub frames: Vec<StateFrameName>,
     }
+}
+
+/// A frame an ephemeris gives its states in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+pub enum StateFrameName {
+    /// True equator, mean equinox: SGP4's frame.
+    #[serde(rename = "TEME")]
+    Teme,
+    /// Earth-fixed: the ITRF under `earth_orientation: iers`, the
+    /// pseudo-Earth-fixed frame under `none`.
+    #[serde(rename = "ECEF")]
+    Ecef,
+    /// The Geocentric Celestial Reference Frame: TEME turned to the CIO
+    /// (GMST − ERA at UT1), then by the IAU 2006/2000A precession-nutation with
+    /// the series' dX, dY (docs/conventions.md, "Frames").
+    #[serde(rename = "GCRF")]
+    Gcrf,
+}
+
+fn default_frames() -> Vec<StateFrameName> {
+    vec![StateFrameName::Teme, StateFrameName::Ecef]
+}
+
+/// The frames of a request, each once.
+fn state_frames(frames: &[StateFrameName]) -> Result<StateFrames, ApiError> {
+    let mut asked = StateFrames { teme: false, ecef: false, gcrf: false };
+    for (i, frame) in frames.iter().enumerate() {
+        let slot = match frame {
+            StateFrameName::Teme => &mut asked.teme,
+            StateFrameName::Ecef => &mut asked.ecef,
+            StateFrameName::Gcrf => &mut asked.gcrf,
+        };
+        if std::mem::replace(slot, true) {
+            return Err(ApiError::invalid(InputError::at(format!("/frames/{i}"), format!("{frame:?} is asked twice"))));
+        }
+    }
+    if frames.is_empty() {
+        return Err(ApiError::invalid(InputError::at("/frames", "ask for at least one frame: TEME, ECEF or GCRF")));
+    }
+    Ok(asked)
 }
 
 offered_formats! {
@@ -91,16 +137,26 @@ pub struct EphemerisPointDto {
     /// The time, RFC 3339 UTC.
     #[schema(format = DateTime)]
     pub time: String,
-    /// Position in TEME, km.
-    pub position_teme_km: [f64; 3],
-    /// Velocity in TEME, km/s.
-    pub velocity_teme_km_s: [f64; 3],
-    /// Position in ECEF, km: ITRF under `earth_orientation: iers` (TEME turned
-    /// by GMST at UT1 and by the polar motion), TEME turned by GMST at UTC
-    /// under `none`.
-    pub position_ecef_km: [f64; 3],
-    /// Velocity in ECEF, relative to the rotating Earth, km/s.
-    pub velocity_ecef_km_s: [f64; 3],
+    /// With `TEME` in `frames` (the default): position in TEME, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_teme_km: Option<[f64; 3]>,
+    /// With `TEME` in `frames`: velocity in TEME, km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_teme_km_s: Option<[f64; 3]>,
+    /// With `ECEF` in `frames` (the default): position in ECEF, km: ITRF under
+    /// `earth_orientation: iers` (TEME turned by GMST at UT1 and by the polar
+    /// motion), TEME turned by GMST at UTC under `none`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_ecef_km: Option<[f64; 3]>,
+    /// With `ECEF` in `frames`: velocity in ECEF, relative to the rotating Earth, km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_ecef_km_s: Option<[f64; 3]>,
+    /// With `GCRF` in `frames`: position in the GCRF, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_gcrf_km: Option<[f64; 3]>,
+    /// With `GCRF` in `frames`: velocity in the GCRF, km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_gcrf_km_s: Option<[f64; 3]>,
     /// Latitude of the sub-satellite point, degrees (geodetic on WGS84, geocentric on the sphere).
     pub lat_deg: f64,
     /// Longitude of the sub-satellite point, degrees in [−180, 180).
@@ -149,20 +205,28 @@ pub struct EphemerisPointDto {
 
 impl EphemerisPointDto {
     /// The point, lit as `lit` says; `magnitude` whether the request gave a
-    /// standard magnitude; with `frequency_hz` its Doppler, with `links` their tunings.
+    /// standard magnitude; with `frequency_hz` its Doppler, with `links` their
+    /// tunings; its states in the frames of `states`.
     pub fn new(
         p: &EphemerisPoint,
         lit: &Lighting,
         magnitude: bool,
         frequency_hz: Option<f64>,
         links: Option<&Links>,
+        states: PointStates,
     ) -> Self {
+        let frames = states.frames;
+        let teme = Some(p.teme).filter(|_| frames.teme);
+        let ecef = Some(p.ecef).filter(|_| frames.ecef);
+        let gcrf = states.gcrf.filter(|_| frames.gcrf);
         Self {
             time: p.time.to_string(),
-            position_teme_km: p.teme.position_km.into(),
-            velocity_teme_km_s: p.teme.velocity_km_s.into(),
-            position_ecef_km: p.ecef.position_km.into(),
-            velocity_ecef_km_s: p.ecef.velocity_km_s.into(),
+            position_teme_km: teme.map(|s| s.position_km.into()),
+            velocity_teme_km_s: teme.map(|s| s.velocity_km_s.into()),
+            position_ecef_km: ecef.map(|s| s.position_km.into()),
+            velocity_ecef_km_s: ecef.map(|s| s.velocity_km_s.into()),
+            position_gcrf_km: gcrf.map(|s| s.position_km.into()),
+            velocity_gcrf_km_s: gcrf.map(|s| s.velocity_km_s.into()),
             lat_deg: p.subpoint.lat_deg,
             lon_deg: p.subpoint.lon_deg,
             alt_km: p.subpoint.alt_km,
@@ -181,6 +245,16 @@ impl EphemerisPointDto {
     }
 }
 
+/// Which states a point gives: the frames asked, and its GCRF state where
+/// GCRF is one of them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PointStates {
+    /// The frames asked.
+    pub frames: StateFrames,
+    /// The GCRF state.
+    pub gcrf: Option<StateVector>,
+}
+
 /// The ephemeris.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct EphemerisResponse {
@@ -196,6 +270,8 @@ pub struct EphemerisResponse {
     pub orientation: OrientationUsed,
     /// Frame of the `_teme` vectors: always "TEME".
     pub frame: String,
+    /// The frames of the points' states, as asked.
+    pub frames: Vec<StateFrameName>,
     /// The samples, in the order of the grid or of `times`.
     pub points: Vec<EphemerisPointDto>,
 }
@@ -211,6 +287,7 @@ struct EphemerisBody<I: Iterator<Item = EphemerisPointDto>> {
     #[serde(flatten)]
     orientation: OrientationUsed,
     frame: &'static str,
+    frames: Vec<StateFrameName>,
     points: LazySeq<I>,
 }
 
@@ -223,12 +300,14 @@ struct CheckedEphemeris {
     times: Vec<Instant>,
     site: Option<Site>,
     links: Option<Links>,
+    frames: StateFrames,
 }
 
 impl EphemerisRequest {
     /// Checks the grid or the times against `limits`, then the observer.
     fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedEphemeris, ApiError> {
         let times = self.times(limits.max_samples)?;
+        let frames = state_frames(&self.frames)?;
         if let Some(observer) = &self.observer {
             observer.validate("/observer")?;
         }
@@ -258,6 +337,7 @@ impl EphemerisRequest {
             times,
             site: self.observer.map(|o| o.site(self.earth.into()).with_orientation(orientation)),
             links,
+            frames,
         })
     }
 
@@ -293,7 +373,8 @@ impl EphemerisRequest {
 ///
 /// States in TEME, Earth-fixed positions (ITRF: TEME rotated by GMST IAU-82
 /// at UT1 and by the polar motion of the IERS series; with
-/// `earth_orientation: none`, by GMST at UTC alone), sub-satellite latitude,
+/// `earth_orientation: none`, by GMST at UTC alone), with `frames` GCRF
+/// states (IAU 2006/2000A with the series' dX, dY), sub-satellite latitude,
 /// longitude and height, and, with an observer, look angles. Every point says how the satellite is lit (the
 /// conical shadow of a spherical Earth and Sun, with the apparent Sun), and
 /// with an observer the Sun's elevation there, the phase angle and, given
@@ -324,7 +405,7 @@ pub async fn compute_ephemeris(
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { mut times, site, links } = request.check(job.limits(), orientation)?;
+        let CheckedEphemeris { mut times, site, links, frames } = request.check(job.limits(), orientation)?;
         let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
         if ordered {
             // An OEM's states come in increasing time order, each epoch once;
@@ -337,8 +418,12 @@ pub async fn compute_ephemeris(
         let (first, last) = times.iter().fold((times[0], times[0]), |(lo, hi), &t| (lo.min(t), hi.max(t)));
         let n = times.len() as u64;
         let sun_nodes = SunTrack::node_count(first, last);
+        // GCRF: exact per sample, or a track's nodes when fewer.
+        let gcrf_nodes = GcrfTrack::node_count(first, last);
+        let gcrf_track = frames.gcrf && gcrf_nodes < n;
+        let gcrf_work = if frames.gcrf { Work::gcrf_rotations(n.min(gcrf_nodes)) } else { Work::default() };
         job.admit(
-            propagator.sampling_work(n, first, last) + Work::evaluations(sun_nodes),
+            propagator.sampling_work(n, first, last) + Work::evaluations(sun_nodes) + gcrf_work,
             n * EPHEMERIS_SAMPLE_BYTES + sun_nodes * SUN_NODE_BYTES,
             if request.times.is_some() { "/times" } else { "/step_s" },
             "ask for fewer samples (a longer step or fewer times), or times nearer the epoch",
@@ -354,10 +439,12 @@ pub async fn compute_ephemeris(
         // The rest of the chain runs as the points are written.
         let points = move |times: Vec<Instant>, states: Vec<StateVector>| {
             let sun = SunTrack::new(first, last);
+            let track = gcrf_track.then(|| GcrfTrack::new(first, last));
             times.into_iter().zip(states).map(move |(time, teme)| {
                 let point = point_from_state(time, teme, earth, orientation, site.as_ref());
                 let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
-                (point, lit)
+                let gcrf = frames.gcrf.then(|| gcrf_state(track.as_ref(), time, orientation, &teme));
+                (point, lit, gcrf)
             })
         };
         Ok(match request.format {
@@ -367,12 +454,22 @@ pub async fn compute_ephemeris(
                 earth: request.earth,
                 orientation: OrientationUsed::over(orientation, first, last),
                 frame: "TEME",
-                points: LazySeq::new(points(times, states).map(move |(point, lit)| {
-                    EphemerisPointDto::new(&point, &lit, standard_magnitude.is_some(), frequency_hz, links.as_ref())
+                frames: request.frames.clone(),
+                points: LazySeq::new(points(times, states).map(move |(point, lit, gcrf)| {
+                    let states = PointStates { frames, gcrf };
+                    EphemerisPointDto::new(
+                        &point,
+                        &lit,
+                        standard_magnitude.is_some(),
+                        frequency_hz,
+                        links.as_ref(),
+                        states,
+                    )
                 })),
             }),
             EphemerisFormat::Csv => {
-                let columns = EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz };
+                let columns =
+                    EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz, frames };
                 Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points(times, states)))
             }
             EphemerisFormat::Oem => {
@@ -383,11 +480,20 @@ pub async fn compute_ephemeris(
                     ModelName::Sgp4 => "SGP4",
                     ModelName::Kepler => "two-body (Kepler)",
                 };
-                let comment = format!("{model} states in TEME from the element set of epoch {}", set.epoch);
+                let in_gcrf = frames.gcrf && !frames.teme;
+                let (frame, states) = if in_gcrf {
+                    let track = gcrf_track.then(|| GcrfTrack::new(first, last));
+                    let gcrf =
+                        times.iter().zip(&states).map(|(&t, teme)| gcrf_state(track.as_ref(), t, orientation, teme));
+                    ("GCRF", gcrf.collect())
+                } else {
+                    ("TEME", states)
+                };
+                let comment = format!("{model} states in {frame} from the element set of epoch {}", set.epoch);
                 let created = now();
                 Encoded::file(Format::Oem, &stem, move |out| {
                     let object = OemObject { name: &name, id: &id, comment: &comment };
-                    oem::ephemeris(out, &object, created, &times, &states)
+                    oem::ephemeris(out, &object, created, frame, &times, &states)
                 })
             }
             EphemerisFormat::Kml | EphemerisFormat::Czml => {
@@ -396,6 +502,18 @@ pub async fn compute_ephemeris(
         })
     })
     .await
+}
+
+/// A TEME state in the GCRF at `time`, from `track` when there is one.
+fn gcrf_state(
+    track: Option<&GcrfTrack>,
+    time: Instant,
+    orientation: EarthOrientation,
+    teme: &StateVector,
+) -> StateVector {
+    let rotation = track.map_or_else(|| GcrfRotation::at(time, orientation), |track| track.at(time, orientation));
+    let (position_km, velocity_km_s) = rotation.state(&teme.position_km, &teme.velocity_km_s);
+    StateVector { position_km, velocity_km_s }
 }
 
 /// The ephemeris as a track, in KML or else CZML: positions at the sorted `times`
