@@ -155,6 +155,19 @@ impl EarthRotation {
         Vector::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
     }
 
+    /// An ECEF state in TEME: the inverse of [`EarthRotation::teme_to_ecef`].
+    #[inline]
+    pub fn state_in_teme(&self, position_km: &Vector, velocity_km_s: &Vector) -> (Vector, Vector) {
+        let (r, v) = match &self.pole {
+            None => (*position_km, *velocity_km_s),
+            Some(pole) => (pole.transpose() * position_km, pole.transpose() * velocity_km_s),
+        };
+        let v = v + Vector::new(-self.rate_rad_s * r.y, self.rate_rad_s * r.x, 0.0);
+        let (sin, cos) = (self.sin, self.cos);
+        let back = |u: Vector| Vector::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y, u.z);
+        (back(r), back(v))
+    }
+
     /// R3(θ) r: TEME → PEF.
     #[inline]
     fn spin(&self, position_km: &Vector) -> Vector {
@@ -223,6 +236,13 @@ impl GcrfRotation {
     #[inline]
     pub fn position(&self, position_km: &Vector) -> Vector {
         self.q * position_km
+    }
+
+    /// A GCRF state in TEME: the inverse of [`GcrfRotation::state`].
+    #[inline]
+    pub fn state_in_teme(&self, position_km: &Vector, velocity_km_s: &Vector) -> (Vector, Vector) {
+        let (r, v) = (self.q.transpose() * position_km, self.q.transpose() * velocity_km_s);
+        (r, v + Vector::new(-self.spin_rad_s * r.y, self.spin_rad_s * r.x, 0.0))
     }
 
     /// A TEME state in the GCRF: r = Q r_TEME, v = Q (v_TEME − ȧ ẑ × r_TEME).

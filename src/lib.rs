@@ -54,6 +54,7 @@ pub mod doppler;
 pub mod elements;
 pub mod eop;
 pub mod ephemeris;
+pub mod fit;
 pub mod formats;
 pub mod frames;
 pub mod geo;

@@ -33,6 +33,7 @@ fn routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(http::openapi::ApiDoc::openapi())
         .merge(routes::elements::router())
         .merge(routes::ephemeris::router())
+        .merge(routes::fit::router())
         .merge(routes::ground_track::router())
         .merge(routes::footprint::router())
         .merge(routes::orbit::router())

@@ -19,6 +19,7 @@ mod limits;
 mod omm;
 mod omm_text;
 mod tle;
+pub mod write;
 
 use std::fmt;
 

@@ -12,6 +12,7 @@ mod doppler;
 mod drive;
 mod earth_orientation;
 mod elements;
+mod fit;
 mod formats;
 mod formats_kml;
 mod geometry;

@@ -287,8 +287,13 @@ async fn exactly_one_of_tle_and_omm_is_in_the_schema_as_the_server_reads_it() {
         json!({"tle": null, "omm": null}),
     ];
     let schemas = document["components"]["schemas"].as_object().unwrap();
-    let with_source: Vec<&String> =
-        schemas.iter().filter(|(_, s)| s["properties"].get("omm").is_some()).map(|(name, _)| name).collect();
+    // A fit's prior is a source nested in its request, and its answer's
+    // `omm` is an output.
+    let with_source: Vec<&String> = schemas
+        .iter()
+        .filter(|(name, s)| s["properties"].get("omm").is_some() && !["Prior", "FitResponse"].contains(&name.as_str()))
+        .map(|(name, _)| name)
+        .collect();
     assert!(with_source.len() >= 10, "{with_source:?}");
     for name in with_source {
         let validator = validator(&document, &format!("#/components/schemas/{name}"));
@@ -340,7 +345,8 @@ async fn one_named_omm_schema_with_the_keys_the_parser_requires() {
         "an anonymous OMM object is left"
     );
     for (name, schema) in schemas.as_object().unwrap() {
-        let Some(property) = schema["properties"].get("omm") else { continue };
+        // A fit's answer writes an OMM object, which its own test reads back.
+        let Some(property) = schema["properties"].get("omm").filter(|_| name != "FitResponse") else { continue };
         let branches = property["oneOf"].as_array().unwrap_or_else(|| panic!("{name}: omm is not a oneOf"));
         // A catalog's record is an Omm or, listed in `errors`, anything else.
         let record = |branch: &Value| branch["anyOf"].get(0).unwrap_or(branch)["$ref"].clone();

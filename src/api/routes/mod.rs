@@ -7,6 +7,7 @@ pub mod conjunctions;
 pub mod eclipses;
 pub mod elements;
 pub mod ephemeris;
+pub mod fit;
 pub mod footprint;
 pub mod ground_track;
 pub mod orbit;

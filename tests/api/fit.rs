@@ -1,0 +1,106 @@
+//! `/v1/fit`: a set's own states fit back to it, in TEME, GCRF and ITRF; the
+//! fitted OMM gives the states again; bad input is a 422 naming it.
+
+use axum::http::StatusCode;
+use serde_json::{Value, json};
+
+use crate::common::*;
+
+const ISS: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+const EPOCH: &str = "2023-07-05T02:37:56.372736Z";
+
+/// The ephemeris of `source` over a day from the epoch at 60 s, in `frames`.
+async fn day_of_states(source: Value, frames: &[&str], orientation: &str) -> Value {
+    let mut body = json!({
+        "start": EPOCH, "stop": "2023-07-06T02:37:56.372736Z", "step_s": 60,
+        "frames": frames, "earth_orientation": orientation,
+    });
+    body.as_object_mut().unwrap().extend(source.as_object().unwrap().clone());
+    let reply = post("/v1/ephemeris", &body).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    reply.json()
+}
+
+fn states(ephemeris: &Value, frame: &str) -> Vec<Value> {
+    ephemeris["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            json!({"time": p["time"], "position_km": p[format!("position_{frame}_km")],
+                   "velocity_km_s": p[format!("velocity_{frame}_km_s")]})
+        })
+        .collect()
+}
+
+/// The ISS's own SGP4 states over a day at 60 s, given in TEME, in GCRF and
+/// in ITRF, fit back without a prior to within 1 m RMS at the set's epoch;
+/// the fitted OMM, sent to /v1/ephemeris, gives those positions again
+/// within 1 m; its TLE reads back (its columns round, some metres).
+#[tokio::test]
+async fn a_sets_own_states_fit_back_to_it_in_every_frame() {
+    let truth = day_of_states(json!({"tle": ISS}), &["TEME", "ECEF", "GCRF"], "iers").await;
+    let teme = states(&truth, "teme");
+    for (frame, name) in [("TEME", "teme"), ("GCRF", "gcrf"), ("ITRF", "ecef")] {
+        let body = json!({"states": states(&truth, name), "frame": frame, "epoch": EPOCH,
+                          "name": "ISS (ZARYA)", "norad_id": 25544, "residuals": true});
+        let reply = post("/v1/fit", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{frame}: {}", String::from_utf8_lossy(&reply.body));
+        let fit = reply.json();
+        let rms_m = f(&fit["rms_km"]) * 1e3;
+        eprintln!("{frame}: RMS {rms_m:.4} m in {} iterations, RIC {}", fit["iterations"], fit["rms_ric_km"]);
+        assert!(rms_m < 1.0, "{frame}: RMS {rms_m} m");
+        assert_eq!(fit["converged"], true);
+        assert_eq!(fit["residuals_km"].as_array().unwrap().len(), teme.len());
+        assert_eq!(fit["covariance"]["parameters"].as_array().unwrap().len(), 7, "a day fits B* too");
+        assert_eq!(fit["omm"]["NORAD_CAT_ID"], 25544);
+
+        // The OMM back through the ephemeris: the same positions.
+        let again = day_of_states(json!({"omm": fit["omm"]}), &["TEME"], "iers").await;
+        let mut worst = 0.0f64;
+        for (a, b) in again["points"].as_array().unwrap().iter().zip(&teme) {
+            worst = worst.max(distance(vec3(&a["position_teme_km"]), vec3(&b["position_km"])));
+        }
+        assert!(worst < 1e-3, "{frame}: the OMM's ephemeris is {} m off", worst * 1e3);
+        // The TLE reads back, within its columns' rounding.
+        let tle = fit["tle"].as_str().unwrap();
+        let from_tle = day_of_states(json!({"tle": tle}), &["TEME"], "iers").await;
+        let worst_tle = from_tle["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(&teme)
+            .map(|(a, b)| distance(vec3(&a["position_teme_km"]), vec3(&b["position_km"])))
+            .fold(0.0, f64::max);
+        eprintln!("{frame}: OMM within {:.4} m, TLE within {:.1} m", worst * 1e3, worst_tle * 1e3);
+        assert!(worst_tle < 0.5, "{frame}: the TLE's ephemeris is {worst_tle} km off");
+    }
+}
+
+/// Too few states, states out of order or twice at one time, a frame that
+/// is not one, a prior with both sources, and a fit that cannot converge in
+/// its iterations: each a 422 naming its field, never a 5xx.
+#[tokio::test]
+async fn bad_fits_are_422s_that_say_which() {
+    let truth = day_of_states(json!({"tle": ISS}), &["TEME"], "iers").await;
+    let all = states(&truth, "teme");
+    let problem = |reply: &Reply| String::from_utf8_lossy(&reply.body).into_owned();
+    let cases: Vec<(Value, &str)> = vec![
+        (json!({"states": all[..2]}), "/states"),
+        (json!({"states": [all[0], all[2], all[1]]}), "/states/2/time"),
+        (json!({"states": [all[0], all[1], all[1], all[2]]}), "/states/2/time"),
+        (json!({"states": all[..10], "prior": {"tle": ISS, "omm": {}}}), "/prior"),
+        (json!({"states": all[..10], "prior": {"tle": "1 25544U nonsense"}}), "/prior/tle"),
+        (json!({"states": all[..10], "max_iterations": 0}), "/max_iterations"),
+        (json!({"states": all[..10], "epoch": "2070-01-01T00:00:00Z"}), "/epoch"),
+        (json!({"states": [{"time": EPOCH, "position_km": [1.0, 2.0, 3.0]}, all[1], all[2]]}), "/states/0/position_km"),
+        (json!({"states": all, "max_iterations": 1}), "/max_iterations"),
+    ];
+    for (body, pointer) in cases {
+        let reply = post("/v1/fit", &body).await;
+        assert_eq!(reply.status, StatusCode::UNPROCESSABLE_ENTITY, "{pointer}: {}", problem(&reply));
+        assert!(problem(&reply).contains(&format!("\"{pointer}\"")), "{pointer}: {}", problem(&reply));
+    }
+    let wrong_frame = post("/v1/fit", &json!({"states": all[..10], "frame": "EME2000"})).await;
+    assert_eq!(wrong_frame.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", problem(&wrong_frame));
+}
