@@ -335,12 +335,8 @@ impl EopSeries {
     /// last day's values, [`EopStatus::Extrapolated`], outside the series.
     #[inline]
     pub fn at(&self, time: Instant) -> Orientation {
-        const NANOS_PER_DAY: i64 = 86_400_000_000_000;
-        let nanos = time.unix_nanos();
-        let mjd = nanos.div_euclid(NANOS_PER_DAY) + UNIX_EPOCH_MJD;
-        let fraction = nanos.rem_euclid(NANOS_PER_DAY) as f64 / NANOS_PER_DAY as f64;
-        let last_mjd = self.last_mjd();
-        if mjd < self.first_mjd || mjd > last_mjd || (mjd == last_mjd && fraction > 0.0) {
+        let (mjd, fraction, within) = self.locate(time);
+        if !within {
             return self.held(time, mjd);
         }
         let segment = &self.segments[(mjd - self.first_mjd) as usize];
@@ -357,16 +353,23 @@ impl EopSeries {
 
     /// How [`EopSeries::at`] finds the values at `time`, without finding them.
     pub fn status(&self, time: Instant) -> EopStatus {
+        match self.locate(time) {
+            (mjd, fraction, true) => self.status_of(mjd, fraction),
+            (_, _, false) => EopStatus::Extrapolated,
+        }
+    }
+
+    /// The MJD of `time`'s day, the fraction of it gone, and whether the
+    /// series covers it (its last day only at 0h).
+    #[inline]
+    fn locate(&self, time: Instant) -> (i64, f64, bool) {
         const NANOS_PER_DAY: i64 = 86_400_000_000_000;
         let nanos = time.unix_nanos();
         let mjd = nanos.div_euclid(NANOS_PER_DAY) + UNIX_EPOCH_MJD;
         let fraction = nanos.rem_euclid(NANOS_PER_DAY) as f64 / NANOS_PER_DAY as f64;
         let last_mjd = self.last_mjd();
-        if mjd < self.first_mjd || mjd > last_mjd || (mjd == last_mjd && fraction > 0.0) {
-            EopStatus::Extrapolated
-        } else {
-            self.status_of(mjd, fraction)
-        }
+        let within = mjd >= self.first_mjd && mjd <= last_mjd && !(mjd == last_mjd && fraction > 0.0);
+        (mjd, fraction, within)
     }
 
     /// Measured up to the last measured day's 0h, predicted after it.

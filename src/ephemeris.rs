@@ -25,6 +25,24 @@ pub struct EphemerisPoint {
     pub look: Option<LookAngles>,
 }
 
+/// Which frames an ephemeris gives its states in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateFrames {
+    /// TEME, the propagator's.
+    pub teme: bool,
+    /// ECEF: the ITRF, or the pseudo-Earth-fixed frame.
+    pub ecef: bool,
+    /// GCRF ([`crate::frames::GcrfRotation`]).
+    pub gcrf: bool,
+}
+
+impl Default for StateFrames {
+    /// TEME and ECEF.
+    fn default() -> Self {
+        Self { teme: true, ecef: true, gcrf: false }
+    }
+}
+
 /// Evaluates the full chain at `time`: propagate, TEME → ECEF (ITRF under
 /// `orientation`'s IERS series), geodetic (or spherical) coordinates, and look
 /// angles from `site`.

@@ -82,6 +82,8 @@ pub struct Fit {
     pub covariance: Option<DMatrix<f64>>,
     /// Each sample's residual, fitted − sample, TEME km.
     pub residuals_km: Vec<Vector>,
+    /// The propagations the fit made.
+    pub propagations: u64,
 }
 
 /// Why a fit failed.
@@ -123,18 +125,28 @@ pub fn fit_work(samples: usize, max_iterations: u32, fit_bstar: bool) -> Work {
 /// The unknowns' names, in order.
 const NAMES: [&str; 7] = ["mean_motion_rev_day", "f", "g", "h", "k", "mean_longitude_rad", "bstar"];
 
+/// Checks what a fit asks of its samples: at least [`MIN_SAMPLES`], in
+/// increasing time order, each time once.
+///
+/// # Errors
+/// [`FitError::TooFewSamples`], [`FitError::OutOfOrder`].
+pub fn check_samples(samples: &[Sample]) -> Result<(), FitError> {
+    if samples.len() < MIN_SAMPLES {
+        return Err(FitError::TooFewSamples { found: samples.len() });
+    }
+    match samples.windows(2).position(|pair| pair[1].time <= pair[0].time) {
+        Some(index) => Err(FitError::OutOfOrder { index: index + 1 }),
+        None => Ok(()),
+    }
+}
+
 /// Fits SGP4 mean elements to `request`'s samples.
 ///
 /// # Errors
 /// [`FitError`]: too few samples, out of order, no first guess, or cancelled.
 pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
     let samples = request.samples;
-    if samples.len() < MIN_SAMPLES {
-        return Err(FitError::TooFewSamples { found: samples.len() });
-    }
-    if let Some(index) = samples.windows(2).position(|pair| pair[1].time <= pair[0].time) {
-        return Err(FitError::OutOfOrder { index: index + 1 });
-    }
+    check_samples(samples)?;
     let template = template(request);
     let unknowns = if request.fit_bstar { 7 } else { 6 };
     let mut x = match request.prior {
@@ -142,7 +154,11 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         None => first_guess(samples, request.epoch)?,
     };
     x[6] = request.prior.map_or(0.0, |p| p.elements.drag_term);
-    let evaluate = |x: &[f64; 7]| residuals(&template, x, samples);
+    let propagations = std::cell::Cell::new(0u64);
+    let evaluate = |x: &[f64; 7]| {
+        propagations.set(propagations.get() + samples.len() as u64);
+        residuals(&template, x, samples)
+    };
     let mut r = evaluate(&x).map_err(FitError::FirstGuess)?;
     let mut cost = r.norm_squared();
     let mut lambda = 1e-3;
@@ -190,12 +206,13 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         }
     }
     let set = elements_of(&template, &x);
-    let fitted = Propagator::new(&set, Model::Sgp4).map_err(FitError::FirstGuess)?;
+    let fitted = Propagator::new(&set, Model::Sgp4).map_err(FitError::FirstGuess)?.without_cancel();
+    let mut sampler = fitted.sampler();
     let mut residuals_km = Vec::with_capacity(samples.len());
     let mut ric = [0.0; 3];
     for (k, sample) in samples.iter().enumerate() {
         let d = Vector::new(r[3 * k], r[3 * k + 1], r[3 * k + 2]);
-        if let Ok(state) = fitted.at(sample.time) {
+        if let Ok(state) = sampler.at(sample.time) {
             let frame = ric_frame(&state);
             let d_ric = frame * d;
             for (sum, c) in ric.iter_mut().zip(d_ric.iter()) {
@@ -219,6 +236,7 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         parameters: NAMES[..unknowns].to_vec(),
         covariance,
         residuals_km,
+        propagations: propagations.get() + samples.len() as u64,
     })
 }
 

@@ -151,8 +151,7 @@ impl EarthRotation {
             None => *position_km,
             Some(pole) => pole.transpose() * position_km,
         };
-        let (sin, cos) = (self.sin, self.cos);
-        Vector::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
+        self.unspin(&r)
     }
 
     /// An ECEF state in TEME: the inverse of [`EarthRotation::teme_to_ecef`].
@@ -163,9 +162,14 @@ impl EarthRotation {
             Some(pole) => (pole.transpose() * position_km, pole.transpose() * velocity_km_s),
         };
         let v = v + Vector::new(-self.rate_rad_s * r.y, self.rate_rad_s * r.x, 0.0);
+        (self.unspin(&r), self.unspin(&v))
+    }
+
+    /// R3(−θ) r: PEF → TEME.
+    #[inline]
+    fn unspin(&self, r: &Vector) -> Vector {
         let (sin, cos) = (self.sin, self.cos);
-        let back = |u: Vector| Vector::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y, u.z);
-        (back(r), back(v))
+        Vector::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
     }
 
     /// R3(θ) r: TEME → PEF.

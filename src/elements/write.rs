@@ -2,6 +2,7 @@
 //! object, the forms every tracker reads (a fit's answer).
 
 use super::{ElementSet, tle_checksum};
+use crate::time::Instant;
 
 /// The set as TLE lines 1 and 2 with their checksums; `None` when a value
 /// does not fit the columns: a NORAD number above 99999, a mean motion of
@@ -14,8 +15,8 @@ use super::{ElementSet, tle_checksum};
 /// # Example
 /// ```
 /// use satrack::elements::{parse_tle, write::tle_lines};
-/// let text = "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n\
-///             2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537";
+/// let text = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+///             2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
 /// let [line1, line2] = tle_lines(&parse_tle(text, true)?).unwrap();
 /// assert_eq!(format!("{line1}\n{line2}"), text);
 /// # Ok::<(), satrack::elements::ElementsError>(())
@@ -31,12 +32,13 @@ pub fn tle_lines(set: &ElementSet) -> Option<[String; 2]> {
         sgp4::Classification::Secret => 'S',
     };
     let designator = e.international_designator.as_deref().map_or_else(String::new, tle_designator);
-    let mut day = format!("{:012.8}", set.epoch_day);
-    if day.starts_with("367") || day.starts_with("366") && !leap(set.epoch_year) {
-        // Rounded into the next year: its first instant, to the column's resolution.
-        day = "001.00000000".into();
-    }
-    let year = if day == "001.00000000" && set.epoch_day > 300.0 { set.epoch_year + 1 } else { set.epoch_year };
+    // The epoch to the column's 1e-8 day (864 µs) first, so that a rounding
+    // into the next day or year carries into the year too.
+    const STEP_NANOS: i64 = 864_000;
+    let nanos = set.epoch.unix_nanos();
+    let rounded = Instant::from_unix_nanos((nanos + STEP_NANOS / 2).div_euclid(STEP_NANOS) * STEP_NANOS);
+    let (year, day) = rounded.year_and_day();
+    let day = format!("{day:012.8}");
     let line1 = format!(
         "1 {:05}{} {:<8} {:02}{} {} {} {} {} {:>4}",
         e.norad_id,
@@ -64,10 +66,6 @@ pub fn tle_lines(set: &ElementSet) -> Option<[String; 2]> {
     );
     let with_checksum = |line: String| format!("{line}{}", tle_checksum(line.as_bytes()));
     Some([with_checksum(line1), with_checksum(line2)])
-}
-
-fn leap(year: i32) -> bool {
-    year % 4 == 0 && (year % 100 != 0 || year % 400 == 0)
 }
 
 /// An angle to four decimals, wrapped into [0, `range`) but for the
@@ -140,4 +138,36 @@ pub fn omm_json(set: &ElementSet) -> serde_json::Value {
         "MEAN_MOTION_DOT": e.mean_motion_dot,
         "MEAN_MOTION_DDOT": e.mean_motion_ddot,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::parse_tle;
+
+    /// Every set of the 2023 active catalog (CelesTrak's lines) written back
+    /// gives its own two lines, but where the catalog writes a zero exponent
+    /// field as `00000-0` (this writer's is `00000+0`, with its checksum).
+    #[test]
+    fn the_catalogs_sets_write_back_as_their_lines() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+        let text = std::fs::read_to_string(path).unwrap();
+        let lines: Vec<&str> = text.lines().map(str::trim_end).collect();
+        let (mut compared, mut differ) = (0, Vec::new());
+        for set in lines.chunks(3) {
+            let [name, line1, line2] = set else { continue };
+            let parsed = parse_tle(&format!("{name}\n{line1}\n{line2}"), true).unwrap();
+            let [ours1, ours2] = tle_lines(&parsed).unwrap();
+            let canonical = |line: &str| {
+                let body = line[..68].replace(" 00000-0", " 00000+0");
+                format!("{body}{}", tle_checksum(body.as_bytes()))
+            };
+            if ours1 != canonical(line1) || ours2 != canonical(line2) {
+                differ.push(format!("{line1}\n{ours1}\n{line2}\n{ours2}"));
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, 8_109);
+        assert!(differ.is_empty(), "{} differ, e.g.\n{}", differ.len(), differ[0]);
+    }
 }

@@ -33,7 +33,7 @@ use std::io::{self, Write};
 use super::{illumination_name, push_display, push_f64, visibility_name};
 use crate::catalog::{CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::doppler::Doppler;
-use crate::ephemeris::{EphemerisPoint, Lighting};
+use crate::ephemeris::{EphemerisPoint, Lighting, StateFrames};
 use crate::light::shadow::Illumination;
 use crate::passes::Pass;
 use crate::propagate::StateVector;
@@ -149,24 +149,6 @@ pub struct EphemerisColumns {
     pub frequency_hz: Option<f64>,
     /// Which states: TEME, ECEF, GCRF.
     pub frames: StateFrames,
-}
-
-/// Which frames an ephemeris gives the states in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateFrames {
-    /// TEME, the propagator's.
-    pub teme: bool,
-    /// ECEF: the ITRF, or the pseudo-Earth-fixed frame.
-    pub ecef: bool,
-    /// GCRF ([`crate::frames::GcrfRotation`]).
-    pub gcrf: bool,
-}
-
-impl Default for StateFrames {
-    /// TEME and ECEF.
-    fn default() -> Self {
-        Self { teme: true, ecef: true, gcrf: false }
-    }
 }
 
 /// The columns of a state in TEME, ECEF and GCRF.

@@ -23,8 +23,8 @@ use crate::api::shared::source::{EarthName, HasOrbitSource, ISS_2008, ModelName,
 use crate::api::shared::time::parse_time;
 use crate::config::Limits;
 use crate::eop::EarthOrientation;
-use crate::ephemeris::{EphemerisPoint, Lighting, lighting, point_from_state};
-use crate::formats::csv::{self, EphemerisColumns, StateFrames};
+use crate::ephemeris::{EphemerisPoint, Lighting, StateFrames, lighting, point_from_state};
+use crate::formats::csv::{self, EphemerisColumns};
 use crate::formats::geojson::LazySeq;
 use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};

@@ -16,7 +16,7 @@ use crate::api::shared::time::{optional_time, parse_time};
 use crate::elements::write::{omm_json, tle_lines};
 use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::eop::EarthOrientation;
-use crate::fit::{FitError, FitRequest as LibraryFit, MIN_SAMPLES, Sample, fit, fit_work};
+use crate::fit::{FitError, FitRequest as LibraryFit, Sample, check_samples, fit, fit_work};
 use crate::frames::{EarthRotation, GcrfRotation, GcrfTrack, Vector};
 use crate::time::Instant;
 use crate::work::Work;
@@ -194,12 +194,6 @@ impl FitRequestDto {
         orientation: EarthOrientation,
     ) -> Result<(Vec<Sample>, Instant, Option<ElementSet>), ApiError> {
         count_within(self.states.len(), max_samples, "/states", "states", "give at least 3 states")?;
-        if self.states.len() < MIN_SAMPLES {
-            return Err(ApiError::invalid(InputError::at(
-                "/states",
-                format!("{} states: a fit needs at least {MIN_SAMPLES}", self.states.len()),
-            )));
-        }
         if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
             return Err(ApiError::invalid(InputError::at(
                 "/max_iterations",
@@ -209,14 +203,6 @@ impl FitRequestDto {
         let mut samples = Vec::with_capacity(self.states.len());
         for (i, state) in self.states.iter().enumerate() {
             let time = parse_time(&state.time, &format!("/states/{i}/time"))?;
-            if let Some(previous) = samples.last().map(|s: &Sample| s.time)
-                && time <= previous
-            {
-                return Err(ApiError::invalid(InputError::at(
-                    format!("/states/{i}/time"),
-                    "at or before the state before it: give the states in increasing time order, each time once",
-                )));
-            }
             let position = Vector::from(state.position_km);
             let radius = position.norm();
             if !(radius.is_finite() && (6_000.0..=1.0e6).contains(&radius)) {
@@ -236,6 +222,7 @@ impl FitRequestDto {
             }
             samples.push(Sample { time, position_km: position, velocity_km_s: velocity });
         }
+        check_samples(&samples).map_err(|e| fit_error(&e))?;
         let last = samples[samples.len() - 1].time;
         let epoch = optional_time(self.epoch.as_deref(), "/epoch")?.unwrap_or(last);
         let epoch = Instant::from_unix_nanos(epoch.unix_nanos().div_euclid(1_000) * 1_000);
@@ -330,7 +317,7 @@ pub async fn fit_elements(
             max_iterations: request.max_iterations,
         };
         let mut fitted = fit(&library, &job.cancel()).map_err(|e| fit_error(&e))?;
-        crate::api::http::metrics::propagations(samples.len() * fitted.iterations as usize * 8);
+        crate::api::http::metrics::propagations(usize::try_from(fitted.propagations).unwrap_or(usize::MAX));
         if !fitted.converged {
             return Err(ApiError::invalid(InputError::at(
                 "/max_iterations",
