@@ -114,12 +114,17 @@ pub enum FitError {
     Cancelled,
 }
 
-/// The work of a fit: every iteration propagates every sample once for the
-/// residuals and once per unknown for the Jacobian, and each rejected step
-/// once more; counted at twice the unknowns plus one per sample and iteration.
+/// The most steps an iteration tries, each with a larger damping, before
+/// it takes the cost for a minimum.
+const TRIES: u64 = 10;
+
+/// The most work of a fit, in propagations of every sample: the first
+/// guess's residuals; per iteration the Jacobian (one per unknown) and up to
+/// [`TRIES`] steps; then the covariance's Jacobian and the last residuals.
 pub fn fit_work(samples: usize, max_iterations: u32, fit_bstar: bool) -> Work {
     let unknowns = if fit_bstar { 7 } else { 6 };
-    Work::evaluations((samples as u64).saturating_mul(u64::from(max_iterations)).saturating_mul(2 * unknowns + 1))
+    let passes = u64::from(max_iterations).saturating_mul(unknowns + TRIES).saturating_add(unknowns + 2);
+    Work::evaluations((samples as u64).saturating_mul(passes))
 }
 
 /// The unknowns' names, in order.
@@ -172,7 +177,10 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         let jtj = jacobian.transpose() * &jacobian;
         let jtr = jacobian.transpose() * &r;
         let mut accepted = false;
-        for _ in 0..10 {
+        for _ in 0..TRIES {
+            if cancel.is_cancelled() {
+                return Err(FitError::Cancelled);
+            }
             let mut damped = jtj.clone();
             for j in 0..unknowns {
                 damped[(j, j)] += lambda * jtj[(j, j)].max(1e-30);
