@@ -104,3 +104,77 @@ async fn bad_fits_are_422s_that_say_which() {
     let wrong_frame = post("/v1/fit", &json!({"states": all[..10], "frame": "EME2000"})).await;
     assert_eq!(wrong_frame.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", problem(&wrong_frame));
 }
+
+/// A day of the ISS's azimuths, elevations, range rates and received
+/// frequencies (437.8 MHz) above 10° from two stations, as /v1/ephemeris
+/// gives them, fitted from a prior 10 km along-track of the truth (its mean
+/// anomaly moved): the fitted set's positions over the day are the truth's
+/// within 1 m, each kind's RMS residual is nil, and the answer has no
+/// position figures.
+#[tokio::test]
+async fn observations_from_two_stations_fit_back_to_the_orbit() {
+    let stations = [(-30.0346, -51.2177, 10.0), (-22.6823, -44.9846, 570.0)];
+    let mut observations = Vec::new();
+    for (lat, lon, alt) in stations {
+        let observer = json!({"lat_deg": lat, "lon_deg": lon, "alt_m": alt});
+        let seen =
+            day_of_states(json!({"tle": ISS, "observer": observer, "frequency_hz": 437.8e6}), &["TEME"], "iers").await;
+        let samples: Vec<Value> = seen["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| f(&p["elevation_deg"]) > 10.0)
+            .map(|p| {
+                json!({"time": p["time"], "azimuth_deg": p["azimuth_deg"], "elevation_deg": p["elevation_deg"],
+                       "range_rate_km_s": p["range_rate_km_s"], "frequency_hz": p["received_frequency_hz"]})
+            })
+            .collect();
+        assert!(!samples.is_empty());
+        observations.push(json!({"observer": observer, "samples": samples, "nominal_frequency_hz": 437.8e6}));
+    }
+    // The truth's elements, its mean anomaly 10 km on (a = 6,797 km).
+    let prior = json!({
+        "OBJECT_NAME": "ISS (ZARYA)", "OBJECT_ID": "1998-067A", "EPOCH": "2023-07-05T02:37:56.372736",
+        "MEAN_MOTION": 15.49533251, "ECCENTRICITY": 0.0000584, "INCLINATION": 51.6388,
+        "RA_OF_ASC_NODE": 239.6867, "ARG_OF_PERICENTER": 94.6274,
+        "MEAN_ANOMALY": 310.4783 + (10.0f64 / 6_797.0).to_degrees(), "EPHEMERIS_TYPE": 0,
+        "CLASSIFICATION_TYPE": "U", "NORAD_CAT_ID": 25544, "ELEMENT_SET_NO": 999, "REV_AT_EPOCH": 40457,
+        "BSTAR": -0.002164, "MEAN_MOTION_DOT": -0.00120065, "MEAN_MOTION_DDOT": 0
+    });
+    let body = json!({"observations": observations, "prior": {"omm": prior}, "epoch": EPOCH, "fit_bstar": false});
+    let reply = post("/v1/fit", &body).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    let fit = reply.json();
+    assert!(fit["rms_km"].is_null() && fit["residuals_km"].is_null());
+    for kind in ["angle_deg", "range_rate_km_s", "frequency_hz"] {
+        assert!(f(&fit["rms_by_kind"][kind]) < 1e-6, "{kind}: {}", fit["rms_by_kind"]);
+    }
+    let truth = day_of_states(json!({"tle": ISS}), &["TEME"], "iers").await;
+    let again = day_of_states(json!({"omm": fit["omm"]}), &["TEME"], "iers").await;
+    let worst = again["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(truth["points"].as_array().unwrap())
+        .map(|(a, b)| distance(vec3(&a["position_teme_km"]), vec3(&b["position_teme_km"])))
+        .fold(0.0, f64::max);
+    eprintln!("observations: {} iterations, positions within {:.3} m over the day", fit["iterations"], worst * 1e3);
+    assert!(worst < 1e-3, "{} m", worst * 1e3);
+
+    // Observations without a prior, a frequency without its nominal, and
+    // observations out of order: 422s naming them.
+    let problem = |reply: &Reply| String::from_utf8_lossy(&reply.body).into_owned();
+    let no_prior = post("/v1/fit", &json!({"observations": observations})).await;
+    assert_eq!(no_prior.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert!(problem(&no_prior).contains("\"/prior\""), "{}", problem(&no_prior));
+    let mut without_nominal = observations.clone();
+    without_nominal[1].as_object_mut().unwrap().remove("nominal_frequency_hz");
+    let reply = post("/v1/fit", &json!({"observations": without_nominal, "prior": {"omm": prior}})).await;
+    assert!(problem(&reply).contains("\"/observations/1/nominal_frequency_hz\""), "{}", problem(&reply));
+    let mut swapped = observations.clone();
+    swapped[0]["samples"].as_array_mut().unwrap().swap(3, 4);
+    let reply = post("/v1/fit", &json!({"observations": swapped, "prior": {"omm": prior}})).await;
+    assert!(problem(&reply).contains("\"/observations/0/samples/4/time\""), "{}", problem(&reply));
+    let both = post("/v1/fit", &json!({"observations": observations, "states": [], "prior": {"omm": prior}})).await;
+    assert_eq!(both.status, StatusCode::UNPROCESSABLE_ENTITY);
+}

@@ -1,4 +1,5 @@
-//! `POST /v1/fit`: SGP4 mean elements fitted to states, the inverse of an ephemeris.
+//! `POST /v1/fit`: SGP4 mean elements fitted to states or to stations'
+//! observations, the inverse of an ephemeris.
 
 use axum::extract::State;
 use axum::response::Response;
@@ -10,14 +11,18 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::{ApiError, InputError};
 use crate::api::runtime::compute::{Encoded, Pool, compute};
+use crate::api::shared::observer::Location;
 use crate::api::shared::request::request;
 use crate::api::shared::source::{OmmField, count_within};
 use crate::api::shared::time::{optional_time, parse_time};
+use crate::config::Limits;
 use crate::elements::write::{omm_json, tle_lines};
 use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::eop::EarthOrientation;
-use crate::fit::{FitError, FitRequest as LibraryFit, Sample, check_samples, fit, fit_work};
-use crate::frames::{EarthRotation, GcrfRotation, GcrfTrack, Vector};
+use crate::fit::{
+    FitData, FitError, FitRequest as LibraryFit, Observation, Sample, Sigma, Station, check_samples, fit, fit_work,
+};
+use crate::frames::{Earth, EarthRotation, GcrfRotation, GcrfTrack, Vector};
 use crate::time::Instant;
 use crate::work::Work;
 
@@ -29,8 +34,9 @@ fn default_iterations() -> u32 {
 }
 
 request! {
-    /// A fit: `states` in a frame, and optionally a `prior` element set to
-    /// start from and to take the object's identity from.
+    /// A fit: `states` in a frame, or stations' `observations`, and a `prior`
+    /// element set to start from (optional for states) whose identity the
+    /// fitted set keeps.
     #[derive(Debug, Deserialize, ToSchema)]
     #[schema(example = json!({
         "frame": "TEME",
@@ -46,21 +52,28 @@ request! {
         source: none,
         groups: [orientation],
         /// The states, in increasing time order, each time once; at least 3
-        /// and at most max_samples.
-        pub states: Vec<StateSample>,
+        /// and at most max_samples. Exactly one of `states` and `observations`.
+        #[serde(default)]
+        pub states: Option<Vec<StateSample>>,
+        /// One entry per station: where it is and what it measured; at most
+        /// max_stations, with max_samples observations in all.
+        #[serde(default)]
+        pub observations: Option<Vec<StationObservations>>,
         /// The frame of `states`: `TEME`, `GCRF` or `ITRF` (the ITRF under
         /// `earth_orientation: iers`, the pseudo-Earth-fixed frame under `none`).
         #[serde(default)]
         pub frame: FitFrame,
-        /// The element set to start from (`tle` or `omm`); without it the
-        /// fit starts from the osculating elements of the state nearest the epoch.
+        /// The element set to start from (`tle` or `omm`); required with
+        /// `observations`; without it a fit to states starts from the
+        /// osculating elements of the state nearest the epoch.
         #[serde(default)]
         pub prior: Option<Prior>,
-        /// The fitted elements' epoch (RFC 3339); the last state's time when absent.
+        /// The fitted elements' epoch (RFC 3339); the last state's (or
+        /// observation's) time when absent.
         #[serde(default)]
         #[schema(format = DateTime)]
         pub epoch: Option<String>,
-        /// Whether B* is fitted; by default when the states span 12 h or
+        /// Whether B* is fitted; by default when the data span 12 h or
         /// more. Otherwise B* stays the prior's (0 without one).
         #[serde(default)]
         pub fit_bstar: Option<bool>,
@@ -96,6 +109,66 @@ pub struct StateSample {
     /// to the rotating Earth); only the first guess uses it.
     #[serde(default)]
     pub velocity_km_s: Option<[f64; 3]>,
+}
+
+/// One station's observations.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StationObservations {
+    /// Where the station is (WGS84).
+    pub observer: Location,
+    /// Its observations, in increasing time order, each time once.
+    pub samples: Vec<ObservationSample>,
+    /// The nominal downlink frequency, Hz, whose received frequencies
+    /// `frequency_hz` gives, in (0, 1e12].
+    #[serde(default)]
+    pub nominal_frequency_hz: Option<f64>,
+    /// The standard deviations of its measurements.
+    #[serde(default)]
+    pub sigma: Option<SigmaDto>,
+}
+
+/// One observation: any of its measurements, geometric (no refraction, no
+/// light time) as `/v1/ephemeris` gives them from the same observer.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationSample {
+    /// The time, RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// Azimuth from north through east, degrees in [0, 360].
+    #[serde(default)]
+    pub azimuth_deg: Option<f64>,
+    /// Elevation, degrees in [−90, 90].
+    #[serde(default)]
+    pub elevation_deg: Option<f64>,
+    /// Range, km (> 0).
+    #[serde(default)]
+    pub range_km: Option<f64>,
+    /// Range rate, km/s (positive receding), |ṙ| < 20.
+    #[serde(default)]
+    pub range_rate_km_s: Option<f64>,
+    /// The received frequency of the downlink at `nominal_frequency_hz`, Hz.
+    #[serde(default)]
+    pub frequency_hz: Option<f64>,
+}
+
+/// Standard deviations, each > 0; the defaults in brackets.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SigmaDto {
+    /// Azimuth (as an arc, Δaz cos el) and elevation, degrees [0.01].
+    #[serde(default)]
+    pub angle_deg: Option<f64>,
+    /// Range, km [0.01].
+    #[serde(default)]
+    pub range_km: Option<f64>,
+    /// Range rate, km/s [0.001].
+    #[serde(default)]
+    pub range_rate_km_s: Option<f64>,
+    /// Received frequency, Hz [10].
+    #[serde(default)]
+    pub frequency_hz: Option<f64>,
 }
 
 /// The frame of the states.
@@ -152,13 +225,17 @@ pub struct FitResponse {
     /// The fitted set as TLE lines 1 and 2 with their checksums (their columns
     /// round the values); null when a value does not fit them.
     pub tle: Option<String>,
-    /// RMS of the position residuals, km.
-    pub rms_km: f64,
-    /// RMS of the residuals along the fitted orbit's radial, in-track and
-    /// cross-track directions, km.
-    pub rms_ric_km: [f64; 3],
-    /// The largest position residual, km.
-    pub max_residual_km: f64,
+    /// For states: RMS of the position residuals, km.
+    pub rms_km: Option<f64>,
+    /// For states: RMS of the residuals along the fitted orbit's radial,
+    /// in-track and cross-track directions, km.
+    pub rms_ric_km: Option<[f64; 3]>,
+    /// For states: the largest position residual, km.
+    pub max_residual_km: Option<f64>,
+    /// For observations: the residuals' RMS of each kind the observations
+    /// have, in its unit; and `weighted`, the RMS of all in standard deviations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_by_kind: Option<RmsByKind>,
     /// The iterations made.
     pub iterations: u32,
     /// Always true: a fit that does not converge is a 422.
@@ -168,8 +245,27 @@ pub struct FitResponse {
     /// With `residuals: true`, each state's residual, fitted − given, TEME km.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residuals_km: Option<Vec<[f64; 3]>>,
-    /// The frame of the states given.
+    /// The frame of the states given (TEME for observations).
     pub frame: FitFrame,
+}
+
+/// The RMS of each kind of an observation fit's residuals.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct RmsByKind {
+    /// Azimuth (as an arc) and elevation, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
+    /// Range, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_km: Option<f64>,
+    /// Range rate, km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_rate_km_s: Option<f64>,
+    /// Received frequency, Hz.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
+    /// All residuals over their standard deviations.
+    pub weighted: f64,
 }
 
 /// A covariance with the names of its rows and columns.
@@ -182,26 +278,88 @@ pub struct CovarianceDto {
     pub matrix: Vec<Vec<f64>>,
 }
 
-/// Working memory per state, bytes: its residuals and Jacobian rows.
+/// Working memory per sample or measurement, bytes: its residuals and Jacobian rows.
 const FIT_SAMPLE_BYTES: u64 = 512;
 
+/// What a checked request fits.
+enum Data {
+    States(Vec<Sample>),
+    Observations(Vec<Station>),
+}
+
+/// A [`FitRequestDto`] whose fields are checked: the data in TEME, the
+/// epoch (to the microsecond, which the OMM's epoch keeps), the prior, and
+/// the data's first and last times.
+struct CheckedFit {
+    data: Data,
+    epoch: Instant,
+    prior: Option<ElementSet>,
+    first: Instant,
+    last: Instant,
+}
+
 impl FitRequestDto {
-    /// The states in TEME, the epoch (to the microsecond, which the OMM's
-    /// epoch keeps) and the prior, checked.
-    fn check(
-        &self,
-        max_samples: u64,
-        orientation: EarthOrientation,
-    ) -> Result<(Vec<Sample>, Instant, Option<ElementSet>), ApiError> {
-        count_within(self.states.len(), max_samples, "/states", "states", "give at least 3 states")?;
+    fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedFit, ApiError> {
         if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
             return Err(ApiError::invalid(InputError::at(
                 "/max_iterations",
                 format!("must be in [1, {MAX_ITERATIONS}], found {}", self.max_iterations),
             )));
         }
-        let mut samples = Vec::with_capacity(self.states.len());
-        for (i, state) in self.states.iter().enumerate() {
+        let (data, first, last, pointer) = match (&self.states, &self.observations) {
+            (Some(states), None) => {
+                let samples = self.samples(states, limits.max_samples)?;
+                let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
+                (Data::States(samples), first, last, "/states")
+            }
+            (None, Some(observations)) => {
+                let stations = self.stations(observations, limits, orientation)?;
+                let times = || stations.iter().flat_map(|s| s.observations.iter().map(|o| o.time));
+                let (Some(first), Some(last)) = (times().min(), times().max()) else {
+                    return Err(ApiError::invalid(InputError::at("/observations", "give at least one observation")));
+                };
+                (Data::Observations(stations), first, last, "/observations")
+            }
+            (Some(_), Some(_)) => {
+                return Err(ApiError::invalid(InputError::at("", "give states or observations, not both")));
+            }
+            (None, None) => return Err(ApiError::invalid(InputError::at("", "give states or observations"))),
+        };
+        let epoch = optional_time(self.epoch.as_deref(), "/epoch")?.unwrap_or(last);
+        let epoch = Instant::from_unix_nanos(epoch.unix_nanos().div_euclid(1_000) * 1_000);
+        let (year, _) = epoch.year_and_day();
+        if !(1957..=2056).contains(&year) {
+            return Err(ApiError::invalid(InputError::at("/epoch", "must fall in 1957-2056, the years a TLE writes")));
+        }
+        let span_days = (last.seconds_since(first) / 86_400.0).max(epoch.seconds_since(first).abs() / 86_400.0);
+        if span_days > 30.0 {
+            return Err(ApiError::invalid(InputError::at(
+                pointer,
+                format!("the data and the epoch span {span_days:.1} days: SGP4 elements fit at most 30"),
+            )));
+        }
+        let data = match data {
+            Data::States(mut samples) => {
+                self.to_teme(&mut samples, orientation);
+                Data::States(samples)
+            }
+            observations => observations,
+        };
+        let prior = self.prior.as_ref().map(Prior::element_set).transpose()?;
+        if let Some(id) = self.norad_id
+            && id > 999_999_999
+        {
+            return Err(ApiError::invalid(InputError::at("/norad_id", "must be in [0, 999999999]")));
+        }
+        Ok(CheckedFit { data, epoch, prior, first, last })
+    }
+
+    /// The states, checked, in the request's frame and in their order (which
+    /// [`check_samples`] checks).
+    fn samples(&self, states: &[StateSample], max_samples: u64) -> Result<Vec<Sample>, ApiError> {
+        count_within(states.len(), max_samples, "/states", "states", "give at least 3 states")?;
+        let mut samples = Vec::with_capacity(states.len());
+        for (i, state) in states.iter().enumerate() {
             let time = parse_time(&state.time, &format!("/states/{i}/time"))?;
             let position = Vector::from(state.position_km);
             let radius = position.norm();
@@ -223,32 +381,68 @@ impl FitRequestDto {
             samples.push(Sample { time, position_km: position, velocity_km_s: velocity });
         }
         check_samples(&samples).map_err(|e| fit_error(&e))?;
-        let last = samples[samples.len() - 1].time;
-        let epoch = optional_time(self.epoch.as_deref(), "/epoch")?.unwrap_or(last);
-        let epoch = Instant::from_unix_nanos(epoch.unix_nanos().div_euclid(1_000) * 1_000);
-        let (year, _) = epoch.year_and_day();
-        if !(1957..=2056).contains(&year) {
-            return Err(ApiError::invalid(InputError::at("/epoch", "must fall in 1957-2056, the years a TLE writes")));
+        Ok(samples)
+    }
+
+    /// The stations and their observations, checked (their order is the
+    /// fit's to check).
+    fn stations(
+        &self,
+        entries: &[StationObservations],
+        limits: &Limits,
+        orientation: EarthOrientation,
+    ) -> Result<Vec<Station>, ApiError> {
+        count_within(entries.len(), limits.max_stations, "/observations", "stations", "give at least one station")?;
+        let total: usize = entries.iter().map(|e| e.samples.len()).sum();
+        count_within(total, limits.max_samples, "/observations", "observations", "give at least one observation")?;
+        let mut stations = Vec::with_capacity(entries.len());
+        for (k, entry) in entries.iter().enumerate() {
+            let at = |field: &str| format!("/observations/{k}/{field}");
+            entry.observer.validate(&at("observer"))?;
+            if let Some(f) = entry.nominal_frequency_hz
+                && !(f > 0.0 && f <= 1e12)
+            {
+                return Err(ApiError::invalid(InputError::at(at("nominal_frequency_hz"), "must be in (0, 1e12] Hz")));
+            }
+            let sigma = entry.sigma.as_ref().map_or(Ok(Sigma::default()), |s| s.checked(&at("sigma")))?;
+            let mut observations = Vec::with_capacity(entry.samples.len());
+            for (i, sample) in entry.samples.iter().enumerate() {
+                let at = |field: &str| format!("/observations/{k}/samples/{i}/{field}");
+                let observation = Observation {
+                    time: parse_time(&sample.time, &at("time"))?,
+                    azimuth_deg: sample.azimuth_deg,
+                    elevation_deg: sample.elevation_deg,
+                    range_km: sample.range_km,
+                    range_rate_km_s: sample.range_rate_km_s,
+                    frequency_hz: sample.frequency_hz,
+                };
+                let ranges = [
+                    ("azimuth_deg", sample.azimuth_deg, 0.0, 360.0),
+                    ("elevation_deg", sample.elevation_deg, -90.0, 90.0),
+                    ("range_km", sample.range_km, 1e-3, 1e6),
+                    ("range_rate_km_s", sample.range_rate_km_s, -20.0, 20.0),
+                    ("frequency_hz", sample.frequency_hz, 1e-3, 1e12),
+                ];
+                for (field, value, min, max) in ranges {
+                    if let Some(value) = value
+                        && !(min..=max).contains(&value)
+                    {
+                        return Err(ApiError::invalid(InputError::at(at(field), format!("must be in [{min}, {max}]"))));
+                    }
+                }
+                if observation.measurements() == 0 {
+                    return Err(ApiError::invalid(InputError::at(at("time"), "an observation without a measurement")));
+                }
+                observations.push(observation);
+            }
+            stations.push(Station {
+                site: entry.observer.site(Earth::Wgs84).with_orientation(orientation),
+                observations,
+                sigma,
+                nominal_frequency_hz: entry.nominal_frequency_hz,
+            });
         }
-        let span_days =
-            (last.seconds_since(samples[0].time) / 86_400.0).max(epoch.seconds_since(samples[0].time).abs() / 86_400.0);
-        if span_days > 30.0 {
-            return Err(ApiError::invalid(InputError::at(
-                "/states",
-                format!("the states and the epoch span {span_days:.1} days: SGP4 elements fit at most 30"),
-            )));
-        }
-        self.to_teme(&mut samples, orientation);
-        let prior = match &self.prior {
-            None => None,
-            Some(prior) => Some(prior.element_set()?),
-        };
-        if let Some(id) = self.norad_id
-            && id > 999_999_999
-        {
-            return Err(ApiError::invalid(InputError::at("/norad_id", "must be in [0, 999999999]")));
-        }
-        Ok((samples, epoch, prior))
+        Ok(stations)
     }
 
     /// The samples turned from the request's frame into TEME.
@@ -275,17 +469,43 @@ impl FitRequestDto {
     }
 }
 
-/// Fit SGP4 mean elements to states.
+impl SigmaDto {
+    /// The standard deviations, the defaults where absent; each > 0.
+    fn checked(&self, pointer: &str) -> Result<Sigma, ApiError> {
+        let default = Sigma::default();
+        let mut sigma = default;
+        for (field, value, slot) in [
+            ("angle_deg", self.angle_deg, &mut sigma.angle_deg),
+            ("range_km", self.range_km, &mut sigma.range_km),
+            ("range_rate_km_s", self.range_rate_km_s, &mut sigma.range_rate_km_s),
+            ("frequency_hz", self.frequency_hz, &mut sigma.frequency_hz),
+        ] {
+            if let Some(value) = value {
+                if !(value > 0.0 && value <= 1e9) {
+                    return Err(ApiError::invalid(InputError::at(format!("{pointer}/{field}"), "must be in (0, 1e9]")));
+                }
+                *slot = value;
+            }
+        }
+        Ok(sigma)
+    }
+}
+
+/// Fit SGP4 mean elements to states or to stations' observations.
 ///
-/// Least squares (Levenberg–Marquardt) on the positions: the mean motion,
-/// the equinoctial elements, the mean longitude and, with `fit_bstar`, B*,
-/// at `epoch`, starting from the `prior` or from the osculating elements of
-/// the state nearest the epoch (docs/conventions.md, "Fitting"). The answer
-/// is the set as OMM and TLE, the RMS overall and in radial, in-track and
-/// cross-track, the covariance and, with `residuals`, each residual. Too few
-/// states, states out of order or twice at one time, a bad prior, and a fit
-/// that does not converge within `max_iterations` are each a 422 that says
-/// which.
+/// Least squares (Levenberg–Marquardt): the mean motion, the equinoctial
+/// elements, the mean longitude and, with `fit_bstar`, B*, at `epoch`, to
+/// the positions of `states` (TEME, GCRF or ITRF), or to the azimuths,
+/// elevations, ranges, range rates and received frequencies of
+/// `observations` over their standard deviations, starting from the
+/// `prior` (for states, without one, from the osculating elements of the
+/// state nearest the epoch; docs/conventions.md, "Fitting"). The answer is
+/// the set as OMM and TLE; for states the RMS overall and in radial,
+/// in-track and cross-track, for observations the RMS of each kind; the
+/// covariance and, with `residuals`, each state's residual. Too few states or
+/// measurements, samples out of order or twice at one time, a bad prior,
+/// and a fit that does not converge within `max_iterations` are each a 422
+/// that says which.
 #[utoipa::path(post, path = "/v1/fit", tag = "elements", operation_id = "fit_elements",
     request_body = FitRequestDto, responses((status = 200, description = "The fitted element set", body = FitResponse)))]
 pub async fn fit_elements(
@@ -294,37 +514,37 @@ pub async fn fit_elements(
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let (samples, epoch, prior) = request.check(job.limits().max_samples, orientation)?;
-        let n = samples.len() as u64;
-        let span_s = samples[samples.len() - 1].time.seconds_since(samples[0].time);
-        let fit_bstar = request.fit_bstar.unwrap_or(span_s >= 43_200.0);
-        let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
-        let frames_work = match request.frame {
-            FitFrame::Gcrf => Work::gcrf_rotations(GcrfTrack::node_count(first, last)),
+        let CheckedFit { data, epoch, prior, first, last } = request.check(job.limits(), orientation)?;
+        let data = match &data {
+            Data::States(samples) => FitData::States(samples),
+            Data::Observations(stations) => FitData::Observations(stations),
+        };
+        let n = data.propagations() as u64;
+        let fit_bstar = request.fit_bstar.unwrap_or(last.seconds_since(first) >= 43_200.0);
+        let frames_work = match (request.frame, data) {
+            (FitFrame::Gcrf, FitData::States(_)) => Work::gcrf_rotations(GcrfTrack::node_count(first, last)),
             _ => Work::evaluations(n),
         };
+        let pointer = if request.states.is_some() { "/states" } else { "/observations" };
         job.admit(
-            fit_work(samples.len(), request.max_iterations, fit_bstar) + frames_work,
-            n * FIT_SAMPLE_BYTES,
-            "/states",
-            "give fewer states or a lower max_iterations",
+            fit_work(data.propagations(), request.max_iterations, fit_bstar) + frames_work,
+            n.saturating_mul(FIT_SAMPLE_BYTES),
+            pointer,
+            "give fewer samples or a lower max_iterations",
         )?;
-        let library = LibraryFit {
-            samples: &samples,
-            epoch,
-            fit_bstar,
-            prior: prior.as_ref(),
-            max_iterations: request.max_iterations,
-        };
+        let library =
+            LibraryFit { data, epoch, fit_bstar, prior: prior.as_ref(), max_iterations: request.max_iterations };
         let mut fitted = fit(&library, &job.cancel()).map_err(|e| fit_error(&e))?;
         crate::api::http::metrics::propagations(usize::try_from(fitted.propagations).unwrap_or(usize::MAX));
         if !fitted.converged {
             return Err(ApiError::invalid(InputError::at(
                 "/max_iterations",
                 format!(
-                    "the fit did not converge in {} iterations (RMS {:.3} km): give a prior element set near \
-                     the states, more iterations, or states that one SGP4 orbit can follow",
-                    fitted.iterations, fitted.rms_km
+                    "the fit did not converge in {} iterations (RMS {:.3} {}): give a prior element set near \
+                     the data, more iterations, or data that one SGP4 orbit can follow",
+                    fitted.iterations,
+                    fitted.rms,
+                    if fitted.positions.is_some() { "km" } else { "standard deviations" }
                 ),
             )));
         }
@@ -333,16 +553,26 @@ pub async fn fit_elements(
             parameters: fitted.parameters.clone(),
             matrix: c.row_iter().map(|row| row.iter().copied().collect()).collect(),
         });
+        let positions = fitted.positions.as_ref();
         Ok(Encoded::json(FitResponse {
             omm: omm_json(&fitted.set),
             tle: tle_lines(&fitted.set).map(|[line1, line2]| format!("{line1}\n{line2}")),
-            rms_km: fitted.rms_km,
-            rms_ric_km: fitted.rms_ric_km,
-            max_residual_km: fitted.max_residual_km,
+            rms_km: positions.map(|p| p.rms_km),
+            rms_ric_km: positions.map(|p| p.rms_ric_km),
+            max_residual_km: positions.map(|p| p.max_residual_km),
+            rms_by_kind: fitted.observations.map(|k| RmsByKind {
+                angle_deg: k.angle_deg,
+                range_km: k.range_km,
+                range_rate_km_s: k.range_rate_km_s,
+                frequency_hz: k.frequency_hz,
+                weighted: fitted.rms,
+            }),
             iterations: fitted.iterations,
             converged: fitted.converged,
             covariance,
-            residuals_km: request.residuals.then(|| fitted.residuals_km.iter().map(|&d| d.into()).collect()),
+            residuals_km: positions
+                .filter(|_| request.residuals)
+                .map(|p| p.residuals_km.iter().map(|&d| d.into()).collect()),
             frame: request.frame,
         }))
     })
@@ -362,16 +592,19 @@ fn rename(request: &FitRequestDto, elements: &mut sgp4::Elements) {
     }
 }
 
-/// A fit's error as a 422 naming the states.
+/// A fit's error as a 422 naming its field.
 fn fit_error(error: &FitError) -> ApiError {
-    match error {
+    let pointer = match error {
         // Whoever compute() answers (on a timeout) gets its own 503.
-        FitError::Cancelled => ApiError::unavailable(error.to_string(), 1),
-        FitError::OutOfOrder { index } => {
-            ApiError::invalid(InputError::at(format!("/states/{index}/time"), error.to_string()))
-        }
-        _ => ApiError::invalid(InputError::at("/states", error.to_string())),
-    }
+        FitError::Cancelled => return ApiError::unavailable(error.to_string(), 1),
+        FitError::OutOfOrder { station: None, index } => format!("/states/{index}/time"),
+        FitError::OutOfOrder { station: Some(k), index } => format!("/observations/{k}/samples/{index}/time"),
+        FitError::NoNominalFrequency { station } => format!("/observations/{station}/nominal_frequency_hz"),
+        FitError::NoPrior => "/prior".into(),
+        FitError::TooFewMeasurements { .. } => "/observations".into(),
+        FitError::TooFewSamples { .. } | FitError::NoFirstGuess(_) | FitError::FirstGuess(_) => "/states".into(),
+    };
+    ApiError::invalid(InputError::at(pointer, error.to_string()))
 }
 
 /// The routes of this resource.

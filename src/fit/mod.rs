@@ -1,4 +1,5 @@
-//! Fitting SGP4 mean elements to states: the inverse of propagation.
+//! Fitting SGP4 mean elements to states or to a station's observations:
+//! the inverse of propagation.
 //!
 //! The unknowns are the mean elements at the fit's epoch in equinoctial form,
 //! which has no singularity at zero eccentricity or inclination: the mean
@@ -6,16 +7,23 @@
 //! h = tan(i/2) cos Ω, k = tan(i/2) sin Ω, the mean longitude
 //! L = M + ω + Ω (rad), and optionally B* (1/Earth radii). The fit minimises
 //! the sum of the squared position differences, km², between SGP4's TEME
-//! positions and the samples', every sample weighted alike, by
-//! Levenberg–Marquardt on the normal equations with Marquardt's scaling and
-//! a Jacobian of forward differences.
+//! positions and the samples', every sample weighted alike; or, for
+//! observations, the sum of the squared residuals over their standard
+//! deviations ([`observations`]). The method is Levenberg–Marquardt on the
+//! normal equations with Marquardt's scaling and a Jacobian of forward
+//! differences.
 //!
-//! The first guess is the prior's elements when one is given, else the
-//! osculating elements of the sample nearest the epoch (propagated to it by
-//! two-body motion), which SGP4's mean elements differ from by J₂'s short
-//! periods (some km in the semi-major axis): the iterations take those out.
+//! The first guess is the prior's elements when one is given at the epoch;
+//! else the osculating elements of the prior's state at the epoch, or of the
+//! sample nearest the epoch (carried to it by two-body motion), which SGP4's
+//! mean elements differ from by J₂'s short periods (some km in the
+//! semi-major axis): the iterations take those out. Observations need a prior.
+
+pub mod observations;
 
 use nalgebra::{DMatrix, DVector, Matrix3};
+
+pub use observations::{KindRms, Observation, Sigma, Station};
 
 use crate::cancel::Cancel;
 use crate::elements::ElementSet;
@@ -42,11 +50,30 @@ pub struct Sample {
     pub velocity_km_s: Option<Vector>,
 }
 
+/// What a fit is fitted to.
+#[derive(Debug, Clone, Copy)]
+pub enum FitData<'a> {
+    /// TEME positions, in increasing time order, each time once.
+    States(&'a [Sample]),
+    /// Stations' observations.
+    Observations(&'a [Station]),
+}
+
+impl FitData<'_> {
+    /// The propagations of one evaluation: one per sample or observation.
+    pub fn propagations(&self) -> usize {
+        match self {
+            Self::States(samples) => samples.len(),
+            Self::Observations(stations) => stations.iter().map(|s| s.observations.len()).sum(),
+        }
+    }
+}
+
 /// What a fit is asked.
 #[derive(Debug, Clone)]
 pub struct FitRequest<'a> {
-    /// The samples, in increasing time order, each time once.
-    pub samples: &'a [Sample],
+    /// The data.
+    pub data: FitData<'a>,
     /// The epoch of the fitted elements.
     pub epoch: Instant,
     /// Whether B* is fitted; else it stays the prior's (0 without a prior).
@@ -58,11 +85,9 @@ pub struct FitRequest<'a> {
     pub max_iterations: u32,
 }
 
-/// The result of a fit.
+/// How well a fit meets states.
 #[derive(Debug, Clone)]
-pub struct Fit {
-    /// The fitted set.
-    pub set: ElementSet,
+pub struct PositionFit {
     /// RMS of the position residuals, km.
     pub rms_km: f64,
     /// RMS of the residuals along the fitted orbit's radial, in-track and
@@ -70,6 +95,22 @@ pub struct Fit {
     pub rms_ric_km: [f64; 3],
     /// The largest position residual, km.
     pub max_residual_km: f64,
+    /// Each sample's residual, fitted − sample, TEME km.
+    pub residuals_km: Vec<Vector>,
+}
+
+/// The result of a fit.
+#[derive(Debug, Clone)]
+pub struct Fit {
+    /// The fitted set.
+    pub set: ElementSet,
+    /// For states: the position residuals.
+    pub positions: Option<PositionFit>,
+    /// For observations: the RMS of each kind of residual.
+    pub observations: Option<KindRms>,
+    /// The RMS of the residuals minimised: km for states (per sample), in
+    /// standard deviations for observations (per measurement).
+    pub rms: f64,
     /// The iterations made.
     pub iterations: u32,
     /// Whether the RMS settled (a relative change below 1e-9 with a step
@@ -77,11 +118,10 @@ pub struct Fit {
     pub converged: bool,
     /// The names of the fitted unknowns, in the covariance's order.
     pub parameters: Vec<&'static str>,
-    /// Their covariance, σ² (JᵀJ)⁻¹ with σ² the residuals' variance per
-    /// component; `None` when JᵀJ is singular.
+    /// Their covariance: for states σ² (JᵀJ)⁻¹ with σ² the residuals'
+    /// variance per component, for observations (JᵀJ)⁻¹ of the residuals
+    /// over their standard deviations; `None` when JᵀJ is singular.
     pub covariance: Option<DMatrix<f64>>,
-    /// Each sample's residual, fitted − sample, TEME km.
-    pub residuals_km: Vec<Vector>,
     /// The propagations the fit made.
     pub propagations: u64,
 }
@@ -100,8 +140,27 @@ pub enum FitError {
         "sample {index} is at or before the one before it: give the samples in increasing time order, each time once"
     )]
     OutOfOrder {
+        /// The station, for observations.
+        station: Option<usize>,
         /// The first sample out of order.
         index: usize,
+    },
+    /// Observations with fewer measurements than the unknowns.
+    #[error("{found} measurements: a fit of {unknowns} unknowns needs at least as many")]
+    TooFewMeasurements {
+        /// How many were given.
+        found: usize,
+        /// The unknowns.
+        unknowns: usize,
+    },
+    /// Observations without a prior.
+    #[error("a fit to observations starts from a prior element set: give one")]
+    NoPrior,
+    /// Frequencies without the nominal frequency they are the Doppler of.
+    #[error("station {station} has frequency_hz samples but no nominal_frequency_hz")]
+    NoNominalFrequency {
+        /// The station.
+        station: usize,
     },
     /// No first guess: the sample's state is not an ellipse.
     #[error("the states give no elliptic orbit to start from ({0}); give a prior element set")]
@@ -118,9 +177,10 @@ pub enum FitError {
 /// it takes the cost for a minimum.
 const TRIES: u64 = 10;
 
-/// The most work of a fit, in propagations of every sample: the first
-/// guess's residuals; per iteration the Jacobian (one per unknown) and up to
-/// [`TRIES`] steps; then the covariance's Jacobian and the last residuals.
+/// The most work of a fit, in propagations of every sample (or
+/// observation): the first guess's residuals; per iteration the Jacobian
+/// (one per unknown) and up to [`TRIES`] steps; then the covariance's
+/// Jacobian and the last residuals.
 pub fn fit_work(samples: usize, max_iterations: u32, fit_bstar: bool) -> Work {
     let unknowns = if fit_bstar { 7 } else { 6 };
     let passes = u64::from(max_iterations).saturating_mul(unknowns + TRIES).saturating_add(unknowns + 2);
@@ -140,9 +200,32 @@ pub fn check_samples(samples: &[Sample]) -> Result<(), FitError> {
         return Err(FitError::TooFewSamples { found: samples.len() });
     }
     match samples.windows(2).position(|pair| pair[1].time <= pair[0].time) {
-        Some(index) => Err(FitError::OutOfOrder { index: index + 1 }),
+        Some(index) => Err(FitError::OutOfOrder { station: None, index: index + 1 }),
         None => Ok(()),
     }
+}
+
+/// Checks what a fit asks of observations: each station's in increasing
+/// time order, each time once, with a nominal frequency where they have
+/// frequencies, and at least `unknowns` measurements in all.
+///
+/// # Errors
+/// [`FitError::OutOfOrder`], [`FitError::NoNominalFrequency`],
+/// [`FitError::TooFewMeasurements`].
+pub fn check_observations(stations: &[Station], unknowns: usize) -> Result<(), FitError> {
+    for (k, station) in stations.iter().enumerate() {
+        if let Some(index) = station.observations.windows(2).position(|pair| pair[1].time <= pair[0].time) {
+            return Err(FitError::OutOfOrder { station: Some(k), index: index + 1 });
+        }
+        if station.nominal_frequency_hz.is_none() && station.observations.iter().any(|o| o.frequency_hz.is_some()) {
+            return Err(FitError::NoNominalFrequency { station: k });
+        }
+    }
+    let found: usize = stations.iter().flat_map(|s| &s.observations).map(Observation::measurements).sum();
+    if found < unknowns {
+        return Err(FitError::TooFewMeasurements { found, unknowns });
+    }
+    Ok(())
 }
 
 /// Fits SGP4 mean elements to `request`'s samples.
@@ -150,19 +233,22 @@ pub fn check_samples(samples: &[Sample]) -> Result<(), FitError> {
 /// # Errors
 /// [`FitError`]: too few samples, out of order, no first guess, or cancelled.
 pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
-    let samples = request.samples;
-    check_samples(samples)?;
-    let template = template(request);
     let unknowns = if request.fit_bstar { 7 } else { 6 };
-    let mut x = match request.prior {
-        Some(prior) => equinoctial(&prior.elements),
-        None => first_guess(samples, request.epoch)?,
+    match request.data {
+        FitData::States(samples) => check_samples(samples)?,
+        FitData::Observations(stations) => check_observations(stations, unknowns)?,
+    }
+    let template = template(request);
+    let mut x = match (request.prior, request.data) {
+        (Some(prior), _) => prior_guess(prior, request.epoch)?,
+        (None, FitData::States(samples)) => first_guess(samples, request.epoch)?,
+        (None, FitData::Observations(_)) => return Err(FitError::NoPrior),
     };
     x[6] = request.prior.map_or(0.0, |p| p.elements.drag_term);
     let propagations = std::cell::Cell::new(0u64);
     let evaluate = |x: &[f64; 7]| {
-        propagations.set(propagations.get() + samples.len() as u64);
-        residuals(&template, x, samples)
+        propagations.set(propagations.get() + request.data.propagations() as u64);
+        residuals(&template, x, request.data)
     };
     let mut r = evaluate(&x).map_err(FitError::FirstGuess)?;
     let mut cost = r.norm_squared();
@@ -215,14 +301,39 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
     }
     let set = elements_of(&template, &x);
     let fitted = Propagator::new(&set, Model::Sgp4).map_err(FitError::FirstGuess)?.without_cancel();
+    let dof = (r.len() as f64 - unknowns as f64).max(1.0);
+    let (positions, observations, scale, equations) = match request.data {
+        FitData::States(samples) => (Some(position_fit(&fitted, samples, &r)), None, cost / dof, samples.len()),
+        FitData::Observations(stations) => {
+            (None, Some(KindRms::of(stations, &fitted).map_err(FitError::FirstGuess)?), 1.0, r.len())
+        }
+    };
+    propagations.set(propagations.get() + request.data.propagations() as u64);
+    let covariance = jacobian(&evaluate, &x, &r, unknowns)
+        .and_then(|jacobian| (jacobian.transpose() * jacobian).try_inverse().map(|inverse| inverse * scale));
+    Ok(Fit {
+        set,
+        positions,
+        observations,
+        rms: (cost / equations as f64).sqrt(),
+        iterations,
+        converged,
+        parameters: NAMES[..unknowns].to_vec(),
+        covariance,
+        propagations: propagations.get(),
+    })
+}
+
+/// The position residuals `r` of the fitted orbit: their RMS, in radial,
+/// in-track and cross-track too, and the largest.
+fn position_fit(fitted: &Propagator, samples: &[Sample], r: &DVector<f64>) -> PositionFit {
     let mut sampler = fitted.sampler();
     let mut residuals_km = Vec::with_capacity(samples.len());
     let mut ric = [0.0; 3];
     for (k, sample) in samples.iter().enumerate() {
         let d = Vector::new(r[3 * k], r[3 * k + 1], r[3 * k + 2]);
         if let Ok(state) = sampler.at(sample.time) {
-            let frame = ric_frame(&state);
-            let d_ric = frame * d;
+            let d_ric = ric_frame(&state) * d;
             for (sum, c) in ric.iter_mut().zip(d_ric.iter()) {
                 *sum += c * c;
             }
@@ -230,22 +341,12 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         residuals_km.push(d);
     }
     let n = samples.len() as f64;
-    let covariance = jacobian(&evaluate, &x, &r, unknowns).and_then(|jacobian| {
-        let dof = (r.len() as f64 - unknowns as f64).max(1.0);
-        (jacobian.transpose() * jacobian).try_inverse().map(|inverse| inverse * (cost / dof))
-    });
-    Ok(Fit {
-        set,
-        rms_km: (cost / n).sqrt(),
+    PositionFit {
+        rms_km: (r.norm_squared() / n).sqrt(),
         rms_ric_km: ric.map(|s| (s / n).sqrt()),
         max_residual_km: residuals_km.iter().map(|d| d.norm()).fold(0.0, f64::max),
-        iterations,
-        converged,
-        parameters: NAMES[..unknowns].to_vec(),
-        covariance,
         residuals_km,
-        propagations: propagations.get() + samples.len() as u64,
-    })
+    }
 }
 
 /// The rows of the radial, in-track (along the velocity's part normal to r)
@@ -337,9 +438,10 @@ fn elements_of(template: &Template, x: &[f64; 7]) -> ElementSet {
     ElementSet { elements, epoch, epoch_year, epoch_day }
 }
 
-/// Fitted − sample positions, stacked, km; an error where SGP4 cannot run
-/// (a trial step to a decaying or hyperbolic orbit).
-fn residuals(template: &Template, x: &[f64; 7], samples: &[Sample]) -> Result<DVector<f64>, PropagationError> {
+/// The residuals of a trial, stacked: fitted − sample positions, km, or
+/// the observations' residuals over their standard deviations; an error
+/// where SGP4 cannot run (a trial step to a decaying or hyperbolic orbit).
+fn residuals(template: &Template, x: &[f64; 7], data: FitData<'_>) -> Result<DVector<f64>, PropagationError> {
     let e = x[1].hypot(x[2]);
     if !(x[0] > 0.0 && (0.0..1.0).contains(&e) && x[6].is_finite()) {
         return Err(PropagationError::Elements {
@@ -348,13 +450,24 @@ fn residuals(template: &Template, x: &[f64; 7], samples: &[Sample]) -> Result<DV
         });
     }
     let propagator = Propagator::new(&elements_of(template, x), Model::Sgp4)?.without_cancel();
-    let mut sampler = propagator.sampler();
-    let mut r = DVector::zeros(3 * samples.len());
-    for (k, sample) in samples.iter().enumerate() {
-        let d = sampler.at(sample.time)?.position_km - sample.position_km;
-        r.fixed_rows_mut::<3>(3 * k).copy_from(&d);
+    match data {
+        FitData::States(samples) => {
+            let mut sampler = propagator.sampler();
+            let mut r = DVector::zeros(3 * samples.len());
+            for (k, sample) in samples.iter().enumerate() {
+                let d = sampler.at(sample.time)?.position_km - sample.position_km;
+                r.fixed_rows_mut::<3>(3 * k).copy_from(&d);
+            }
+            Ok(r)
+        }
+        FitData::Observations(stations) => {
+            let mut r = Vec::new();
+            for station in stations {
+                station.residuals(&propagator, |kind, residual| r.push(station.weighted(kind, residual)))?;
+            }
+            Ok(DVector::from_vec(r))
+        }
     }
-    Ok(r)
 }
 
 /// The Jacobian of the residuals by forward differences, `None` where a
@@ -392,6 +505,18 @@ fn gibbs(r1: &Vector, r2: &Vector, r3: &Vector) -> Vector {
     b * (l / n2) + s * l
 }
 
+/// The prior as unknowns at `epoch`: its own elements at its epoch, else the
+/// osculating elements of its SGP4 state there (its mean elements at
+/// another epoch differ from the fit's by the secular rates).
+fn prior_guess(prior: &ElementSet, epoch: Instant) -> Result<[f64; 7], FitError> {
+    if prior.epoch == epoch {
+        return Ok(equinoctial(&prior.elements));
+    }
+    let propagator = Propagator::new(prior, Model::Sgp4).map_err(FitError::FirstGuess)?.without_cancel();
+    let state = propagator.at(epoch).map_err(FitError::FirstGuess)?;
+    osculating(&state.position_km, &state.velocity_km_s, 0.0)
+}
+
 /// The osculating elements of the sample nearest `epoch`, carried to it by
 /// two-body motion, as unknowns (B* 0); a sample without a velocity takes
 /// the one its neighbours' positions give.
@@ -422,7 +547,13 @@ fn first_guess(samples: &[Sample], epoch: Instant) -> Result<[f64; 7], FitError>
             v2
         }
     };
-    let (r, v) = (sample.position_km, velocity);
+    osculating(&sample.position_km, &velocity, epoch.seconds_since(sample.time))
+}
+
+/// The osculating elements of the state r, v as unknowns, carried `dt_s`
+/// seconds on by two-body motion (B* 0).
+fn osculating(r: &Vector, v: &Vector, dt_s: f64) -> Result<[f64; 7], FitError> {
+    let (r, v) = (*r, *v);
     let (rn, v2) = (r.norm(), v.norm_squared());
     let a = 1.0 / (2.0 / rn - v2 / MU_KM3_S2);
     let h = r.cross(&v);
@@ -446,7 +577,7 @@ fn first_guess(samples: &[Sample], epoch: Instant) -> Result<[f64; 7], FitError>
     let big_e = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (nu / 2.0).tan()).atan();
     let mean_anomaly = big_e - e * big_e.sin();
     let n_rad_s = (MU_KM3_S2 / (a * a * a)).sqrt();
-    let mean_longitude = mean_anomaly + perigee + n_rad_s * epoch.seconds_since(sample.time);
+    let mean_longitude = mean_anomaly + perigee + n_rad_s * dt_s;
     let rev_day = n_rad_s * 86_400.0 / std::f64::consts::TAU;
     // The equinoctial h, k of the fit are tan(i/2) cos Ω, tan(i/2) sin Ω.
     Ok([rev_day, f, g, hh, kk, mean_longitude, 0.0])
@@ -484,20 +615,27 @@ mod tests {
             // Without velocities too (the first guess from Gibbs' method), at 600 s.
             let positions: Vec<Sample> =
                 samples.iter().step_by(10).map(|s| Sample { velocity_km_s: None, ..*s }).collect();
-            let request = FitRequest { samples: &positions, epoch, fit_bstar: true, prior: None, max_iterations: 30 };
+            let request = FitRequest {
+                data: FitData::States(&positions),
+                epoch,
+                fit_bstar: true,
+                prior: None,
+                max_iterations: 30,
+            };
             let from_positions = fit(&request, &Cancel::new()).unwrap();
             assert!(
-                from_positions.rms_km < 1e-3,
+                from_positions.rms < 1e-3,
                 "{}: from positions, RMS {} km",
                 truth.name().unwrap(),
-                from_positions.rms_km
+                from_positions.rms
             );
-            let request = FitRequest { samples: &samples, epoch, fit_bstar: true, prior: None, max_iterations: 30 };
+            let request =
+                FitRequest { data: FitData::States(&samples), epoch, fit_bstar: true, prior: None, max_iterations: 30 };
             let fit = fit(&request, &Cancel::new()).unwrap();
             eprintln!(
                 "{}: RMS {:.3} m in {} iterations (converged {}), n {:.8} vs {:.8}, e {:.7} vs {:.7}, B* {:e} vs {:e}",
                 truth.name().unwrap(),
-                fit.rms_km * 1e3,
+                fit.rms * 1e3,
                 fit.iterations,
                 fit.converged,
                 fit.set.elements.mean_motion,
@@ -507,8 +645,151 @@ mod tests {
                 fit.set.elements.drag_term,
                 truth.elements.drag_term
             );
-            assert!(fit.rms_km < 1e-3, "{}: RMS {} m", truth.name().unwrap(), fit.rms_km * 1e3);
+            assert!(fit.rms < 1e-3, "{}: RMS {} m", truth.name().unwrap(), fit.rms * 1e3);
             assert!(fit.converged);
         }
+    }
+}
+
+#[cfg(test)]
+mod observed {
+    use super::*;
+    use crate::doppler::Doppler;
+    use crate::elements::parse_tle;
+    use crate::frames::{Earth, Site};
+
+    const ISS: &str = "ISS\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
+    /// Deterministic standard normal deviates: xorshift64* and Box–Muller.
+    struct Noise(u64);
+
+    impl Noise {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+
+        fn normal(&mut self) -> f64 {
+            (-2.0 * self.uniform().ln()).sqrt() * (std::f64::consts::TAU * self.uniform()).cos()
+        }
+    }
+
+    /// Simulated azimuths, elevations, range rates and Doppler (437.8 MHz)
+    /// of the ISS every 10 s above 10°, with Gaussian noise of the default
+    /// standard deviations (0.01°, 1 m/s, 10 Hz), over its first three passes
+    /// above 10° of the day over two stations, Porto Alegre and Cachoeira
+    /// Paulista (each sees at least one). The prior is the truth with its epoch state moved
+    /// 10 km along-track. The fit recovers the truth's positions over the
+    /// passes: their RMS error is within 3× the one its covariance predicts
+    /// (√ trace G C Gᵀ, G = ∂r/∂x), and each kind's RMS residual is the noise's.
+    #[test]
+    fn observations_of_three_passes_recover_the_orbit() {
+        let truth = parse_tle(ISS, true).unwrap();
+        let truth_propagator = Propagator::new(&truth, Model::Sgp4).unwrap();
+        let sites =
+            [Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0), Site::new(Earth::Wgs84, -22.6823, -44.9846, 570.0)];
+        let sigma = Sigma::default();
+        let nominal = 437.8e6;
+        let mut noise = Noise(0x9e37_79b9_7f4a_7c15);
+        let mut stations: Vec<Station> = sites
+            .iter()
+            .map(|&site| Station { site, observations: Vec::new(), sigma, nominal_frequency_hz: Some(nominal) })
+            .collect();
+        // Scan a day at 10 s; keep the samples of the first three passes.
+        let (mut passes, mut in_view) = (0, [false; 2]);
+        'scan: for k in 0..8_640 {
+            let time = truth.epoch.checked_add_seconds(10.0 * f64::from(k)).unwrap();
+            let teme = truth_propagator.at(time).unwrap();
+            for (s, station) in stations.iter_mut().enumerate() {
+                let (r, v) = station.site.rotation(time).teme_to_ecef(&teme.position_km, &teme.velocity_km_s);
+                let look = station.site.look_angles(&r, &v);
+                let visible = look.elevation_deg > 10.0;
+                if in_view[s] && !visible {
+                    passes += 1;
+                    if passes == 3 {
+                        break 'scan;
+                    }
+                }
+                in_view[s] = visible;
+                if visible {
+                    let rate = look.range_rate_km_s + sigma.range_rate_km_s * noise.normal();
+                    let cos_el = look.elevation_deg.to_radians().cos();
+                    station.observations.push(Observation {
+                        time,
+                        azimuth_deg: Some(look.azimuth_deg + sigma.angle_deg * noise.normal() / cos_el),
+                        elevation_deg: Some(look.elevation_deg + sigma.angle_deg * noise.normal()),
+                        range_km: None,
+                        range_rate_km_s: Some(rate),
+                        frequency_hz: Some(
+                            Doppler::new(nominal, look.range_rate_km_s).received_frequency_hz
+                                + sigma.frequency_hz * noise.normal(),
+                        ),
+                    });
+                }
+            }
+        }
+        assert_eq!(passes, 3);
+        assert!(stations.iter().all(|s| !s.observations.is_empty()), "both stations see a pass");
+
+        // The prior: the epoch state 10 km along-track, as mean longitude.
+        let mut prior = truth.clone();
+        let shift_deg = (10.0 / truth.semi_major_axis_km()).to_degrees();
+        prior.elements.mean_anomaly = (prior.elements.mean_anomaly + shift_deg).rem_euclid(360.0);
+        let request = FitRequest {
+            data: FitData::Observations(&stations),
+            epoch: truth.epoch,
+            fit_bstar: false,
+            prior: Some(&prior),
+            max_iterations: 30,
+        };
+        let fitted = fit(&request, &Cancel::new()).unwrap();
+        assert!(fitted.converged);
+        let kinds = fitted.observations.unwrap();
+
+        // The position error over the passes against the covariance's.
+        let template = template(&request);
+        let x = equinoctial(&fitted.set.elements);
+        let covariance = fitted.covariance.unwrap();
+        let at = |x: &[f64; 7], time| {
+            Propagator::new(&elements_of(&template, x), Model::Sgp4).unwrap().at(time).unwrap().position_km
+        };
+        let (mut error2, mut predicted2, mut count) = (0.0, 0.0, 0);
+        for observation in stations.iter().flat_map(|s| &s.observations) {
+            let r = at(&x, observation.time);
+            error2 += (r - truth_propagator.at(observation.time).unwrap().position_km).norm_squared();
+            let mut g = DMatrix::zeros(3, 6);
+            let scale = [x[0].abs(), 1e-2, 1e-2, 1e-2, 1e-2, 1.0];
+            for j in 0..6 {
+                let h = 1e-7 * scale[j];
+                let mut shifted = x;
+                shifted[j] += h;
+                g.set_column(j, &((at(&shifted, observation.time) - r) / h));
+            }
+            predicted2 += (&g * &covariance * g.transpose()).trace();
+            count += 1;
+        }
+        let (error, predicted) = ((error2 / f64::from(count)).sqrt(), (predicted2 / f64::from(count)).sqrt());
+        eprintln!(
+            "{count} observations, {} iterations: position error {:.1} m RMS, predicted {:.1} m; RMS angle {:.4}°, \
+             range rate {:.2} m/s, frequency {:.1} Hz",
+            fitted.iterations,
+            error * 1e3,
+            predicted * 1e3,
+            kinds.angle_deg.unwrap(),
+            kinds.range_rate_km_s.unwrap() * 1e3,
+            kinds.frequency_hz.unwrap()
+        );
+        assert!(error <= 3.0 * predicted, "error {error} km, predicted {predicted} km");
+        for (rms, sigma) in [
+            (kinds.angle_deg.unwrap(), sigma.angle_deg),
+            (kinds.range_rate_km_s.unwrap(), sigma.range_rate_km_s),
+            (kinds.frequency_hz.unwrap(), sigma.frequency_hz),
+        ] {
+            assert!((0.8..1.2).contains(&(rms / sigma)), "RMS {rms} for σ {sigma}");
+        }
+        // The truth is 10 km from the prior, and the fit far nearer it.
+        assert!(error < 1.0, "{error} km");
     }
 }
