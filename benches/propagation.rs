@@ -500,9 +500,48 @@ fn gcrf_rotation(c: &mut Criterion) {
     group.finish();
 }
 
+/// `/v1/fit`'s work on a truth that is not SGP4: a day of Orekit's
+/// numerical states at 60 s (1,441, tests/fixtures/fit/orekit.json) fit from
+/// no prior with B*, for the ISS-like and the GPS-like orbits; the fixture
+/// holds Orekit's own times for the same fits.
+fn fit_numerical_day(c: &mut Criterion) {
+    use satrack::fit::{FitData, FitRequest, Sample, fit};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/fit/orekit.json");
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let vector = |v: &serde_json::Value| {
+        satrack::frames::Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+    };
+    let mut group = c.benchmark_group("fit_numerical_day");
+    group.sample_size(10);
+    for orbit in fixture["orbits"].as_array().unwrap().iter().filter(|o| o["id"] != "sun_synchronous") {
+        let samples: Vec<Sample> = orbit["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| Sample {
+                time: Instant::parse_rfc3339(s["time"].as_str().unwrap()).unwrap(),
+                position_km: vector(&s["position_km"]),
+                velocity_km_s: Some(vector(&s["velocity_km_s"])),
+            })
+            .collect();
+        let request = FitRequest {
+            data: FitData::States(&samples),
+            epoch: samples[0].time,
+            fit_bstar: true,
+            prior: None,
+            max_iterations: 50,
+        };
+        group.bench_function(orbit["id"].as_str().unwrap(), |b| {
+            b.iter(|| black_box(fit(&request, &Cancel::new()).unwrap().rms))
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     gcrf_rotation,
+    fit_numerical_day,
     bench,
     ground_track_24h,
     catalog_passes_24h,

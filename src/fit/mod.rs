@@ -113,8 +113,8 @@ pub struct Fit {
     pub rms: f64,
     /// The iterations made.
     pub iterations: u32,
-    /// Whether the RMS settled (a relative change below 1e-9 with a step
-    /// that was accepted) within the iterations allowed.
+    /// Whether the cost settled (a step lowered it by less than 1e-12 of it,
+    /// or no step lowered it) within the iterations allowed.
     pub converged: bool,
     /// The names of the fitted unknowns, in the covariance's order.
     pub parameters: Vec<&'static str>,
@@ -252,50 +252,14 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
     };
     let mut r = evaluate(&x).map_err(FitError::FirstGuess)?;
     let mut cost = r.norm_squared();
-    let mut lambda = 1e-3;
+    // B*, the least determined unknown (nil for some deep-space orbits), is
+    // freed once the other six have settled.
     let (mut iterations, mut converged) = (0, false);
-    while iterations < request.max_iterations {
-        if cancel.is_cancelled() {
-            return Err(FitError::Cancelled);
-        }
-        iterations += 1;
-        let Some(jacobian) = jacobian(&evaluate, &x, &r, unknowns) else { break };
-        let jtj = jacobian.transpose() * &jacobian;
-        let jtr = jacobian.transpose() * &r;
-        let mut accepted = false;
-        for _ in 0..TRIES {
-            if cancel.is_cancelled() {
-                return Err(FitError::Cancelled);
-            }
-            let mut damped = jtj.clone();
-            for j in 0..unknowns {
-                damped[(j, j)] += lambda * jtj[(j, j)].max(1e-30);
-            }
-            let Some(step) = damped.cholesky().map(|c| c.solve(&(-&jtr))) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let mut trial = x;
-            for j in 0..unknowns {
-                trial[j] += step[j];
-            }
-            match evaluate(&trial) {
-                Ok(r_trial) if r_trial.norm_squared() < cost => {
-                    let new_cost = r_trial.norm_squared();
-                    converged = (cost - new_cost) <= 1e-9 * cost;
-                    (x, r, cost) = (trial, r_trial, new_cost);
-                    lambda = (lambda / 10.0).max(1e-12);
-                    accepted = true;
-                    break;
-                }
-                _ => lambda *= 10.0,
-            }
-        }
-        if !accepted {
-            // No step lowers the cost: a minimum, to the Jacobian's precision.
-            converged = true;
-        }
-        if converged {
+    for stage in if request.fit_bstar { [6, 7].as_slice() } else { [6].as_slice() } {
+        let left = request.max_iterations - iterations;
+        let (made, settled) = descend(&evaluate, &mut x, &mut r, &mut cost, *stage, left, cancel)?;
+        (iterations, converged) = (iterations + made, settled);
+        if !settled {
             break;
         }
     }
@@ -322,6 +286,64 @@ pub fn fit(request: &FitRequest<'_>, cancel: &Cancel) -> Result<Fit, FitError> {
         covariance,
         propagations: propagations.get(),
     })
+}
+
+/// Levenberg–Marquardt over the first `unknowns` of `x` for at most
+/// `max_iterations`, from `x` with residuals `r` and cost |r|²: the
+/// iterations made and whether the cost settled (a step lowered it by less
+/// than 1e-12 of it, or none of [`TRIES`] steps lowered it).
+fn descend(
+    evaluate: &impl Fn(&[f64; 7]) -> Result<DVector<f64>, PropagationError>,
+    x: &mut [f64; 7],
+    r: &mut DVector<f64>,
+    cost: &mut f64,
+    unknowns: usize,
+    max_iterations: u32,
+    cancel: &Cancel,
+) -> Result<(u32, bool), FitError> {
+    let mut lambda = 1e-3;
+    for iteration in 1..=max_iterations {
+        if cancel.is_cancelled() {
+            return Err(FitError::Cancelled);
+        }
+        let Some(jacobian) = jacobian(evaluate, x, r, unknowns) else { return Ok((iteration, false)) };
+        let jtj = jacobian.transpose() * &jacobian;
+        let jtr = jacobian.transpose() * &*r;
+        let mut settled = true;
+        for _ in 0..TRIES {
+            if cancel.is_cancelled() {
+                return Err(FitError::Cancelled);
+            }
+            let mut damped = jtj.clone();
+            for j in 0..unknowns {
+                damped[(j, j)] += lambda * jtj[(j, j)].max(1e-30);
+            }
+            let Some(step) = damped.cholesky().map(|c| c.solve(&(-&jtr))) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut trial = *x;
+            for j in 0..unknowns {
+                trial[j] += step[j];
+            }
+            match evaluate(&trial) {
+                Ok(r_trial) if r_trial.norm_squared() < *cost => {
+                    let new_cost = r_trial.norm_squared();
+                    settled = (*cost - new_cost) <= 1e-12 * *cost;
+                    (*x, *r, *cost) = (trial, r_trial, new_cost);
+                    lambda = (lambda / 10.0).max(1e-12);
+                    break;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        // Settled: a step that gained next to nothing, or no step lowers the
+        // cost (a minimum, to the Jacobian's precision).
+        if settled {
+            return Ok((iteration, true));
+        }
+    }
+    Ok((max_iterations, false))
 }
 
 /// The position residuals `r` of the fitted orbit: their RMS, in radial,
@@ -478,12 +500,13 @@ fn jacobian(
     r: &DVector<f64>,
     unknowns: usize,
 ) -> Option<DMatrix<f64>> {
-    // Steps of about 1e-7 of each unknown's scale: n in rev/day, the
-    // equinoctial elements, L in radians, B* in 1/Earth radii.
-    let scale = [x[0].abs().max(0.1), 1e-2, 1e-2, 1e-2, 1e-2, 1.0, 1e-3];
+    // Steps of 1e-7 of n (rev/day), 1e-9 of the equinoctial elements, 1e-7
+    // rad of L, and 1e-6 of B* (1/Earth radii): B*'s effect is small, and
+    // under a deep-space orbit a smaller step is lost in the rounding of r.
+    let steps = [1e-7 * x[0].abs().max(0.1), 1e-9, 1e-9, 1e-9, 1e-9, 1e-7, 1e-6];
     let mut jacobian = DMatrix::zeros(r.len(), unknowns);
     for j in 0..unknowns {
-        let h = 1e-7 * scale[j];
+        let h = steps[j];
         let mut shifted = *x;
         shifted[j] += h;
         let column = (evaluate(&shifted).ok()? - r) / h;

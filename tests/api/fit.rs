@@ -101,7 +101,7 @@ async fn bad_fits_are_422s_that_say_which() {
         assert_eq!(reply.status, StatusCode::UNPROCESSABLE_ENTITY, "{pointer}: {}", problem(&reply));
         assert!(problem(&reply).contains(&format!("\"{pointer}\"")), "{pointer}: {}", problem(&reply));
     }
-    let wrong_frame = post("/v1/fit", &json!({"states": all[..10], "frame": "EME2000"})).await;
+    let wrong_frame = post("/v1/fit", &json!({"states": all[..10], "frame": "TOD"})).await;
     assert_eq!(wrong_frame.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", problem(&wrong_frame));
 }
 
@@ -177,4 +177,29 @@ async fn observations_from_two_stations_fit_back_to_the_orbit() {
     assert!(problem(&reply).contains("\"/observations/0/samples/4/time\""), "{}", problem(&reply));
     let both = post("/v1/fit", &json!({"observations": observations, "states": [], "prior": {"omm": prior}})).await;
     assert_eq!(both.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
+
+/// A truth that is not SGP4: Orekit's numerical propagation over a day (EGM96
+/// 8×8, drag) of an ISS-like, a sun-synchronous and a GPS-like orbit
+/// (tests/fixtures/fit/generate.py), fit by satrack from no prior, with B*:
+/// its RMS is no worse than that of Orekit's own least-squares TLE fit of
+/// the same states (FiniteDifferencePropagatorConverter), to the fixture's
+/// rounding (1e-9 km).
+#[tokio::test]
+async fn a_numerical_truth_fits_as_well_as_orekits_own_fit() {
+    let fixture = fixture_json("fit/orekit.json");
+    for orbit in fixture["orbits"].as_array().unwrap() {
+        let id = orbit["id"].as_str().unwrap();
+        let body =
+            json!({"states": orbit["samples"], "epoch": orbit["start"], "fit_bstar": true, "max_iterations": 50});
+        let reply = post("/v1/fit", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{id}: {}", String::from_utf8_lossy(&reply.body));
+        let fit = reply.json();
+        let (ours, orekit) = (f(&fit["rms_km"]), f(&orbit["orekit_converter"]["rms_km"]));
+        eprintln!(
+            "{id}: satrack RMS {ours:.9} km in {} iterations; Orekit {orekit:.9} km in {} s (from one state: {} km)",
+            fit["iterations"], orbit["orekit_converter"]["seconds"], orbit["orekit_single_state"]["rms_km"]
+        );
+        assert!(ours <= orekit + 1e-9, "{id}: satrack {ours} km, Orekit {orekit} km");
+    }
 }
