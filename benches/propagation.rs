@@ -531,6 +531,8 @@ fn fit_numerical_day(c: &mut Criterion) {
             prior: None,
             max_iterations: 50,
         };
+        let once = fit(&request, &Cancel::new()).unwrap();
+        println!("{}: {} propagations, {} iterations", orbit["id"], once.propagations, once.iterations);
         group.bench_function(orbit["id"].as_str().unwrap(), |b| {
             b.iter(|| black_box(fit(&request, &Cancel::new()).unwrap().rms))
         });
