@@ -257,6 +257,13 @@ impl GcrfRotation {
     }
 }
 
+/// EME2000 → GCRF: the transpose of the frame bias B (IERS Conventions
+/// 2003, SOFA's `bp00`), r_GCRF = Bᵀ r_EME2000; a rotation of 23 mas.
+pub fn eme2000_to_gcrf() -> Matrix3<f64> {
+    let (bias, _, _) = sofars::pnp::bp00(2_451_545.0, 0.0);
+    Matrix3::from_fn(|i, j| bias[j][i])
+}
+
 /// X, Y of the celestial intermediate pole in the GCRS and the CIO locator
 /// s at `time`, radians: IAU 2006/2000A, SOFA's `xys06a`.
 fn celestial_pole(time: Instant) -> [f64; 3] {
@@ -678,6 +685,23 @@ mod gcrf {
             assert!(dr_none > 0.0 && dr_none < 0.25, "{}: {dr_none} m", track["id"]);
         }
         assert_eq!(compared, 3 * 145);
+    }
+
+    /// EME2000 → GCRF against Orekit's EME2000 → GCRF of five states
+    /// (tests/fixtures/fit/generate.py): within 1 µm of the 0.7 m the bias
+    /// moves a LEO position.
+    #[test]
+    fn the_frame_bias_is_orekits() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/fit/orekit.json");
+        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let vector =
+            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let bias = eme2000_to_gcrf();
+        for check in fixture["frame_bias_check"].as_array().unwrap() {
+            let (gcrf, eme) = (vector(&check["gcrf_km"]), vector(&check["eme2000_km"]));
+            assert!((gcrf - eme).norm() > 5e-4, "the bias moves the state");
+            assert!((bias * eme - gcrf).norm() < 1e-9, "{} km", (bias * eme - gcrf).norm());
+        }
     }
 
     /// The track's interpolated rotations against the exact ones over 40

@@ -105,6 +105,45 @@ async fn bad_fits_are_422s_that_say_which() {
     assert_eq!(wrong_frame.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", problem(&wrong_frame));
 }
 
+/// A day of the ISS's states as /v1/ephemeris writes them in a GCRF OEM,
+/// fit from the OEM's text alone: within 1 m RMS, the answer in GCRF. An
+/// OEM whose frame is not one, or is not the `frame` given, or whose states
+/// repeat a time, and an OEM beside `states`, are 422s naming the field.
+#[tokio::test]
+async fn an_oem_fits_as_its_states_do() {
+    let body = json!({"tle": ISS, "start": EPOCH, "stop": "2023-07-06T02:37:56.372736Z", "step_s": 60,
+                      "frames": ["GCRF"], "format": "oem"});
+    let reply = post("/v1/ephemeris", &body).await;
+    assert_eq!(reply.status, StatusCode::OK);
+    let oem = String::from_utf8(reply.body).unwrap();
+    assert!(oem.contains("REF_FRAME = GCRF\n"), "{oem}");
+
+    let reply = post("/v1/fit", &json!({"oem": oem, "epoch": EPOCH})).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    let fit = reply.json();
+    let rms_m = f(&fit["rms_km"]) * 1e3;
+    eprintln!("OEM in GCRF: RMS {rms_m:.4} m in {} iterations", fit["iterations"]);
+    assert!(rms_m < 1.0, "RMS {rms_m} m");
+    assert_eq!(fit["frame"], "GCRF");
+    assert_eq!(fit["converged"], true);
+
+    let problem = |reply: &Reply| String::from_utf8_lossy(&reply.body).into_owned();
+    let data_line = oem.lines().find(|line| line.starts_with("2023-07-05T03:")).unwrap();
+    let cases = [
+        (json!({"oem": oem.replace("REF_FRAME = GCRF", "REF_FRAME = TOD")}), "/oem", "REF_FRAME"),
+        (json!({"oem": oem, "frame": "TEME"}), "/frame", "REF_FRAME is GCRF"),
+        (json!({"oem": oem.replacen(data_line, &format!("{data_line}\n{data_line}"), 1)}), "/oem", "time"),
+        (json!({"oem": oem, "states": []}), "", "exactly one"),
+        (json!({"oem": "CCSDS_OEM_VERS = 2.0\n"}), "/oem", ""),
+    ];
+    for (body, pointer, says) in cases {
+        let reply = post("/v1/fit", &body).await;
+        assert_eq!(reply.status, StatusCode::UNPROCESSABLE_ENTITY, "{pointer}: {}", problem(&reply));
+        let text = problem(&reply);
+        assert!(text.contains(&format!("\"{pointer}\"")) && text.contains(says), "{pointer}: {text}");
+    }
+}
+
 /// A day of the ISS's azimuths, elevations, range rates and received
 /// frequencies (437.8 MHz) above 10° from two stations, as /v1/ephemeris
 /// gives them, fitted from a prior 10 km along-track of the truth (its mean

@@ -22,9 +22,9 @@ use crate::eop::EarthOrientation;
 use crate::fit::{
     FitData, FitError, FitRequest as LibraryFit, Observation, Sample, Sigma, Station, check_samples, fit, fit_work,
 };
-use crate::frames::{Earth, EarthRotation, GcrfRotation, GcrfTrack, Vector};
+use crate::formats::oem::read as read_oem;
+use crate::frames::{Earth, EarthRotation, GcrfRotation, GcrfTrack, Vector, eme2000_to_gcrf};
 use crate::time::Instant;
-use crate::work::Work;
 
 /// The most iterations a fit may ask for.
 const MAX_ITERATIONS: u32 = 50;
@@ -52,17 +52,25 @@ request! {
         source: none,
         groups: [orientation],
         /// The states, in increasing time order, each time once; at least 3
-        /// and at most max_samples. Exactly one of `states` and `observations`.
+        /// and at most max_samples. Exactly one of `states`, `oem` and
+        /// `observations`.
         #[serde(default)]
         pub states: Option<Vec<StateSample>>,
+        /// A CCSDS OEM (KVN or XML text) instead of `states`: its states, of
+        /// every segment, in its `REF_FRAME` (TEME, GCRF, ICRF, EME2000 or an
+        /// ITRF), `CENTER_NAME` EARTH, `TIME_SYSTEM` UTC, TAI, TT or GPS.
+        #[serde(default)]
+        pub oem: Option<String>,
         /// One entry per station: where it is and what it measured; at most
         /// max_stations, with max_samples observations in all.
         #[serde(default)]
         pub observations: Option<Vec<StationObservations>>,
-        /// The frame of `states`: `TEME`, `GCRF` or `ITRF` (the ITRF under
-        /// `earth_orientation: iers`, the pseudo-Earth-fixed frame under `none`).
+        /// The frame of `states`: `TEME` (the default), `GCRF`, `EME2000` or
+        /// `ITRF` (the ITRF under `earth_orientation: iers`, the
+        /// pseudo-Earth-fixed frame under `none`). With `oem`, its REF_FRAME;
+        /// a `frame` given must agree with it.
         #[serde(default)]
-        pub frame: FitFrame,
+        pub frame: Option<FitFrame>,
         /// The element set to start from (`tle` or `omm`); required with
         /// `observations`; without it a fit to states starts from the
         /// osculating elements of the state nearest the epoch.
@@ -184,6 +192,23 @@ pub enum FitFrame {
     /// Earth-fixed.
     #[serde(rename = "ITRF")]
     Itrf,
+    /// The mean equator and equinox of J2000.0: the GCRF turned by the
+    /// frame bias (23 mas).
+    #[serde(rename = "EME2000")]
+    Eme2000,
+}
+
+impl FitFrame {
+    /// The frame of an OEM's `REF_FRAME`.
+    fn of_oem(name: &str) -> Option<Self> {
+        match name {
+            "TEME" => Some(Self::Teme),
+            "GCRF" | "ICRF" => Some(Self::Gcrf),
+            "EME2000" => Some(Self::Eme2000),
+            _ if name.starts_with("ITRF") => Some(Self::Itrf),
+            _ => None,
+        }
+    }
 }
 
 /// The element set a fit starts from: exactly one of `tle` and `omm`.
@@ -281,9 +306,10 @@ pub struct CovarianceDto {
 /// Working memory per sample or measurement, bytes: its residuals and Jacobian rows.
 const FIT_SAMPLE_BYTES: u64 = 512;
 
-/// What a checked request fits.
+/// What a checked request fits: states (in TEME once checked) given in a
+/// frame, or observations.
 enum Data {
-    States(Vec<Sample>),
+    States(Vec<Sample>, FitFrame),
     Observations(Vec<Station>),
 }
 
@@ -306,13 +332,22 @@ impl FitRequestDto {
                 format!("must be in [1, {MAX_ITERATIONS}], found {}", self.max_iterations),
             )));
         }
-        let (data, first, last, pointer) = match (&self.states, &self.observations) {
-            (Some(states), None) => {
+        let sources = [self.states.is_some(), self.oem.is_some(), self.observations.is_some()];
+        if sources.iter().filter(|&&given| given).count() != 1 {
+            return Err(ApiError::invalid(InputError::at("", "give exactly one of states, oem and observations")));
+        }
+        let (data, first, last, pointer) = match (&self.states, &self.oem, &self.observations) {
+            (Some(states), ..) => {
                 let samples = self.samples(states, limits.max_samples)?;
                 let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
-                (Data::States(samples), first, last, "/states")
+                (Data::States(samples, self.frame.unwrap_or_default()), first, last, "/states")
             }
-            (None, Some(observations)) => {
+            (None, Some(oem), None) => {
+                let (samples, frame) = self.oem_samples(oem, limits.max_samples)?;
+                let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
+                (Data::States(samples, frame), first, last, "/oem")
+            }
+            (None, None, Some(observations)) => {
                 let stations = self.stations(observations, limits, orientation)?;
                 let times = || stations.iter().flat_map(|s| s.observations.iter().map(|o| o.time));
                 let (Some(first), Some(last)) = (times().min(), times().max()) else {
@@ -320,10 +355,7 @@ impl FitRequestDto {
                 };
                 (Data::Observations(stations), first, last, "/observations")
             }
-            (Some(_), Some(_)) => {
-                return Err(ApiError::invalid(InputError::at("", "give states or observations, not both")));
-            }
-            (None, None) => return Err(ApiError::invalid(InputError::at("", "give states or observations"))),
+            _ => unreachable!("exactly one source, checked above"),
         };
         let epoch = optional_time(self.epoch.as_deref(), "/epoch")?.unwrap_or(last);
         let epoch = Instant::from_unix_nanos(epoch.unix_nanos().div_euclid(1_000) * 1_000);
@@ -339,9 +371,9 @@ impl FitRequestDto {
             )));
         }
         let data = match data {
-            Data::States(mut samples) => {
-                self.to_teme(&mut samples, orientation);
-                Data::States(samples)
+            Data::States(mut samples, frame) => {
+                to_teme(&mut samples, frame, orientation);
+                Data::States(samples, frame)
             }
             observations => observations,
         };
@@ -445,27 +477,62 @@ impl FitRequestDto {
         Ok(stations)
     }
 
-    /// The samples turned from the request's frame into TEME.
-    fn to_teme(&self, samples: &mut [Sample], orientation: EarthOrientation) {
-        let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
-        let track = (self.frame == FitFrame::Gcrf).then(|| GcrfTrack::new(first, last));
-        for sample in samples {
-            let v = sample.velocity_km_s.unwrap_or_default();
-            let (r, v) = match (self.frame, &track) {
-                (FitFrame::Teme, _) => continue,
-                (FitFrame::Gcrf, Some(track)) => {
-                    track.at(sample.time, orientation).state_in_teme(&sample.position_km, &v)
-                }
-                (FitFrame::Gcrf, None) => {
-                    GcrfRotation::at(sample.time, orientation).state_in_teme(&sample.position_km, &v)
-                }
-                (FitFrame::Itrf, _) => {
-                    EarthRotation::at(sample.time, orientation).state_in_teme(&sample.position_km, &v)
-                }
-            };
-            sample.position_km = r;
-            sample.velocity_km_s = sample.velocity_km_s.map(|_| v);
+    /// An OEM's states and frame, checked as `states` are.
+    fn oem_samples(&self, text: &str, max_samples: u64) -> Result<(Vec<Sample>, FitFrame), ApiError> {
+        let oem = read_oem(text).map_err(|e| ApiError::invalid(InputError::at("/oem", e.to_string())))?;
+        let frame = FitFrame::of_oem(&oem.frame).ok_or_else(|| {
+            ApiError::invalid(InputError::at(
+                "/oem",
+                format!("REF_FRAME {}: give states in TEME, GCRF, ICRF, EME2000 or an ITRF", oem.frame),
+            ))
+        })?;
+        if let Some(asked) = self.frame
+            && asked != frame
+        {
+            return Err(ApiError::invalid(InputError::at(
+                "/frame",
+                format!("the OEM's REF_FRAME is {}: drop frame, or give the same", oem.frame),
+            )));
         }
+        count_within(oem.states.len(), max_samples, "/oem", "states", "give at least 3 states")?;
+        let samples: Vec<Sample> = oem
+            .states
+            .iter()
+            .map(|s| Sample { time: s.time, position_km: s.position_km, velocity_km_s: Some(s.velocity_km_s) })
+            .collect();
+        if let Some(i) = samples.iter().position(|s| !(6_000.0..=1.0e6).contains(&s.position_km.norm())) {
+            return Err(ApiError::invalid(InputError::at("/oem", format!("state {i}: |r| is not 6000-1000000 km"))));
+        }
+        crate::fit::check_samples(&samples).map_err(|e| ApiError::invalid(InputError::at("/oem", e.to_string())))?;
+        Ok((samples, frame))
+    }
+}
+
+/// The samples turned from `frame` into TEME.
+fn to_teme(samples: &mut [Sample], frame: FitFrame, orientation: EarthOrientation) {
+    let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
+    let celestial = matches!(frame, FitFrame::Gcrf | FitFrame::Eme2000);
+    let track = celestial.then(|| GcrfTrack::new(first, last));
+    let bias = eme2000_to_gcrf();
+    for sample in samples {
+        let v = sample.velocity_km_s.unwrap_or_default();
+        let (r, v) = match (frame, &track) {
+            (FitFrame::Teme, _) => continue,
+            (FitFrame::Itrf, _) => EarthRotation::at(sample.time, orientation).state_in_teme(&sample.position_km, &v),
+            (_, track) => {
+                let (r, v) = if frame == FitFrame::Eme2000 {
+                    (bias * sample.position_km, bias * v)
+                } else {
+                    (sample.position_km, v)
+                };
+                let rotation = track
+                    .as_ref()
+                    .map_or_else(|| GcrfRotation::at(sample.time, orientation), |t| t.at(sample.time, orientation));
+                rotation.state_in_teme(&r, &v)
+            }
+        };
+        sample.position_km = r;
+        sample.velocity_km_s = sample.velocity_km_s.map(|_| v);
     }
 }
 
@@ -515,19 +582,21 @@ pub async fn fit_elements(
     let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
         let CheckedFit { data, epoch, prior, first, last } = request.check(job.limits(), orientation)?;
-        let data = match &data {
-            Data::States(samples) => FitData::States(samples),
-            Data::Observations(stations) => FitData::Observations(stations),
+        // The states' turn into TEME is done: at most 30 days of them, so at
+        // most 244 GCRF nodes (GcrfTrack) or one Earth rotation a state.
+        let (data, frame) = match &data {
+            Data::States(samples, frame) => (FitData::States(samples), *frame),
+            Data::Observations(stations) => (FitData::Observations(stations), FitFrame::Teme),
         };
         let n = data.propagations() as u64;
         let fit_bstar = request.fit_bstar.unwrap_or(last.seconds_since(first) >= 43_200.0);
-        let frames_work = match (request.frame, data) {
-            (FitFrame::Gcrf, FitData::States(_)) => Work::gcrf_rotations(GcrfTrack::node_count(first, last)),
-            _ => Work::evaluations(n),
+        let pointer = match (&request.states, &request.oem) {
+            (Some(_), _) => "/states",
+            (_, Some(_)) => "/oem",
+            _ => "/observations",
         };
-        let pointer = if request.states.is_some() { "/states" } else { "/observations" };
         job.admit(
-            fit_work(data.propagations(), request.max_iterations, fit_bstar) + frames_work,
+            fit_work(data.propagations(), request.max_iterations, fit_bstar),
             n.saturating_mul(FIT_SAMPLE_BYTES),
             pointer,
             "give fewer samples or a lower max_iterations",
@@ -573,7 +642,7 @@ pub async fn fit_elements(
             residuals_km: positions
                 .filter(|_| request.residuals)
                 .map(|p| p.residuals_km.iter().map(|&d| d.into()).collect()),
-            frame: request.frame,
+            frame,
         }))
     })
     .await
