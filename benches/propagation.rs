@@ -42,6 +42,7 @@ use satrack::elements::{parse_catalog, parse_omm_catalog, parse_tle};
 use satrack::ephemeris::{ephemeris, lighting, point, point_from_state};
 use satrack::frames::{Earth, EarthOrientation, Site};
 use satrack::geo::track::{ground_track, split_at_antimeridian};
+use satrack::light::shadow::EarthShadow;
 use satrack::light::sky::SunTrack;
 use satrack::passes::{Horizon, HorizonMask, Lighting, Refraction, passes, track, track_times};
 use satrack::propagate::{Model, Propagator};
@@ -131,7 +132,7 @@ fn bench(c: &mut Criterion) {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
                     let p = point(&mut sampler, t, Earth::Wgs84, iers, None).unwrap();
-                    black_box(lighting(&p, &sun.at(t), None, None));
+                    black_box(lighting(&p, &sun.at(t), EarthShadow::Ellipsoid, None, None));
                     black_box(p);
                 }
             })
@@ -141,7 +142,7 @@ fn bench(c: &mut Criterion) {
                 let mut sampler = propagator.sampler();
                 for &t in &times {
                     let p = point(&mut sampler, t, Earth::Wgs84, iers, Some(&site)).unwrap();
-                    black_box(lighting(&p, &sun.at(t), Some(&site), Some(-1.8)));
+                    black_box(lighting(&p, &sun.at(t), EarthShadow::Ellipsoid, Some(&site), Some(-1.8)));
                     black_box(p);
                 }
             })
@@ -158,7 +159,7 @@ fn bench(c: &mut Criterion) {
                 let states = cancellable.states(&times).unwrap();
                 for (&t, state) in times.iter().zip(states) {
                     let p = point_from_state(t, state, Earth::Wgs84, iers, Some(&site));
-                    black_box(lighting(&p, &sun.at(t), Some(&site), Some(-1.8)));
+                    black_box(lighting(&p, &sun.at(t), EarthShadow::Ellipsoid, Some(&site), Some(-1.8)));
                     black_box(p);
                 }
             })
@@ -255,8 +256,13 @@ fn catalog_passes_12h(c: &mut Criterion) {
     group.bench_function("porto_alegre_night_visible_only", |b| {
         b.iter(|| {
             let sun = SunTrack::new(start, stop);
-            let lighting =
-                Lighting { sun: &sun, max_sun_elevation_deg: -6.0, standard_magnitude: None, visible_only: true };
+            let lighting = Lighting {
+                sun: &sun,
+                max_sun_elevation_deg: -6.0,
+                standard_magnitude: None,
+                visible_only: true,
+                shadow: EarthShadow::Ellipsoid,
+            };
             black_box(catalog.visible_passes(&site, start, stop, &Horizon::flat(0.0), &lighting).unwrap())
         })
     });
@@ -278,10 +284,14 @@ fn catalog_overhead(c: &mut Criterion) {
     group.throughput(Throughput::Elements(catalog.len() as u64));
     group.bench_function("positions", |b| b.iter(|| black_box(catalog.positions(time, Earth::Wgs84, iers()).unwrap())));
     group.bench_function("overhead_all", |b| {
-        b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, None).unwrap()))
+        b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, None, EarthShadow::Ellipsoid).unwrap()))
     });
     group.bench_function("overhead_above_0deg", |b| {
-        b.iter(|| black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0))).unwrap()))
+        b.iter(|| {
+            black_box(
+                catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)), EarthShadow::Ellipsoid).unwrap(),
+            )
+        })
     });
     group.finish();
 }
@@ -419,7 +429,7 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
         .zip(&states)
         .map(|(&t, &state)| {
             let p = point_from_state(t, state, Earth::Wgs84, iers(), Some(&site));
-            (p, lighting(&p, &sun.at(t), Some(&site), None))
+            (p, lighting(&p, &sun.at(t), EarthShadow::Ellipsoid, Some(&site), None))
         })
         .collect();
     let mut out: Vec<u8> = Vec::with_capacity(64 << 20);

@@ -19,6 +19,7 @@ use tower::ServiceExt;
 use satrack::catalog::{Catalog, CatalogOptions};
 use satrack::elements::parse_catalog;
 use satrack::frames::{Earth, Site};
+use satrack::light::shadow::EarthShadow;
 use satrack::passes::Horizon;
 use satrack::time::Instant;
 
@@ -57,9 +58,18 @@ fn library(tle: &str, rounds: usize) {
     for _ in 0..rounds {
         positions =
             positions.min(time_of(|| drop(black_box(catalog.positions(time, Earth::Wgs84, Default::default())))));
-        all = all.min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, None)))));
-        above = above
-            .min(time_of(|| drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)))))));
+        all = all.min(time_of(|| {
+            drop(black_box(catalog.overhead(time, Earth::Wgs84, &site, None, EarthShadow::Ellipsoid)))
+        }));
+        above = above.min(time_of(|| {
+            drop(black_box(catalog.overhead(
+                time,
+                Earth::Wgs84,
+                &site,
+                Some(&Horizon::flat(0.0)),
+                EarthShadow::Ellipsoid,
+            )))
+        }));
     }
     println!(
         "best of {rounds}: positions {:.3} ms, overhead {:.3} ms ({:.3}×), at or above 0° {:.3} ms ({:.3}×)",

@@ -8,7 +8,7 @@ use crate::cancel::Cancel;
 use crate::elements::CatalogEntry;
 use crate::elements::ElementSet;
 use crate::frames::{Earth, EarthOrientation, EarthRotation, Geodetic, LookAngles, Site};
-use crate::light::shadow::sunlit_fraction;
+use crate::light::shadow::EarthShadow;
 use crate::passes::{Horizon, Lighting, Pass};
 use crate::propagate::{Model, Opsmode, PropagationError, Propagator};
 use crate::time::Instant;
@@ -268,16 +268,16 @@ impl<'a> Catalog<'a> {
     /// # Example
     /// ```
     /// use satrack::{catalog::{Catalog, CatalogOptions}, elements::parse_catalog, frames::{Earth, Site}};
-    /// use satrack::{passes::Horizon, time::Instant};
+    /// use satrack::{light::shadow::EarthShadow, passes::Horizon, time::Instant};
     /// let entries = parse_catalog("ISS (ZARYA)\n\
     ///     1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
     ///     2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n", true);
     /// let catalog = Catalog::new(&entries, &CatalogOptions::default());
     /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
     /// let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z")?;
-    /// let all = catalog.overhead(time, Earth::Wgs84, &site, None)?;
+    /// let all = catalog.overhead(time, Earth::Wgs84, &site, None, EarthShadow::Ellipsoid)?;
     /// assert_eq!(all.len(), 1);
-    /// let above = catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)))?;
+    /// let above = catalog.overhead(time, Earth::Wgs84, &site, Some(&Horizon::flat(0.0)), EarthShadow::Ellipsoid)?;
     /// assert_eq!(above.len(), usize::from(all.get(0).unwrap().look.elevation_deg >= 0.0));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -287,6 +287,7 @@ impl<'a> Catalog<'a> {
         earth: Earth,
         site: &Site,
         horizon: Option<&Horizon>,
+        shadow: EarthShadow,
     ) -> Result<Overhead, PropagationError> {
         let rotation = site.rotation(time);
         let sun = crate::light::sky::sun(time).position_teme_km;
@@ -311,7 +312,7 @@ impl<'a> Catalog<'a> {
                 },
                 look,
                 geometric_elevation_deg,
-                sunlit_fraction: sunlit_fraction(&state.position_km, &sun),
+                sunlit_fraction: shadow.sunlit_fraction(&state.position_km, &sun),
             }))
         })?;
         // Sized once: a filter_map's collect cannot know its length, and grew
@@ -514,7 +515,7 @@ mod tests {
         let catalog = Catalog::new(&entries, &CatalogOptions::default());
         let time = Instant::parse_rfc3339("2023-07-05T12:00:00Z").unwrap();
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
-        let found = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();
+        let found = catalog.overhead(time, Earth::Wgs84, &site, None, EarthShadow::Ellipsoid).unwrap();
         let order: Vec<usize> = found.sightings().map(|s| s.position.index).collect();
         let (gps_el, iss_el) = (found.get(0).unwrap().look.elevation_deg, found.get(4).unwrap().look.elevation_deg);
         let expected = if gps_el > iss_el { [0, 2, 1, 3, 4] } else { [1, 3, 4, 0, 2] };

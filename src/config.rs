@@ -29,6 +29,21 @@ pub enum EarthOrientationName {
     None,
 }
 
+/// The body whose shadow decides how a satellite is lit: a request's
+/// `earth_shadow`, and the server's default for requests without one.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum, serde::Deserialize, serde::Serialize, utoipa::ToSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum EarthShadowName {
+    /// The WGS84 ellipsoid, its limb toward the Sun.
+    #[default]
+    Ellipsoid,
+    /// A sphere of the equatorial radius, 6378.137 km: the answers of
+    /// satrack before the ellipsoid.
+    Sphere,
+}
+
 /// What to do instead of serving.
 #[derive(Debug, Clone, PartialEq, Eq, Subcommand)]
 pub enum Command {
@@ -79,6 +94,11 @@ pub struct Config {
     /// `none` (UT1 = UTC, no polar motion).
     #[arg(long, env = "SATRACK_EARTH_ORIENTATION", value_enum, default_value_t = EarthOrientationName::Iers)]
     pub earth_orientation: EarthOrientationName,
+
+    /// The Earth's shadow in requests that do not give `earth_shadow`:
+    /// `ellipsoid` (WGS84) or `sphere` (6378.137 km).
+    #[arg(long, env = "SATRACK_EARTH_SHADOW", value_enum, default_value_t = EarthShadowName::Ellipsoid)]
+    pub earth_shadow: EarthShadowName,
 
     /// An IERS `finals2000A.all` (or `finals.all`, `finals2000A.data`) to use
     /// instead of the series compiled in, read at start (the file of

@@ -4,7 +4,7 @@
 
 use crate::frames::{Earth, EarthOrientation, EarthRotation, Geodetic, LookAngles, Site, Vector};
 
-use crate::light::shadow::{Illumination, sunlit_fraction};
+use crate::light::shadow::{EarthShadow, Illumination};
 use crate::propagate::{PropagationError, Propagator, Sampler, StateVector};
 use crate::time::Instant;
 
@@ -113,7 +113,7 @@ pub fn ephemeris(
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lighting {
     /// The fraction of the solar disc the satellite sees past the Earth
-    /// ([`sunlit_fraction`]).
+    /// ([`EarthShadow::sunlit_fraction`]).
     pub sunlit_fraction: f64,
     /// Its state: sunlit, penumbra or umbra.
     pub illumination: Illumination,
@@ -134,20 +134,21 @@ pub struct SeenLighting {
     pub magnitude: Option<f64>,
 }
 
-/// How `point` is lit with the Sun at `sun_teme_km` (geocentric, TEME), and
+/// How `point` is lit with the Sun at `sun_teme_km` (geocentric, TEME) in
+/// the shadow of `shadow`, and
 /// with a site (the one of `point`'s look angles) how the site sees it; the
 /// magnitude from `standard_magnitude` (at 1,000 km and 90° phase).
 ///
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, ephemeris::{lighting, point}, frames::{Earth, Site}};
-/// use satrack::{light::{shadow::Illumination, sky::sun}, propagate::{Model, Propagator}};
+/// use satrack::{light::{shadow::{EarthShadow, Illumination}, sky::sun}, propagate::{Model, Propagator}};
 /// let set = parse_tle("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n\
 ///                      2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
 /// let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
 /// let p = point(&mut propagator.sampler(), set.epoch, Earth::Wgs84, Default::default(), Some(&site))?;
-/// let lit = lighting(&p, &sun(set.epoch).position_teme_km, Some(&site), Some(-1.8));
+/// let lit = lighting(&p, &sun(set.epoch).position_teme_km, EarthShadow::Ellipsoid, Some(&site), Some(-1.8));
 /// let seen = lit.seen.unwrap();
 /// assert!((0.0..=180.0).contains(&seen.phase_angle_deg));
 /// assert_eq!(seen.magnitude.is_none(), lit.illumination == Illumination::Umbra);
@@ -157,11 +158,12 @@ pub struct SeenLighting {
 pub fn lighting(
     point: &EphemerisPoint,
     sun_teme_km: &Vector,
+    shadow: EarthShadow,
     site: Option<&Site>,
     standard_magnitude: Option<f64>,
 ) -> Lighting {
     let satellite = &point.teme.position_km;
-    let sunlit_fraction = sunlit_fraction(satellite, sun_teme_km);
+    let sunlit_fraction = shadow.sunlit_fraction(satellite, sun_teme_km);
     let illumination = Illumination::of(sunlit_fraction);
     let seen = site.map(|site| {
         let satellite = &point.ecef.position_km;
@@ -222,7 +224,7 @@ mod tests {
                 look: Some(site.look_angles(&position_km, &velocity_km_s)),
             };
             let sun_ecef = position_teme_to_ecef(&sun, gmst);
-            let lit = lighting(&p, &sun, Some(&site), Some(-1.8));
+            let lit = lighting(&p, &sun, EarthShadow::Ellipsoid, Some(&site), Some(-1.8));
             let seen = lit.seen.unwrap();
             let phase = phase_angle_deg(&position_km, &site.position_km, &sun_ecef);
             assert!((seen.phase_angle_deg - phase).abs() < 1e-9, "{k}");

@@ -1,7 +1,8 @@
 //! Eclipses: when a satellite enters and leaves the Earth's penumbra and umbra.
 //!
-//! The shadow is that of [`crate::light::shadow`]: from the satellite, the Sun's disc
-//! (angular radius a) and the Earth's (b) with centres c apart. The satellite
+//! The shadow is that of [`crate::light::shadow`], of the ellipsoid or the
+//! sphere ([`EarthShadow`]): from the satellite, the Sun's disc (angular
+//! radius a) and the Earth's (b, its limb toward the Sun) with centres c apart. The satellite
 //! is in the penumbra or deeper while c < a + b, and in the umbra while
 //! c < b − a. Both margins are smooth functions of time; the search samples
 //! them on a grid of the pass search's step (two degrees of true anomaly at
@@ -10,9 +11,9 @@
 //! positive on the grid (Brent's search), so that a grazing eclipse shorter
 //! than a step is still found.
 
-use crate::constants::{EARTH_RADIUS_KM, SUN_RADIUS_KM};
 use crate::elements::ElementSet;
 use crate::frames::Vector;
+use crate::light::shadow::EarthShadow;
 use crate::propagate::{PropagationError, Propagator};
 use crate::search::{bracketed_root, brent_maximum, search_step_s};
 use crate::time::Instant;
@@ -34,17 +35,9 @@ pub struct Eclipse {
     pub penumbra_exit: Option<Instant>,
 }
 
-/// The penumbra and umbra margins, radians: c − (a + b) and c − (b − a).
-fn margins(satellite_km: &Vector, sun_km: &Vector) -> (f64, f64) {
-    let to_sun = sun_km - satellite_km;
-    let a = (SUN_RADIUS_KM / to_sun.norm()).min(1.0).asin();
-    let b = (EARTH_RADIUS_KM / satellite_km.norm()).min(1.0).asin();
-    let c = (-satellite_km).angle(&to_sun);
-    (c - (a + b), c - (b - a))
-}
-
 /// The eclipses of the satellite between `start` and `stop`, in time order,
-/// with the Sun's geocentric TEME position given by `sun_teme_km`.
+/// with the Sun's geocentric TEME position given by `sun_teme_km`, in the
+/// shadow of `shadow`.
 ///
 /// # Errors
 /// A [`PropagationError`] met while sampling.
@@ -54,6 +47,7 @@ pub fn eclipses(
     sun_teme_km: impl Fn(Instant) -> Vector,
     start: Instant,
     stop: Instant,
+    shadow: EarthShadow,
 ) -> Result<Vec<Eclipse>, PropagationError> {
     let span = stop.seconds_since(start).max(0.0);
     let step = search_step_s(set).min(span.max(1.0));
@@ -63,7 +57,7 @@ pub fn eclipses(
     let times: Vec<Instant> = offsets.iter().map(|&t| time(t)).collect();
     let states = propagator.states(&times)?;
     let grid: Vec<(f64, f64)> =
-        states.iter().zip(&times).map(|(state, &t)| margins(&state.position_km, &sun_teme_km(t))).collect();
+        states.iter().zip(&times).map(|(state, &t)| shadow.edges(&state.position_km, &sun_teme_km(t))).collect();
     // Refinements start from the integrator state at the window's end nearer
     // the epoch, so that a resonant orbit far from its epoch does not walk out
     // from the epoch again for every evaluation.
@@ -76,7 +70,7 @@ pub fn eclipses(
     }
     let at = |t: f64| -> Result<(f64, f64), PropagationError> {
         let instant = time(t);
-        Ok(margins(&base.clone().at(instant)?.position_km, &sun_teme_km(instant)))
+        Ok(shadow.edges(&base.clone().at(instant)?.position_km, &sun_teme_km(instant)))
     };
 
     // Crossings of each margin: (time, entering).
@@ -137,7 +131,6 @@ pub fn eclipses(
 mod tests {
     use super::*;
     use crate::elements::parse_tle;
-    use crate::light::shadow::sunlit_fraction;
     use crate::propagate::{Model, PropagationError, Sampler, StateVector};
     use std::cell::RefCell;
 
@@ -212,13 +205,13 @@ mod tests {
         let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
         let sun = Vector::new(0.3, 0.9, 0.3).normalize() * 1.496e8;
         let day = set.epoch.checked_add_seconds(6.0 * 3_600.0).unwrap();
-        let all = eclipses(&set, &propagator, |_| sun, set.epoch, day).unwrap();
+        let all = eclipses(&set, &propagator, |_| sun, set.epoch, day, EarthShadow::Ellipsoid).unwrap();
         let first = all.iter().find(|e| e.penumbra_entry.is_some() && e.umbra_entry.is_some()).unwrap();
         // From the middle of its umbra to before its exit from the penumbra.
         let (umbra_in, umbra_out) = (first.umbra_entry.unwrap(), first.umbra_exit.unwrap());
         let middle = umbra_in.checked_add_seconds(0.5 * umbra_out.seconds_since(umbra_in)).unwrap();
         let before_exit = first.penumbra_exit.unwrap().checked_add_seconds(-2.0).unwrap();
-        let cut = eclipses(&set, &propagator, |_| sun, middle, before_exit).unwrap();
+        let cut = eclipses(&set, &propagator, |_| sun, middle, before_exit, EarthShadow::Ellipsoid).unwrap();
         assert_eq!(cut.len(), 1);
         assert_eq!((cut[0].penumbra_entry, cut[0].umbra_entry, cut[0].penumbra_exit), (None, None, None));
         let exit = cut[0].umbra_exit.unwrap();
@@ -232,11 +225,13 @@ mod tests {
         let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
         let start = Instant::parse_rfc3339(start).unwrap();
         let span = days * 86_400.0;
-        let found = eclipses(&set, &propagator, &sun, start, start.checked_add_seconds(span).unwrap()).unwrap();
+        let found =
+            eclipses(&set, &propagator, &sun, start, start.checked_add_seconds(span).unwrap(), EarthShadow::Ellipsoid)
+                .unwrap();
         let walk = RefCell::new(Walk::new(&propagator));
         let fraction = |t: f64| {
             let time = start.checked_add_seconds(t).unwrap();
-            sunlit_fraction(&walk.borrow_mut().at(time).unwrap().position_km, &sun(time))
+            EarthShadow::Ellipsoid.sunlit_fraction(&walk.borrow_mut().at(time).unwrap().position_km, &sun(time))
         };
         let offset = |i: Option<Instant>| i.map(|i| i.seconds_since(start));
         let reference: Vec<(f64, bool)> =
@@ -310,12 +305,15 @@ mod tests {
                 let walk = RefCell::new(Walk::new(&propagator));
                 let fraction = |t: f64| -> Option<f64> {
                     let time = start.checked_add_seconds(t).unwrap();
-                    Some(sunlit_fraction(&walk.borrow_mut().at(time).ok()?.position_km, &sun.at(time)))
+                    Some(
+                        EarthShadow::Ellipsoid
+                            .sunlit_fraction(&walk.borrow_mut().at(time).ok()?.position_km, &sun.at(time)),
+                    )
                 };
                 // Decayed or failing objects are not what this test is about.
                 fraction(0.0)?;
                 fraction(span)?;
-                let found = eclipses(set, &propagator, |t| sun.at(t), start, stop).unwrap();
+                let found = eclipses(set, &propagator, |t| sun.at(t), start, stop, EarthShadow::Ellipsoid).unwrap();
                 // (time, is the umbra's boundary, entering) from the scan.
                 let mut theirs: Vec<(f64, bool, bool)> = Vec::new();
                 for (umbra, shadowed) in [(false, (|f: f64| f < 1.0) as fn(f64) -> bool), (true, |f: f64| f <= 0.0)] {
@@ -381,5 +379,105 @@ mod tests {
         assert!(objects >= 760, "{objects} objects");
         assert!(eclipsed >= 600 && found >= 800 && events >= 3_000, "{eclipsed} eclipsed, {found}, {events} events");
         assert!(extra <= events / 100, "{extra} events the scan did not see");
+    }
+
+    /// Orekit 13's EclipseDetector on a OneAxisEllipsoid (WGS84, and f = 0
+    /// for the sphere) with the same apparent Sun (DE421 through Skyfield,
+    /// tabulated; tests/fixtures/shadow/generate.py): every penumbra and
+    /// umbra entry and exit of a polar LEO, the ISS, a GEO satellite near the
+    /// equinox and a Molniya orbit within 0.1 s, for both shapes. The sphere
+    /// differs from the ellipsoid by seconds (up to 12.8 s on the ISS's
+    /// grazing July eclipses), which the test states too.
+    #[test]
+    fn events_match_orekits_eclipse_detector_on_the_ellipsoid_and_the_sphere() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/shadow/orekit.json");
+        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let mut worst_shape_gap = 0.0f64;
+        for case in fixture["cases"].as_array().unwrap() {
+            let id = case["id"].as_str().unwrap();
+            let set = parse_tle(case["tle"].as_str().unwrap(), true).unwrap();
+            let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+            let start = Instant::parse_rfc3339(case["start"].as_str().unwrap()).unwrap();
+            let stop = start.checked_add_seconds(case["duration_s"].as_f64().unwrap()).unwrap();
+            let sun = TabulatedSun::of(&case["sun"], start);
+            let mut found_by_shape = Vec::new();
+            for (shadow, name) in [(EarthShadow::Ellipsoid, "ellipsoid"), (EarthShadow::Sphere, "sphere")] {
+                let found = eclipses(&set, &propagator, |t| sun.at(t), start, stop, shadow).unwrap();
+                let offsets = |events: [Option<Instant>; 2]| -> Vec<f64> {
+                    events.iter().flatten().map(|t| t.seconds_since(start)).collect()
+                };
+                let ours: Vec<(&str, Vec<f64>)> = vec![
+                    ("penumbra", found.iter().flat_map(|e| offsets([e.penumbra_entry, e.penumbra_exit])).collect()),
+                    ("umbra", found.iter().flat_map(|e| offsets([e.umbra_entry, e.umbra_exit])).collect()),
+                ];
+                let mut worst = 0.0f64;
+                for (kind, ours) in &ours {
+                    let theirs: Vec<f64> = case["orekit"][name][kind]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|e| e["offset_s"].as_f64().unwrap())
+                        .collect();
+                    assert_eq!(ours.len(), theirs.len(), "{id} {name} {kind}: {ours:?} against {theirs:?}");
+                    for (a, b) in ours.iter().zip(&theirs) {
+                        worst = worst.max((a - b).abs());
+                    }
+                }
+                eprintln!("{id} {name}: {} eclipses, events within {worst:.4} s of Orekit's", found.len());
+                assert!(worst < 0.1, "{id} {name}: {worst} s from Orekit");
+                found_by_shape.push(ours);
+            }
+            for ((_, ellipsoid), (_, sphere)) in found_by_shape[0].iter().zip(&found_by_shape[1]) {
+                for (a, b) in ellipsoid.iter().zip(sphere) {
+                    worst_shape_gap = worst_shape_gap.max((a - b).abs());
+                }
+            }
+        }
+        eprintln!("the sphere's events are up to {worst_shape_gap:.1} s from the ellipsoid's");
+        assert!(worst_shape_gap > 5.0, "the two shapes should differ by seconds: {worst_shape_gap} s");
+    }
+
+    /// The fixture's Sun table, interpolated by Lagrange over the 8 nodes
+    /// around each time, as its generator interpolates it for Orekit.
+    struct TabulatedSun {
+        start: Instant,
+        first_offset_s: f64,
+        step_s: f64,
+        nodes: Vec<Vector>,
+    }
+
+    impl TabulatedSun {
+        fn of(table: &serde_json::Value, start: Instant) -> Self {
+            let nodes = table["position_teme_km"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())))
+                .collect();
+            Self {
+                start,
+                first_offset_s: table["first_offset_s"].as_f64().unwrap(),
+                step_s: table["step_s"].as_f64().unwrap(),
+                nodes,
+            }
+        }
+
+        fn at(&self, time: Instant) -> Vector {
+            const NODES: usize = 8;
+            let t = time.seconds_since(self.start) - self.first_offset_s;
+            let below = (t / self.step_s).floor() as isize - NODES as isize / 2 + 1;
+            let k = below.clamp(0, (self.nodes.len() - NODES) as isize) as usize;
+            let mut sum = Vector::zeros();
+            for i in k..k + NODES {
+                let mut weight = 1.0;
+                for j in k..k + NODES {
+                    if j != i {
+                        weight *= (t - j as f64 * self.step_s) / ((i as f64 - j as f64) * self.step_s);
+                    }
+                }
+                sum += self.nodes[i] * weight;
+            }
+            sum
+        }
     }
 }

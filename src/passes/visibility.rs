@@ -5,7 +5,7 @@
 //! Inside a pass the elevation is above the mask throughout (the search made
 //! the pass so), which leaves two conditions, each a smooth margin that is
 //! non-negative when it holds:
-//! * the shadow margin of [`crate::light::shadow::shadow_margin`] (ν − 0.5, continued
+//! * the shadow margin of [`EarthShadow::margin`] (ν − 0.5, continued
 //!   linearly beyond the penumbra), from the satellite's position;
 //! * the Sun margin, the limit minus the observer's Sun elevation: no
 //!   propagation, only the shared [`SunTrack`].
@@ -25,7 +25,7 @@ use super::{Horizon, Look, Pass, PassEnds, Search};
 use crate::elements::ElementSet;
 use crate::frames::{Earth, Site, Vector, ecef_to_geodetic};
 use crate::light::magnitude::{magnitude, phase_angle_deg};
-use crate::light::shadow::shadow_margin;
+use crate::light::shadow::EarthShadow;
 use crate::light::sky::SunTrack;
 use crate::propagate::{PropagationError, Propagator};
 use crate::search::{bracketed_root, brent_maximum};
@@ -58,6 +58,8 @@ pub struct Lighting<'a> {
     pub standard_magnitude: Option<f64>,
     /// Keep only the visible passes (and skip the shadow work of daylight ones).
     pub visible_only: bool,
+    /// The body whose shadow decides whether the satellite is lit.
+    pub shadow: EarthShadow,
 }
 
 impl Lighting<'_> {
@@ -134,7 +136,7 @@ pub struct VisibleWindow {
 /// # Example
 /// ```
 /// use satrack::{elements::parse_tle, frames::{Earth, Site}, propagate::{Model, Propagator}, time::Instant};
-/// use satrack::{light::sky::SunTrack, passes::{Horizon, Lighting, visible_passes}};
+/// use satrack::{light::{shadow::EarthShadow, sky::SunTrack}, passes::{Horizon, Lighting, visible_passes}};
 /// let set = parse_tle("1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
 ///                      2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577", true)?;
 /// let propagator = Propagator::new(&set, Model::Sgp4)?;
@@ -142,7 +144,7 @@ pub struct VisibleWindow {
 /// let start = Instant::parse_rfc3339("2023-07-05T00:00:00Z")?;
 /// let stop = start.checked_add_seconds(86_400.0).unwrap();
 /// let sun = SunTrack::new(start, stop);
-/// let lighting = Lighting { sun: &sun, max_sun_elevation_deg: -6.0, standard_magnitude: Some(-1.8), visible_only: true };
+/// let lighting = Lighting { sun: &sun, max_sun_elevation_deg: -6.0, standard_magnitude: Some(-1.8), visible_only: true, shadow: EarthShadow::Ellipsoid };
 /// let found = visible_passes(&set, &propagator, &site, start, stop, &Horizon::flat(10.0), &lighting)?;
 /// assert!(found.iter().all(|p| !p.visibility.as_ref().unwrap().windows.is_empty()));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -233,7 +235,7 @@ impl Search<'_> {
 
     /// The shadow margin at `t`, propagating where no sample has it.
     fn shadow_margin_at(&self, lighting: &Lighting<'_>, t: f64) -> Result<f64, PropagationError> {
-        Ok(shadow_margin(&self.look_at(t)?.teme_km, &self.sun_teme(lighting, t)))
+        Ok(lighting.shadow.margin(&self.look_at(t)?.teme_km, &self.sun_teme(lighting, t)))
     }
 
     /// The visibility of the pass between `ends`; `None` for a pass that is not
@@ -268,7 +270,7 @@ impl Search<'_> {
             return Ok(None);
         }
         let shadow: Vec<f64> =
-            nodes.iter().map(|(t, look)| shadow_margin(&look.teme_km, &self.sun_teme(lighting, *t))).collect();
+            nodes.iter().map(|(t, look)| lighting.shadow.margin(&look.teme_km, &self.sun_teme(lighting, *t))).collect();
         let shadow_crossings = crossings(&times, &shadow, |t| self.shadow_margin_at(lighting, t))?;
 
         // Where both margins are non-negative, from AOS to LOS.

@@ -20,11 +20,12 @@ pub const ISS: &str = "ISS (ZARYA)\n1 25544U 98067A   23186.10968024 -.00120065 
 /// How a satellite at `r` (TEME, km) is lit with the Sun at `sun`: from the
 /// satellite the Sun is a disc of angular radius a, the Earth one of radius
 /// b, centres c apart; "sunlit" when they do not overlap, "umbra" when the
-/// Earth's covers the Sun's, "penumbra" between.
+/// Earth's covers the Sun's, "penumbra" between. The Earth is the WGS84
+/// ellipsoid (the service's default shadow), b its limb toward the Sun.
 pub fn state(r: Vector, sun: Vector) -> &'static str {
     let to_sun = sun - r;
     let a = (695_700.0 / to_sun.norm()).asin();
-    let b = (6378.137 / r.norm()).asin();
+    let b = limb(r, sun);
     let c = (-r).angle(&to_sun);
     if c >= a + b {
         "sunlit"
@@ -33,6 +34,29 @@ pub fn state(r: Vector, sun: Vector) -> &'static str {
     } else {
         "penumbra"
     }
+}
+
+/// The WGS84 ellipsoid's angular radius seen from `r` toward `sun`: the
+/// widest angle β from the direction of the Earth's centre, turned toward the
+/// Sun in the plane of the three, at which the line from `r` still meets the
+/// ellipsoid (its quadratic's discriminant ≥ 0), by bisection.
+fn limb(r: Vector, sun: Vector) -> f64 {
+    let (a, b) = (6378.137, 6378.137 * (1.0 - 1.0 / 298.257_223_563));
+    let down = -r.normalize();
+    let across = (sun - down * sun.dot(&down)).normalize();
+    let meets = |beta: f64| {
+        let d = down * beta.cos() + across * beta.sin();
+        // (x² + y²)/a² + z²/b² = 1 along r + t d.
+        let q = |u: Vector, v: Vector| (u.x * v.x + u.y * v.y) / (a * a) + u.z * v.z / (b * b);
+        let (qa, qb, qc) = (q(d, d), q(r, d), q(r, r) - 1.0);
+        qb * qb - qa * qc >= 0.0 && qb < 0.0
+    };
+    let (mut inside, mut outside) = (0.0, std::f64::consts::FRAC_PI_2);
+    for _ in 0..60 {
+        let middle = 0.5 * (inside + outside);
+        if meets(middle) { inside = middle } else { outside = middle }
+    }
+    0.5 * (inside + outside)
 }
 
 fn position(propagator: &Propagator, time: Instant) -> Vector {
@@ -284,4 +308,42 @@ async fn bad_standard_magnitudes_are_422() {
     let problem = assert_problem(&reply, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(problem["errors"][0]["pointer"], "/standard_magnitude", "{problem}");
     assert!(problem["errors"][0]["message"].as_str().unwrap().contains("not finite"), "{problem}");
+}
+
+/// `/v1/eclipses` with satrack's own Sun, under the default shadow (the
+/// ellipsoid) and under `earth_shadow: sphere`, against Orekit 13's
+/// EclipseDetector on the same shapes (tests/fixtures/shadow/generate.py,
+/// whose Sun is DE421's): every event of a polar LEO, the ISS, a GEO
+/// satellite at the equinox and a Molniya orbit within 0.1 s.
+#[tokio::test]
+async fn eclipses_match_orekit_on_the_ellipsoid_and_the_sphere() {
+    let fixture = crate::common::fixture_json("shadow/orekit.json");
+    for case in fixture["cases"].as_array().unwrap() {
+        let id = case["id"].as_str().unwrap();
+        let start = instant(&case["start"]);
+        for (shadow, name) in [(None, "ellipsoid"), (Some("sphere"), "sphere")] {
+            let mut body = json!({"tle": case["tle"], "start": case["start"], "duration_s": case["duration_s"]});
+            if let Some(shadow) = shadow {
+                body["earth_shadow"] = json!(shadow);
+            }
+            let found = eclipses(body).await;
+            let mut worst = 0.0f64;
+            for (kind, fields) in
+                [("penumbra", ["penumbra_entry", "penumbra_exit"]), ("umbra", ["umbra_entry", "umbra_exit"])]
+            {
+                let ours: Vec<f64> = found
+                    .iter()
+                    .flat_map(|e| fields.iter().filter(|field| !e[**field].is_null()).map(|field| instant(&e[*field])))
+                    .map(|t| t.seconds_since(start))
+                    .collect();
+                let theirs = case["orekit"][name][kind].as_array().unwrap();
+                assert_eq!(ours.len(), theirs.len(), "{id} {name} {kind}");
+                for (a, b) in ours.iter().zip(theirs) {
+                    worst = worst.max((a - f(&b["offset_s"])).abs());
+                }
+            }
+            eprintln!("{id} {name}: {} eclipses within {worst:.4} s of Orekit's", found.len());
+            assert!(worst < 0.1, "{id} {name}: {worst} s");
+        }
+    }
 }

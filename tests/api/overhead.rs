@@ -6,7 +6,7 @@ use serde_json::{Value, json};
 
 use satrack::elements::parse_tle;
 use satrack::frames::{Earth, EarthOrientation, LookAngles, Site};
-use satrack::light::shadow::{Illumination, sunlit_fraction};
+use satrack::light::shadow::{EarthShadow, Illumination};
 use satrack::propagate::{Model, Opsmode, Propagator};
 use satrack::time::Instant;
 
@@ -47,7 +47,10 @@ fn brute_force(sets: &[String]) -> Vec<(usize, Option<(LookAngles, Illumination)
                     .with_max_days_from_epoch(3650.0);
                 let state = propagator.at(time).ok()?;
                 let (r, v) = site.rotation(time).teme_to_ecef(&state.position_km, &state.velocity_km_s);
-                Some((site.look_angles(&r, &v), Illumination::of(sunlit_fraction(&state.position_km, &sun))))
+                Some((
+                    site.look_angles(&r, &v),
+                    Illumination::of(EarthShadow::Ellipsoid.sunlit_fraction(&state.position_km, &sun)),
+                ))
             });
             (index, seen)
         })

@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 use satrack::elements::{ElementSet, parse_tle};
 use satrack::frames::{Earth, Site, Vector, teme_to_ecef};
 use satrack::light::magnitude::{magnitude, phase_angle_deg};
-use satrack::light::shadow::sunlit_fraction;
+use satrack::light::shadow::EarthShadow;
 use satrack::light::sky::{SunTrack, sun};
 use satrack::passes::{Horizon, Lighting, Pass, VisibilityType, visible_passes};
 use satrack::propagate::{Model, Propagator};
@@ -48,7 +48,7 @@ impl Conditions<'_> {
         let (sun_ecef, _) = teme_to_ecef(&sun_teme, &Vector::zeros(), gmst);
         let site = self.site.position_km;
         At {
-            lit: sunlit_fraction(&r, &sun_teme) >= 0.5,
+            lit: EarthShadow::Ellipsoid.sunlit_fraction(&r, &sun_teme) >= 0.5,
             sun_allows: self.site.elevation_deg(&sun_ecef) <= MAX_SUN_DEG,
             elevation_deg: self.site.elevation_deg(&r_ecef),
             magnitude: magnitude(
@@ -130,6 +130,7 @@ fn check(tle: &str, site: Site, start: &str, hours: f64, mask_deg: f64) -> (Comp
         max_sun_elevation_deg: MAX_SUN_DEG,
         standard_magnitude: Some(STANDARD_MAGNITUDE),
         visible_only: false,
+        shadow: EarthShadow::Ellipsoid,
     };
     let found = visible_passes(&set, &propagator, &site, start, stop, &Horizon::flat(mask_deg), &lighting).unwrap();
     let conditions = Conditions { propagator: &propagator, site, sun: SunTrack::new(start, stop) };
@@ -263,15 +264,27 @@ fn heavens_above_enters_shadow_a_few_seconds_before_the_umbra() {
     let start = Instant::parse_rfc3339("2023-07-04T12:00:00Z").unwrap();
     let stop = start.checked_add_seconds(72.0 * 3_600.0).unwrap();
     let track = SunTrack::new(start, stop);
-    let lighting =
-        Lighting { sun: &track, max_sun_elevation_deg: MAX_SUN_DEG, standard_magnitude: None, visible_only: false };
+    let lighting = Lighting {
+        sun: &track,
+        max_sun_elevation_deg: MAX_SUN_DEG,
+        standard_magnitude: None,
+        visible_only: false,
+        shadow: EarthShadow::Ellipsoid,
+    };
     let found =
         visible_passes(&set, &propagator, &site(PORTO_ALEGRE), start, stop, &Horizon::flat(10.0), &lighting).unwrap();
     let mut checked = 0;
     for pass in &found {
         let Some(entry) = pass.visibility.as_ref().unwrap().shadow_entry else { continue };
-        let eclipses =
-            satrack::light::eclipse::eclipses(&set, &propagator, |t| track.at(t), pass.aos, pass.los).unwrap();
+        let eclipses = satrack::light::eclipse::eclipses(
+            &set,
+            &propagator,
+            |t| track.at(t),
+            pass.aos,
+            pass.los,
+            EarthShadow::Ellipsoid,
+        )
+        .unwrap();
         let eclipse = eclipses.iter().find(|e| e.umbra_entry.is_some()).unwrap();
         let umbra = eclipse.umbra_entry.unwrap();
         let penumbra = umbra.seconds_since(eclipse.penumbra_entry.unwrap());
@@ -451,7 +464,8 @@ async fn the_whole_catalog_for_one_night_keeps_only_visible_passes() {
 /// Sun's geometric position, not the apparent one, and the 20″ of aberration
 /// between them move these crossings by 0.03–0.2 s: with the apparent Sun,
 /// the same Skyfield computation puts the exit at 38 min 41.853 s, 0.15 s
-/// before the bin that the geometric Sun (42.052 s) puts it in.
+/// before the bin that the geometric Sun (42.052 s) puts it in. Skyfield's
+/// Earth is a sphere of 6378.137 km, so the request asks for the sphere.
 #[tokio::test]
 async fn the_shadow_crossings_fall_where_a_published_skyfield_run_saw_them() {
     const ISS_2019: &str = "ISS (ZARYA)\n\
@@ -465,7 +479,7 @@ async fn the_shadow_crossings_fall_where_a_published_skyfield_run_saw_them() {
         format!("2019-07-23T{:02}:{:02}:{:02}.{}Z", seconds / 3_600, seconds / 60 % 60, seconds % 60, tenths % 10)
     };
     let times: Vec<String> = bins.iter().flat_map(|&(before, after, _)| [at(before, -0.5), at(after, 0.5)]).collect();
-    let reply = post("/v1/ephemeris", &json!({"tle": ISS_2019, "times": times})).await;
+    let reply = post("/v1/ephemeris", &json!({"tle": ISS_2019, "times": times, "earth_shadow": "sphere"})).await;
     assert_eq!(reply.status, 200, "{}", String::from_utf8_lossy(&reply.body));
     let points = reply.json()["points"].as_array().unwrap().clone();
     let fraction = |i: usize| points[i]["sunlit_fraction"].as_f64().unwrap();

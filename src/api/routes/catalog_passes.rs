@@ -44,7 +44,7 @@ request! {
     }))]
     pub struct CatalogPassesRequest {
         source: catalog,
-        groups: [stations, orientation, filters, visibility, magnitude, format(PassesFormat)],
+        groups: [stations, orientation, filters, visibility, shadow, magnitude, format(PassesFormat)],
         /// Start of the window, RFC 3339.
         pub start: String,
         /// Length of the window, seconds, at most max_catalog_pass_days (1 day by default).
@@ -168,6 +168,7 @@ pub async fn compute_catalog_passes(
     ApiJson(request): ApiJson<CatalogPassesRequest>,
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Catalog, move |job| {
         let CheckedCatalogPasses { stations, filter, start, stop } = request.check(job.limits(), orientation)?;
         let source = request.catalog_source();
@@ -196,6 +197,7 @@ pub async fn compute_catalog_passes(
             max_sun_elevation_deg: request.max_sun_elevation_deg,
             standard_magnitude: request.standard_magnitude,
             visible_only: request.visible_only,
+            shadow,
         };
         let results = catalog
             .visible_passes_over(&sites, start, stop, &lighting)

@@ -28,7 +28,7 @@ request! {
     #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 86400}))]
     pub struct EclipsesRequest {
         source: orbit,
-        groups: [],
+        groups: [shadow],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -127,6 +127,7 @@ pub async fn compute_eclipses(
     State(state): State<AppState>,
     ApiJson(request): ApiJson<EclipsesRequest>,
 ) -> Result<Response, ApiError> {
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Own, move |job| {
         let window = request.check(job.limits())?;
         let (set, propagator) = request.source().propagator(job)?;
@@ -143,8 +144,8 @@ pub async fn compute_eclipses(
             "ask for a shorter window, or one nearer the epoch",
         )?;
         let sun = SunTrack::new(start, stop);
-        let found =
-            eclipses(&set, &propagator, |t| sun.at(t), start, stop).map_err(|e| ApiError::propagation(&e, "/start"))?;
+        let found = eclipses(&set, &propagator, |t| sun.at(t), start, stop, shadow)
+            .map_err(|e| ApiError::propagation(&e, "/start"))?;
         Ok(Encoded::json(EclipsesResponse {
             satellite: SatelliteHeader::of(&set),
             window: Span::new(start, stop),

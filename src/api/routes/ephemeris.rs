@@ -44,7 +44,7 @@ request! {
     }))]
     pub struct EphemerisRequest {
         source: orbit,
-        groups: [orientation, magnitude, radio, links, format(EphemerisFormat)],
+        groups: [orientation, shadow, magnitude, radio, links, format(EphemerisFormat)],
         /// First time of the grid (RFC 3339). With `stop` and `step_s`; not with `times`.
         #[serde(default)]
         pub start: Option<String>,
@@ -404,6 +404,7 @@ pub async fn compute_ephemeris(
     ApiJson(request): ApiJson<EphemerisRequest>,
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Own, move |job| {
         let CheckedEphemeris { mut times, site, links, frames } = request.check(job.limits(), orientation)?;
         let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
@@ -442,7 +443,7 @@ pub async fn compute_ephemeris(
             let track = gcrf_track.then(|| GcrfTrack::new(first, last));
             times.into_iter().zip(states).map(move |(time, teme)| {
                 let point = point_from_state(time, teme, earth, orientation, site.as_ref());
-                let lit = lighting(&point, &sun.at(time), site.as_ref(), standard_magnitude);
+                let lit = lighting(&point, &sun.at(time), shadow, site.as_ref(), standard_magnitude);
                 let gcrf = frames.gcrf.then(|| gcrf_state(track.as_ref(), time, orientation, &teme));
                 (point, lit, gcrf)
             })

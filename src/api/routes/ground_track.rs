@@ -42,7 +42,7 @@ request! {
     #[schema(example = json!({"tle": ISS_2023, "start": "2023-07-05T00:00:00Z", "duration_s": 5400, "step_s": 60}))]
     pub struct GroundTrackRequest {
         source: orbit,
-        groups: [orientation, format(GeometryFormat)],
+        groups: [orientation, shadow, format(GeometryFormat)],
         /// First sample (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -117,6 +117,7 @@ pub async fn compute_ground_track(
     ApiJson(request): ApiJson<GroundTrackRequest>,
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Own, move |job| {
         let start = request.check()?;
         let (set, propagator) = request.source().propagator(job)?;
@@ -140,7 +141,7 @@ pub async fn compute_ground_track(
                 "/duration_s",
                 "ask for a shorter track",
             )?;
-            lit_ground_track(&propagator, &times, request.earth.into(), orientation)
+            lit_ground_track(&propagator, &times, request.earth.into(), orientation, shadow)
                 .map_err(|e| ApiError::propagation(&e, "/start"))?
                 .into_iter()
                 .map(|(sample, fraction)| (sample, Some(fraction)))

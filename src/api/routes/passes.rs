@@ -24,6 +24,7 @@ use crate::api::shared::time::Window;
 use crate::config::Limits;
 use crate::eop::EarthOrientation;
 use crate::formats::csv::{PassColumns, PassRecord};
+use crate::light::shadow::EarthShadow;
 use crate::light::sky::SunTrack;
 use crate::passes::{
     Lighting, MIN_TRACK_STEP_S, Pass, PassFilter, Pointing, RotatorPlan, Track, retune, revolutions, search_samples,
@@ -43,7 +44,7 @@ request! {
     }))]
     pub struct PassesRequest {
         source: orbit,
-        groups: [stations, orientation, filters, visibility, magnitude, radio, links, retune, format(PassesFormat)],
+        groups: [stations, orientation, filters, visibility, shadow, magnitude, radio, links, retune, format(PassesFormat)],
         /// Start of the window (RFC 3339); the element set's epoch when absent.
         #[serde(default)]
         pub start: Option<String>,
@@ -136,12 +137,13 @@ impl PassesRequest {
 
 impl PassesRequest {
     /// The request's lighting, with the Sun over the window.
-    fn lighting<'a>(&self, sun: &'a SunTrack) -> Lighting<'a> {
+    fn lighting<'a>(&self, sun: &'a SunTrack, shadow: EarthShadow) -> Lighting<'a> {
         Lighting {
             sun,
             max_sun_elevation_deg: self.max_sun_elevation_deg,
             standard_magnitude: self.standard_magnitude,
             visible_only: self.visible_only,
+            shadow,
         }
     }
 }
@@ -202,6 +204,7 @@ pub async fn compute_passes(
     ApiJson(request): ApiJson<PassesRequest>,
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Own, move |job| {
         let checked = request.check(job.limits(), orientation)?;
         let (set, propagator) = request.source().propagator(job)?;
@@ -225,7 +228,7 @@ pub async fn compute_passes(
             },
         )?;
         let sun = SunTrack::new(start, stop);
-        let lighting = request.lighting(&sun);
+        let lighting = request.lighting(&sun, shadow);
         let mut found: Vec<(usize, Pass)> = Vec::new();
         for (k, station) in stations.iter().enumerate() {
             let passes = visible_passes(&set, &propagator, &station.site, start, stop, &station.horizon, &lighting)

@@ -43,7 +43,7 @@ request! {
     }))]
     pub struct PositionsRequest {
         source: catalog,
-        groups: [orientation, radio, format(PositionsFormat)],
+        groups: [orientation, shadow, radio, format(PositionsFormat)],
         /// The time, RFC 3339.
         pub time: String,
         /// Earth model for the sub-satellite points (and the station's vertical).
@@ -159,6 +159,7 @@ pub async fn compute_positions(
     ApiJson(request): ApiJson<PositionsRequest>,
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
+    let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Catalog, move |job| {
         let CheckedPositions { time, site, horizon } = request.check(orientation)?;
         let source = request.catalog_source();
@@ -186,7 +187,7 @@ pub async fn compute_positions(
             }
             Some(site) => {
                 let overhead = catalog
-                    .overhead(time, earth, &site, horizon.as_ref())
+                    .overhead(time, earth, &site, horizon.as_ref(), shadow)
                     .map_err(|e| ApiError::propagation(&e, "/time"))?;
                 crate::api::http::metrics::propagations(catalog.len());
                 Found::Overhead(overhead)
@@ -432,7 +433,8 @@ mod tests {
         let (written, serialized) = both_ways(&records, None);
         assert_eq!(written, serialized);
         let site = Site::new(Earth::Wgs84, -30.0346, -51.2177, 10.0);
-        let overhead = catalog.overhead(time, Earth::Wgs84, &site, None).unwrap();
+        let overhead =
+            catalog.overhead(time, Earth::Wgs84, &site, None, crate::light::shadow::EarthShadow::Ellipsoid).unwrap();
         let records: Vec<_> = overhead.sightings().map(PositionRecord::Sighting).collect();
         assert_eq!(records.len(), 1_000);
         for frequency_hz in [None, Some(437.8e6)] {

@@ -41,8 +41,9 @@ use crate::api::http::problem::ApiError;
 use crate::api::runtime::compression::{Coding, Compressor, Started};
 use crate::api::runtime::encoding::{Format, filename};
 use crate::cancel::Cancel;
-use crate::config::{Config, EarthOrientationName, Limits};
+use crate::config::{Config, EarthOrientationName, EarthShadowName, Limits};
 use crate::eop::{EarthOrientation, EopSeries};
+use crate::light::shadow::EarthShadow;
 use crate::work::Work;
 
 /// Bytes of an answer handed to the connection at a time.
@@ -70,6 +71,8 @@ pub struct AppState {
     pub eop: &'static EopSeries,
     /// The Earth orientation of requests that do not give one.
     pub default_orientation: EarthOrientationName,
+    /// The Earth's shadow of requests without `earth_shadow`.
+    pub default_shadow: EarthShadowName,
     runner: Arc<Runner>,
 }
 
@@ -103,6 +106,7 @@ impl AppState {
             // `Config::validate` has read the file at start.
             eop: config.eop_series().unwrap_or_else(|_| crate::eop::built_in()),
             default_orientation: config.earth_orientation,
+            default_shadow: config.earth_shadow,
             runner: Arc::new(Runner {
                 slots: Arc::new(Semaphore::new(permits(config.concurrency_limit))),
                 streams: Arc::new(Semaphore::new(permits(limits.max_streams))),
@@ -122,6 +126,14 @@ impl AppState {
         match asked.unwrap_or(self.default_orientation) {
             EarthOrientationName::Iers => EarthOrientation::Iers(self.eop),
             EarthOrientationName::None => EarthOrientation::None,
+        }
+    }
+
+    /// The Earth's shadow a request asked for, or the server's default.
+    pub fn shadow(&self, asked: Option<EarthShadowName>) -> EarthShadow {
+        match asked.unwrap_or(self.default_shadow) {
+            EarthShadowName::Ellipsoid => EarthShadow::Ellipsoid,
+            EarthShadowName::Sphere => EarthShadow::Sphere,
         }
     }
 }

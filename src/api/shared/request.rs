@@ -30,6 +30,7 @@
 //! The groups:
 //! * `stations`: `observer`, or `observers` for several (exactly one).
 //! * `orientation`: `earth_orientation`, `iers` or `none`.
+//! * `shadow`: `earth_shadow`, `ellipsoid` or `sphere`.
 //! * `filters`: `min_max_elevation_deg` and `min_duration_s`, which passes to keep.
 //! * `visibility`: `max_sun_elevation_deg` and `visible_only`.
 //! * `magnitude`: `standard_magnitude`.
@@ -84,6 +85,18 @@ macro_rules! request {
             /// `eop` says how the series' values were found.
             #[serde(default)]
             pub earth_orientation: Option<$crate::config::EarthOrientationName>,
+        ] [$($rest)*]);
+    };
+    (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [shadow $($rest:tt)*]) => {
+        $crate::api::shared::request::request!(@group $head $source $body [$($fields)*
+            /// The body whose shadow decides how the satellite is lit
+            /// (sunlit_fraction, illumination, eclipses, visibility):
+            /// `ellipsoid`, the WGS84 ellipsoid, its limb toward the Sun, or
+            /// `sphere`, radius 6378.137 km (eclipses up to seconds longer
+            /// near the poles). The server's --earth-shadow (`ellipsoid`
+            /// unless set) when absent.
+            #[serde(default)]
+            pub earth_shadow: Option<$crate::config::EarthShadowName>,
         ] [$($rest)*]);
     };
     (@group $head:tt $source:ident $body:tt [$($fields:tt)*] [filters $($rest:tt)*]) => {
