@@ -510,6 +510,29 @@ fn gcrf_rotation(c: &mut Criterion) {
     group.finish();
 }
 
+/// The shadow alone, the ellipsoid's beside the sphere's: the sunlit
+/// fraction and the visibility margin of the ISS's states over a day at 60 s
+/// (a third of them in the shadow), the Sun's positions made beforehand.
+fn shadow(c: &mut Criterion) {
+    let set = parse_tle(CASES[0].1, true).unwrap();
+    let propagator = Propagator::new(&set, Model::Sgp4).unwrap();
+    let times: Vec<_> = (0..SAMPLES).map(|k| set.epoch.checked_add_seconds(60.0 * k as f64).unwrap()).collect();
+    let states = propagator.states(&times).unwrap();
+    let track = SunTrack::new(times[0], times[SAMPLES - 1]);
+    let pairs: Vec<_> = states.iter().zip(&times).map(|(s, &t)| (s.position_km, track.at(t))).collect();
+    let mut group = c.benchmark_group("shadow");
+    group.throughput(Throughput::Elements(SAMPLES as u64));
+    for (shadow, name) in [(EarthShadow::Sphere, "sphere"), (EarthShadow::Ellipsoid, "ellipsoid")] {
+        group.bench_function(BenchmarkId::new("sunlit_fraction", name), |b| {
+            b.iter(|| pairs.iter().map(|(r, sun)| shadow.sunlit_fraction(black_box(r), sun)).sum::<f64>())
+        });
+        group.bench_function(BenchmarkId::new("margin", name), |b| {
+            b.iter(|| pairs.iter().map(|(r, sun)| shadow.margin(black_box(r), sun)).sum::<f64>())
+        });
+    }
+    group.finish();
+}
+
 /// `/v1/fit`'s work on a truth that is not SGP4: a day of Orekit's
 /// numerical states at 60 s (1,441, tests/fixtures/fit/orekit.json) fit from
 /// no prior with B*, for the ISS-like and the GPS-like orbits; the fixture
@@ -554,6 +577,7 @@ criterion_group!(
     benches,
     gcrf_rotation,
     fit_numerical_day,
+    shadow,
     bench,
     ground_track_24h,
     catalog_passes_24h,

@@ -87,6 +87,49 @@ async fn itrf_is_vallados_chain_with_the_iers_series() {
     }
 }
 
+/// The ground track against Orekit's own: over a day at 60 s of a LEO, a GEO
+/// and a Molniya orbit, the subpoints of `/v1/ground-track` (`iers`) lie
+/// within 1 m on the ground (WGS84's meridian and prime-vertical radii) of
+/// Orekit 13's geodetic points of its ITRF positions. Orekit's TEME, on the
+/// IAU 1980 pole without the EOP corrections, turns the two chains' positions
+/// apart by 1.5e-7 rad (1.05 m at LEO, 6.5 m at GEO); seen from the Earth's
+/// centre that is the same angle at every height, 0.99 m on the ground.
+#[tokio::test]
+async fn the_ground_track_is_orekits_within_a_metre() {
+    const A_KM: f64 = 6_378.137;
+    let e2 = {
+        let f = 1.0 / 298.257_223_563;
+        f * (2.0 - f)
+    };
+    let fixture = fixture();
+    for track in fixture["tracks"].as_array().unwrap() {
+        let id = track["id"].as_str().unwrap();
+        let body = json!({"tle": tle(track), "start": track["start"], "duration_s": 86_400, "step_s": 60,
+                          "points": true, "earth_orientation": "iers"});
+        let reply = post("/v1/ground-track", &body).await;
+        assert_eq!(reply.status, StatusCode::OK, "{id}");
+        let answer = reply.json();
+        let points: Vec<&Value> = answer["features"].as_array().unwrap()[1..].iter().collect();
+        let samples = track["samples"].as_array().unwrap();
+        assert_eq!(points.len(), samples.len(), "{id}");
+        let mut worst_m = 0.0f64;
+        for (feature, sample) in points.iter().zip(samples) {
+            assert_eq!(feature["properties"]["time"].as_str().unwrap()[..19], sample["time"].as_str().unwrap()[..19]);
+            let c = &feature["geometry"]["coordinates"];
+            let (lon, lat) = (f(&c[0]), f(&c[1]));
+            let (their_lat, their_lon) = (f(&sample["geodetic"]["lat_deg"]), f(&sample["geodetic"]["lon_deg"]));
+            let phi = lat.to_radians();
+            let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
+            let (meridian_km, vertical_km) = (A_KM * (1.0 - e2) / w.powi(3), A_KM / w);
+            let north = (lat - their_lat).to_radians() * meridian_km;
+            let east = angle_diff_deg(lon, their_lon).to_radians() * vertical_km * phi.cos();
+            worst_m = worst_m.max(north.hypot(east) * 1e3);
+        }
+        eprintln!("{id}: the ground track within {worst_m:.3} m of Orekit's");
+        assert!(worst_m <= 1.0, "{id}: {worst_m} m from Orekit's ground track");
+    }
+}
+
 /// The ground track follows the ITRF: its longitudes and latitudes are
 /// those of the ephemeris' ECEF positions, which are Skyfield's (above).
 #[tokio::test]

@@ -211,6 +211,7 @@ async fn eclipse_windows_are_bounded() {
         (json!({"tle": ISS, "start": "soon"}), "/start"),
         (json!({"tle": ISS, "start": "2043-07-05T00:00:00Z"}), "/start"),
         (json!({"tle": ISS, "duraton_s": 600}), "/duraton_s"),
+        (json!({"tle": ISS, "earth_shadow": "cube"}), "/earth_shadow"),
     ] {
         let problem = assert_problem(&post("/v1/eclipses", &body).await, StatusCode::UNPROCESSABLE_ENTITY);
         assert_eq!(problem["errors"][0]["pointer"], pointer, "{body}: {problem}");
