@@ -92,7 +92,7 @@ async fn a_dry_run_drives_the_rotator_and_the_radio_as_the_stream_says() {
         "links": [{"name": "u/v", "downlink_hz": 437.8e6, "uplink_hz": 145.99e6}, {"name": "s", "downlink_hz": 2.4e9}],
         "retune_hz": 100,
     });
-    let server = Server::start_on(free_port());
+    let server = Server::start_quiet(&[]);
     let (rot_port, rotator) = daemon();
     let (rig_port, radio) = daemon();
     let file = request_file(&request);
@@ -182,7 +182,7 @@ fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
     // What was left of the six seconds, not six more.
     assert!(started.elapsed() < Duration::from_secs(10), "{:?}", started.elapsed());
 
-    let server = Server::start_on(free_port());
+    let server = Server::start_quiet(&[]);
     let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}, "duration_s": 600});
     let file = request_file(&request);
     let mut drive = Command::new(BINARY)

@@ -11,6 +11,28 @@ pub fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
+/// Whether process `pid` holds a socket listening on TCP `port`: one of its
+/// file descriptors is the socket whose inode /proc/net/tcp lists in state
+/// LISTEN (0A) at that local port.
+fn listens(pid: u32, port: u16) -> bool {
+    let Ok(table) = std::fs::read_to_string("/proc/net/tcp") else { return false };
+    let inodes: Vec<&str> = table
+        .lines()
+        .skip(1)
+        .filter_map(|line| {
+            let fields: Vec<&str> = line.split_whitespace().collect();
+            let local_port = fields.get(1)?.rsplit(':').next()?;
+            (u16::from_str_radix(local_port, 16).ok()? == port && *fields.get(3)? == "0A")
+                .then(|| fields.get(9).copied())?
+        })
+        .collect();
+    let Ok(fds) = std::fs::read_dir(format!("/proc/{pid}/fd")) else { return false };
+    fds.flatten().filter_map(|fd| std::fs::read_link(fd.path()).ok()).any(|target| {
+        let target = target.to_string_lossy();
+        target.strip_prefix("socket:[").and_then(|t| t.strip_suffix(']')).is_some_and(|inode| inodes.contains(&inode))
+    })
+}
+
 pub struct Server {
     pub child: Child,
     pub port: u16,
@@ -30,14 +52,21 @@ impl Server {
 
     /// The binary on `port`, its output dropped.
     pub fn start_on(port: u16) -> Self {
-        Self::launch_on(port, &[], Stdio::null)
+        Self::launch_on(port, &[], Stdio::null).unwrap_or_else(|| panic!("the server could not bind port {port}"))
     }
 
+    /// On a free port: another test may take the port between its choice and
+    /// the server's bind, so a server that exits at start is tried again on
+    /// another.
     fn launch(extra: &[&str], output: fn() -> Stdio) -> Self {
-        Self::launch_on(free_port(), extra, output)
+        (0..5)
+            .find_map(|_| Self::launch_on(free_port(), extra, output))
+            .expect("the server did not start on any of five free ports")
     }
 
-    fn launch_on(port: u16, extra: &[&str], output: fn() -> Stdio) -> Self {
+    /// The binary on `port`, once it listens there itself (not merely once
+    /// something answers on the port); `None` when it exited first.
+    fn launch_on(port: u16, extra: &[&str], output: fn() -> Stdio) -> Option<Self> {
         let child = Command::new(BINARY)
             .args(["--bind", &format!("127.0.0.1:{port}")])
             .args(extra)
@@ -46,13 +75,18 @@ impl Server {
             .stderr(output())
             .spawn()
             .unwrap();
-        let server = Self { child, port };
+        let mut server = Self { child, port };
         let deadline = Instant::now() + Duration::from_secs(20);
-        while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        loop {
+            if server.child.try_wait().unwrap().is_some() {
+                return None;
+            }
+            if listens(server.child.id(), port) && TcpStream::connect(("127.0.0.1", port)).is_ok() {
+                return Some(server);
+            }
             assert!(Instant::now() < deadline, "the server did not start");
             std::thread::sleep(Duration::from_millis(20));
         }
-        server
     }
 
     fn signal(&self, name: &str) {
