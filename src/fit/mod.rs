@@ -27,7 +27,7 @@ pub use observations::{KindRms, Observation, Sigma, Station};
 
 use crate::cancel::Cancel;
 use crate::elements::ElementSet;
-use crate::frames::Vector;
+use crate::frames::{EarthOrientation, EarthRotation, GcrfTrack, Vector, eme2000_to_gcrf};
 use crate::propagate::{Model, PropagationError, Propagator, StateVector};
 use crate::time::Instant;
 use crate::work::Work;
@@ -189,6 +189,46 @@ pub fn fit_work(samples: usize, max_iterations: u32, fit_bstar: bool) -> Work {
 
 /// The unknowns' names, in order.
 const NAMES: [&str; 7] = ["mean_motion_rev_day", "f", "g", "h", "k", "mean_longitude_rad", "bstar"];
+
+/// The frame of states given to a fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StateFrame {
+    /// SGP4's own frame: nothing to turn.
+    Teme,
+    /// The GCRF ([`crate::frames::GcrfRotation`]).
+    Gcrf,
+    /// The mean equator and equinox of J2000.0: the GCRF turned by the frame
+    /// bias ([`eme2000_to_gcrf`]).
+    Eme2000,
+    /// Earth-fixed: the ITRF, or the pseudo-Earth-fixed frame under
+    /// [`EarthOrientation::None`] ([`EarthRotation`]).
+    Itrf,
+}
+
+/// `samples` (in increasing time order) turned from `frame` into TEME:
+/// celestial states through one [`GcrfTrack`] over their span (EME2000 first
+/// through the frame bias), Earth-fixed ones through the Earth's rotation at
+/// each. Velocities that are absent stay absent.
+pub fn into_teme(samples: &mut [Sample], frame: StateFrame, orientation: EarthOrientation) {
+    let (Some(first), Some(last)) = (samples.first().map(|s| s.time), samples.last().map(|s| s.time)) else {
+        return;
+    };
+    let track = match frame {
+        StateFrame::Teme => return,
+        StateFrame::Gcrf | StateFrame::Eme2000 => Some(GcrfTrack::new(first, last)),
+        StateFrame::Itrf => None,
+    };
+    let bias = if frame == StateFrame::Eme2000 { eme2000_to_gcrf() } else { Matrix3::identity() };
+    for sample in samples {
+        let (r, v) = (sample.position_km, sample.velocity_km_s.unwrap_or_default());
+        let (r, v) = match &track {
+            Some(track) => track.at(sample.time, orientation).state_in_teme(&(bias * r), &(bias * v)),
+            None => EarthRotation::at(sample.time, orientation).state_in_teme(&r, &v),
+        };
+        sample.position_km = r;
+        sample.velocity_km_s = sample.velocity_km_s.map(|_| v);
+    }
+}
 
 /// Checks what a fit asks of its samples: at least [`MIN_SAMPLES`], in
 /// increasing time order, each time once.

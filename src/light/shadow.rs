@@ -133,10 +133,8 @@ impl EarthShadow {
                 return 0.0;
             }
         }
-        let a = (SUN_RADIUS_KM / d2.sqrt()).min(1.0).asin();
-        // The angle between the directions to the Earth's centre (−r) and the Sun.
-        let c = (-satellite_km).angle(&to_sun);
-        disc_fraction(a, self.limb_radius(satellite_km, sun_km), c)
+        let (a, b, c) = self.discs(satellite_km, sun_km);
+        disc_fraction(a, b, c)
     }
 
     /// How far a satellite at `satellite_km` is from the 0.5 crossing of its
@@ -166,10 +164,7 @@ impl EarthShadow {
     /// }
     /// ```
     pub fn margin(self, satellite_km: &Vector, sun_km: &Vector) -> f64 {
-        let to_sun = sun_km - satellite_km;
-        let a = (SUN_RADIUS_KM / to_sun.norm()).min(1.0).asin();
-        let b = self.limb_radius(satellite_km, sun_km);
-        let c = (-satellite_km).angle(&to_sun);
+        let (a, b, c) = self.discs(satellite_km, sun_km);
         let slope = 0.5 / a;
         let (inner, outer) = ((b - a).abs(), a + b);
         if c >= outer {
@@ -184,11 +179,18 @@ impl EarthShadow {
     /// The penumbra's and the umbra's margins, radians: c − (a + b) and
     /// c − (b − a), negative inside each.
     pub fn edges(self, satellite_km: &Vector, sun_km: &Vector) -> (f64, f64) {
+        let (a, b, c) = self.discs(satellite_km, sun_km);
+        (c - (a + b), c - (b - a))
+    }
+
+    /// The Sun's angular radius a, the Earth's b and their centres'
+    /// separation c, radians, seen from the satellite.
+    fn discs(self, satellite_km: &Vector, sun_km: &Vector) -> (f64, f64, f64) {
         let to_sun = sun_km - satellite_km;
         let a = (SUN_RADIUS_KM / to_sun.norm()).min(1.0).asin();
-        let b = self.limb_radius(satellite_km, sun_km);
+        // The angle between the directions to the Earth's centre (−r) and the Sun.
         let c = (-satellite_km).angle(&to_sun);
-        (c - (a + b), c - (b - a))
+        (a, self.limb_radius(satellite_km, sun_km), c)
     }
 }
 

@@ -20,10 +20,11 @@ use crate::elements::write::{omm_json, tle_lines};
 use crate::elements::{ElementSet, parse_omm, parse_tle};
 use crate::eop::EarthOrientation;
 use crate::fit::{
-    FitData, FitError, FitRequest as LibraryFit, Observation, Sample, Sigma, Station, check_samples, fit, fit_work,
+    FitData, FitError, FitRequest as LibraryFit, Observation, Sample, Sigma, StateFrame, Station, check_samples, fit,
+    fit_work, into_teme,
 };
 use crate::formats::oem::read as read_oem;
-use crate::frames::{Earth, EarthRotation, GcrfRotation, GcrfTrack, Vector, eme2000_to_gcrf};
+use crate::frames::{Earth, Vector};
 use crate::time::Instant;
 
 /// The most iterations a fit may ask for.
@@ -322,6 +323,8 @@ struct CheckedFit {
     prior: Option<ElementSet>,
     first: Instant,
     last: Instant,
+    /// The field the data came in: `/states`, `/oem` or `/observations`.
+    pointer: &'static str,
 }
 
 impl FitRequestDto {
@@ -372,7 +375,7 @@ impl FitRequestDto {
         }
         let data = match data {
             Data::States(mut samples, frame) => {
-                to_teme(&mut samples, frame, orientation);
+                into_teme(&mut samples, frame.into(), orientation);
                 Data::States(samples, frame)
             }
             observations => observations,
@@ -383,7 +386,7 @@ impl FitRequestDto {
         {
             return Err(ApiError::invalid(InputError::at("/norad_id", "must be in [0, 999999999]")));
         }
-        Ok(CheckedFit { data, epoch, prior, first, last })
+        Ok(CheckedFit { data, epoch, prior, first, last, pointer })
     }
 
     /// The states, checked, in the request's frame and in their order (which
@@ -503,36 +506,19 @@ impl FitRequestDto {
         if let Some(i) = samples.iter().position(|s| !(6_000.0..=1.0e6).contains(&s.position_km.norm())) {
             return Err(ApiError::invalid(InputError::at("/oem", format!("state {i}: |r| is not 6000-1000000 km"))));
         }
-        crate::fit::check_samples(&samples).map_err(|e| ApiError::invalid(InputError::at("/oem", e.to_string())))?;
+        check_samples(&samples).map_err(|e| ApiError::invalid(InputError::at("/oem", e.to_string())))?;
         Ok((samples, frame))
     }
 }
 
-/// The samples turned from `frame` into TEME.
-fn to_teme(samples: &mut [Sample], frame: FitFrame, orientation: EarthOrientation) {
-    let (first, last) = (samples[0].time, samples[samples.len() - 1].time);
-    let celestial = matches!(frame, FitFrame::Gcrf | FitFrame::Eme2000);
-    let track = celestial.then(|| GcrfTrack::new(first, last));
-    let bias = eme2000_to_gcrf();
-    for sample in samples {
-        let v = sample.velocity_km_s.unwrap_or_default();
-        let (r, v) = match (frame, &track) {
-            (FitFrame::Teme, _) => continue,
-            (FitFrame::Itrf, _) => EarthRotation::at(sample.time, orientation).state_in_teme(&sample.position_km, &v),
-            (_, track) => {
-                let (r, v) = if frame == FitFrame::Eme2000 {
-                    (bias * sample.position_km, bias * v)
-                } else {
-                    (sample.position_km, v)
-                };
-                let rotation = track
-                    .as_ref()
-                    .map_or_else(|| GcrfRotation::at(sample.time, orientation), |t| t.at(sample.time, orientation));
-                rotation.state_in_teme(&r, &v)
-            }
-        };
-        sample.position_km = r;
-        sample.velocity_km_s = sample.velocity_km_s.map(|_| v);
+impl From<FitFrame> for StateFrame {
+    fn from(frame: FitFrame) -> Self {
+        match frame {
+            FitFrame::Teme => Self::Teme,
+            FitFrame::Gcrf => Self::Gcrf,
+            FitFrame::Eme2000 => Self::Eme2000,
+            FitFrame::Itrf => Self::Itrf,
+        }
     }
 }
 
@@ -581,7 +567,7 @@ pub async fn fit_elements(
 ) -> Result<Response, ApiError> {
     let orientation = state.orientation(request.earth_orientation);
     compute(&state, Pool::Own, move |job| {
-        let CheckedFit { data, epoch, prior, first, last } = request.check(job.limits(), orientation)?;
+        let CheckedFit { data, epoch, prior, first, last, pointer } = request.check(job.limits(), orientation)?;
         // The states' turn into TEME is done: at most 30 days of them, so at
         // most 244 GCRF nodes (GcrfTrack) or one Earth rotation a state.
         let (data, frame) = match &data {
@@ -590,11 +576,6 @@ pub async fn fit_elements(
         };
         let n = data.propagations() as u64;
         let fit_bstar = request.fit_bstar.unwrap_or(last.seconds_since(first) >= 43_200.0);
-        let pointer = match (&request.states, &request.oem) {
-            (Some(_), _) => "/states",
-            (_, Some(_)) => "/oem",
-            _ => "/observations",
-        };
         job.admit(
             fit_work(data.propagations(), request.max_iterations, fit_bstar),
             n.saturating_mul(FIT_SAMPLE_BYTES),
