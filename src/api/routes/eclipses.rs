@@ -114,8 +114,9 @@ pub struct EclipsesResponse {
 
 /// Find eclipses.
 ///
-/// The conical umbra and penumbra of a spherical Earth (R = 6378.137 km) and
-/// Sun (R = 695 700 km) seen from the satellite, with the apparent Sun. The
+/// The conical umbra and penumbra of the WGS84 ellipsoid (or, with
+/// `earth_shadow: sphere`, a sphere of R = 6378.137 km) and the Sun
+/// (R = 695 700 km) seen from the satellite, with the apparent Sun. The
 /// shadow margins are sampled on the pass search's grid (two degrees of true
 /// anomaly at perigee, at most 300 s), every sign change is solved to 0.01 s and
 /// every local minimum between samples is refined, so a graze shorter than a

@@ -179,7 +179,7 @@ pub struct EphemerisPointDto {
     /// "penumbra" or "umbra" (none of it), from `sunlit_fraction`.
     pub illumination: IlluminationName,
     /// The fraction of the solar disc the satellite sees past the Earth, in
-    /// [0, 1] (conical shadow of a spherical Earth and Sun).
+    /// [0, 1] (the conical shadow of `earth_shadow`'s Earth and a spherical Sun).
     pub sunlit_fraction: f64,
     /// With an observer: the elevation of the Sun's centre there, topocentric and
     /// geometric (WGS84 or sphere up vector, no refraction), degrees.
@@ -376,7 +376,8 @@ impl EphemerisRequest {
 /// `earth_orientation: none`, by GMST at UTC alone), with `frames` GCRF
 /// states (IAU 2006/2000A with the series' dX, dY), sub-satellite latitude,
 /// longitude and height, and, with an observer, look angles. Every point says how the satellite is lit (the
-/// conical shadow of a spherical Earth and Sun, with the apparent Sun), and
+/// conical shadow of the WGS84 ellipsoid, or the sphere with `earth_shadow`,
+/// and of the spherical apparent Sun), and
 /// with an observer the Sun's elevation there, the phase angle and, given
 /// `standard_magnitude`, the visual magnitude; with an observer and
 /// `frequency_hz`, the Doppler factor, shift and corrected downlink and uplink

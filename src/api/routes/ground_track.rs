@@ -93,7 +93,7 @@ impl GroundTrackRequest {
 /// (property `illumination`; `samples` counts that state's samples), each cut
 /// at ±180°. The state of a sample is that of its sunlit fraction (the visible
 /// part of the solar disc: 1 sunlit, 0 umbra, penumbra between; conical
-/// shadow of a spherical Earth and Sun). Where the state changes between two
+/// shadow of `earth_shadow`'s Earth and a spherical Sun). Where the state changes between two
 /// samples the line is split at the first sample of the new state, which both
 /// parts hold, so the drawn track is continuous; the segment across the change
 /// is drawn in the earlier state.
