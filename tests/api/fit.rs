@@ -94,6 +94,15 @@ async fn bad_fits_are_422s_that_say_which() {
         (json!({"states": all[..10], "max_iterations": 0}), "/max_iterations"),
         (json!({"states": all[..10], "epoch": "2070-01-01T00:00:00Z"}), "/epoch"),
         (json!({"states": [{"time": EPOCH, "position_km": [1.0, 2.0, 3.0]}, all[1], all[2]]}), "/states/0/position_km"),
+        (
+            json!({"states": [{"time": EPOCH, "position_km": [7e3, 0.0, 0.0, 1.0]}, all[1], all[2]]}),
+            "/states/0/position_km",
+        ),
+        (json!({"states": [{"time": EPOCH, "position_km": [7e3, 0.0]}, all[1], all[2]]}), "/states/0/position_km"),
+        (
+            json!({"states": [{"time": EPOCH, "position_km": [7e3, 0.0, 0.0], "velocity_km_s": [0.0, 7.5, 0.0, 0.0]}, all[1], all[2]]}),
+            "/states/0/velocity_km_s",
+        ),
         (json!({"states": all, "max_iterations": 1}), "/max_iterations"),
     ];
     for (body, pointer) in cases {

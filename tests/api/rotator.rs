@@ -282,6 +282,10 @@ async fn bad_rotators_and_rotators_without_tracks_are_refused() {
         (json!({"max_rate_deg_s": [0, 5]}), "max_rate_deg_s"),
         (json!({"park": [400, 0]}), "park"),
         (json!({"park": [0, 120]}), "park"),
+        (json!({"park": [0, 45, 0]}), "park"),
+        (json!({"azimuth_range_deg": [0, 360, 450]}), "azimuth_range_deg"),
+        (json!({"elevation_range_deg": [0]}), "elevation_range_deg"),
+        (json!({"max_rate_deg_s": [5, 5, 5]}), "max_rate_deg_s"),
         (json!({"tolerance_deg": 0}), "tolerance_deg"),
         (json!({"overhead_above_deg": 95}), "overhead_above_deg"),
     ] {

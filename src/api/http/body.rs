@@ -486,3 +486,66 @@ where
 pub fn norad_ids<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<Vec<u64>>, D::Error> {
     bounded_list(deserializer, parsing_limit(|limits| limits.max_catalog_sets), "NORAD ids")
 }
+
+/// A JSON array of exactly `N` numbers, read as `[f64; N]`: a shorter or
+/// longer one is a value error at the array (serde's own arrays leave the
+/// extra items to the JSON reader, which calls them a syntax error).
+struct Numbers<const N: usize>;
+
+impl<'de, const N: usize> serde::de::Visitor<'de> for Numbers<N> {
+    type Value = [f64; N];
+
+    fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(formatter, "an array of {N} numbers")
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+        let mut numbers = [0.0; N];
+        for (read, number) in numbers.iter_mut().enumerate() {
+            *number = seq.next_element()?.ok_or_else(|| serde::de::Error::invalid_length(read, &self))?;
+        }
+        if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+            return Err(serde::de::Error::custom(format_args!("more than {N} numbers; give exactly {N}")));
+        }
+        Ok(numbers)
+    }
+}
+
+/// `deserialize_with` for an array of exactly `N` numbers.
+///
+/// # Errors
+/// At the array, for anything else.
+pub fn numbers<'de, D: serde::Deserializer<'de>, const N: usize>(deserializer: D) -> Result<[f64; N], D::Error> {
+    deserializer.deserialize_seq(Numbers::<N>)
+}
+
+/// `deserialize_with` for an optional array of exactly `N` numbers (`null`
+/// is absent).
+///
+/// # Errors
+/// At the array, for anything else.
+pub fn optional_numbers<'de, D: serde::Deserializer<'de>, const N: usize>(
+    deserializer: D,
+) -> Result<Option<[f64; N]>, D::Error> {
+    struct Optional<const N: usize>;
+    impl<'de, const N: usize> serde::de::Visitor<'de> for Optional<N> {
+        type Value = Option<[f64; N]>;
+
+        fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(formatter, "an array of {N} numbers or null")
+        }
+
+        fn visit_none<E>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_unit<E>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: serde::Deserializer<'de>>(self, deserializer: D) -> Result<Self::Value, D::Error> {
+            numbers(deserializer).map(Some)
+        }
+    }
+    deserializer.deserialize_option(Optional::<N>)
+}

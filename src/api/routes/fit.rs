@@ -113,10 +113,13 @@ pub struct StateSample {
     #[schema(format = DateTime)]
     pub time: String,
     /// Position, km, in the request's `frame`.
+    #[serde(deserialize_with = "crate::api::http::body::numbers")]
+    #[schema(min_items = 3, max_items = 3)]
     pub position_km: [f64; 3],
     /// Velocity, km/s, in the request's `frame` (for an ITRF state, relative
     /// to the rotating Earth); only the first guess uses it.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::api::http::body::optional_numbers")]
+    #[schema(min_items = 3, max_items = 3)]
     pub velocity_km_s: Option<[f64; 3]>,
 }
 

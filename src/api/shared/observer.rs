@@ -41,25 +41,7 @@ pub struct MaskPoint(pub [f64; 2]);
 
 impl<'de> Deserialize<'de> for MaskPoint {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Point;
-        impl<'de> serde::de::Visitor<'de> for Point {
-            type Value = MaskPoint;
-
-            fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
-                formatter.write_str("a point [azimuth_deg, elevation_deg]")
-            }
-
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<MaskPoint, A::Error> {
-                use serde::de::Error;
-                let azimuth = seq.next_element::<f64>()?.ok_or_else(|| A::Error::invalid_length(0, &self))?;
-                let elevation = seq.next_element::<f64>()?.ok_or_else(|| A::Error::invalid_length(1, &self))?;
-                if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
-                    return Err(A::Error::invalid_length(3, &self));
-                }
-                Ok(MaskPoint([azimuth, elevation]))
-            }
-        }
-        deserializer.deserialize_seq(Point)
+        crate::api::http::body::numbers(deserializer).map(MaskPoint)
     }
 }
 
@@ -96,23 +78,23 @@ pub(crate) fn default_temperature() -> f64 {
 pub struct RotatorDto {
     /// The azimuth's stops [min, max], degrees: 360 to 540 wide inside
     /// [−540, 540], e.g. [0, 360], [−180, 180], [0, 450].
-    #[serde(default = "default_azimuth_range")]
+    #[serde(default = "default_azimuth_range", deserialize_with = "crate::api::http::body::numbers")]
     #[schema(min_items = 2, max_items = 2, example = json!([0, 450]))]
     pub azimuth_range_deg: [f64; 2],
     /// The elevation's stops: [0, 90], or [0, 180] for a flip mount (which
     /// looks at azimuth A, elevation e as A + 180°, 180° − e).
-    #[serde(default = "default_elevation_range")]
+    #[serde(default = "default_elevation_range", deserialize_with = "crate::api::http::body::numbers")]
     #[schema(min_items = 2, max_items = 2, example = json!([0, 90]))]
     pub elevation_range_deg: [f64; 2],
     /// The fastest each axis turns, [azimuth, elevation] degrees per second,
     /// each in (0, 360]: with it, each pass's slew from park and its lag
     /// behind the satellite.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::api::http::body::optional_numbers")]
     #[schema(min_items = 2, max_items = 2, example = json!([6, 6]))]
     pub max_rate_deg_s: Option<[f64; 2]>,
     /// Where the rotator rests before the first pass, [azimuth, elevation]
     /// degrees inside the ranges: the first pass's wrap is the nearest to it.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::api::http::body::optional_numbers")]
     #[schema(min_items = 2, max_items = 2, example = json!([0, 90]))]
     pub park: Option<[f64; 2]>,
     /// The largest lag behind the satellite at which a pass is tracked
