@@ -443,18 +443,3 @@ impl Config {
         Ok(())
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_defaults_are_the_flags_defaults() {
-        let config = Config::default();
-        assert_eq!(config.concurrency_limit, 64);
-        assert_eq!(config.limits(), Limits::DEFAULT);
-        assert_eq!(config.bind, SocketAddr::from(([127, 0, 0, 1], 8080)));
-        assert_eq!((config.header_read_timeout_s, config.max_connections, config.catalog_threads), (10, 1_024, 0));
-        assert!(config.cors_origins.is_empty() && config.command.is_none());
-    }
-}

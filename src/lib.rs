@@ -66,9 +66,13 @@ pub mod search;
 pub mod time;
 pub mod work;
 
-#[cfg(feature = "server")]
+// The server's modules are left out of this crate's own unit-test build:
+// they are tested from tests/api/, through the library as the binary links
+// it, and building them a second time with the unit tests was a third of a
+// cold `cargo test`.
+#[cfg(all(feature = "server", not(test)))]
 pub mod api;
-#[cfg(feature = "server")]
+#[cfg(all(feature = "server", not(test)))]
 pub mod config;
-#[cfg(feature = "server")]
+#[cfg(all(feature = "server", not(test)))]
 pub mod drive;

@@ -213,3 +213,53 @@ fn push_json(json: &mut Vec<u8>, value: &impl Serialize) {
     // A string, a name or a JSON value goes into a Vec without an error.
     let _ = serde_json::to_writer(json, value);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog::{CatalogPosition, CatalogSighting};
+    use crate::frames::LookAngles;
+
+    /// The memory admitted for a feature holds the longest there is: every
+    /// number as long as an `f64` prints, the integers at their largest.
+    #[test]
+    fn the_longest_feature_is_within_its_bound() {
+        let longest = -1.234_567_890_123_456_7e-300;
+        assert_eq!(zmij::Buffer::new().format_finite(longest).len(), 24);
+        let seen = CatalogSighting {
+            position: CatalogPosition {
+                index: usize::MAX,
+                name: None,
+                norad_id: u64::MAX,
+                subpoint: Geodetic { lat_deg: longest, lon_deg: longest, alt_km: longest },
+            },
+            look: LookAngles {
+                azimuth_deg: longest,
+                elevation_deg: longest,
+                range_km: longest,
+                range_rate_km_s: longest,
+            },
+            geometric_elevation_deg: Some(longest),
+            sunlit_fraction: longest,
+        };
+        let mut json = vec![b','];
+        push_feature(&mut json, PositionRecord::Sighting(&seen), Some(longest));
+        assert!(json.len() as u64 <= FEATURE_JSON_BYTES, "{}", json.len());
+        assert!(json.len() > 600, "{}", String::from_utf8_lossy(&json));
+    }
+
+    /// Once the request is abandoned no feature is written.
+    #[test]
+    fn abandoned_positions_write_no_feature() {
+        let cancel = Cancel::new();
+        cancel.cancel();
+        let position = CatalogPosition {
+            index: 0,
+            name: None,
+            norad_id: 25544,
+            subpoint: Geodetic { lat_deg: 0.0, lon_deg: 0.0, alt_km: 400.0 },
+        };
+        let pieces = features_json(1_000, |_| Some(PositionRecord::Position(&position)), None, &cancel);
+        assert!(pieces.iter().all(Vec::is_empty));
+    }
+}

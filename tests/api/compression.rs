@@ -413,3 +413,23 @@ fn a_decompression_bomb_is_413_once_past_the_body_limit_and_costs_no_memory() {
     let grown = rss_mib() - before;
     assert!(grown < 64.0, "peak RSS grew by {grown} MiB");
 }
+
+#[test]
+fn text_formats_are_compressible_and_problems_and_binaries_are_not() {
+    for essence in [
+        "application/json",
+        "application/geo+json",
+        "text/csv",
+        "text/calendar",
+        "application/vnd.google-earth.kml+xml",
+        "text/plain",
+        "text/html",
+        "application/javascript",
+        "Application/JSON",
+    ] {
+        assert!(satrack::api::runtime::compression::is_text(essence), "{essence}");
+    }
+    for essence in ["application/problem+json", "image/png", "application/octet-stream", "application/gzip", ""] {
+        assert!(!satrack::api::runtime::compression::is_text(essence), "{essence}");
+    }
+}

@@ -271,3 +271,37 @@ fn answers_that_should_be_refusals_are_refusals_over_a_socket() {
         assert!(response.contains("application/problem+json") && response.contains(says), "{says}: {response}");
     }
 }
+
+/// A job's admissions, inside the server: each step's adds to the last's.
+mod admissions {
+    use std::sync::Arc;
+
+    use satrack::api::runtime::compute::{BASE_MEMORY_BYTES, Job};
+    use satrack::cancel::Cancel;
+    use satrack::config::Limits;
+    use satrack::work::Work;
+    use tokio::sync::Semaphore;
+
+    /// A step admitted after a first (a split track's Sun, a pass's tables)
+    /// adds to what is held: the first reservation is never given up.
+    #[test]
+    fn admissions_add_up_and_keep_what_was_held() {
+        let limits = Limits { memory_budget_mib: 16, max_work: 1_000, ..Limits::DEFAULT };
+        let memory = Arc::new(Semaphore::new(16 * 1024));
+        let mut job = Job::new(Cancel::new(), limits, memory.clone());
+        let free = |_: &Job| memory.available_permits() as u64;
+        job.admit(Work::evaluations(600), 4 << 20, "", "").unwrap();
+        let first = 16 * 1024 - free(&job);
+        assert_eq!(first, ((4 << 20) + BASE_MEMORY_BYTES).div_ceil(1024));
+        job.admit(Work::evaluations(300), 0, "", "").unwrap();
+        assert_eq!(16 * 1024 - free(&job), first, "a later admission of no memory keeps the first's");
+        job.admit(Work::default(), 1 << 20, "", "").unwrap();
+        assert_eq!(16 * 1024 - free(&job), first + 1024);
+        // The work adds up too: 600 + 300 + 200 is past the 1,000 allowed.
+        let refused = job.admit(Work::evaluations(200), 0, "", "fit");
+        assert!(refused.is_err());
+        // And so does the memory: 5 MiB held, 12 more is past the 16.
+        assert!(job.admit(Work::default(), 12 << 20, "", "").is_err());
+        drop(job);
+    }
+}

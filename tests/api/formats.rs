@@ -617,3 +617,15 @@ async fn the_documented_examples_have_the_headers_the_answers_have() {
         assert_eq!(first_line(std::str::from_utf8(&reply.body).unwrap()), first_line(example), "{path}");
     }
 }
+
+#[test]
+fn file_names_are_safe_in_a_quoted_header_parameter() {
+    assert_eq!(
+        satrack::api::runtime::encoding::filename("ephemeris-25544", satrack::api::runtime::encoding::Format::Csv),
+        "ephemeris-25544.csv"
+    );
+    assert_eq!(
+        satrack::api::runtime::encoding::filename("passes \"x\"/..\\y", satrack::api::runtime::encoding::Format::Ics),
+        "passes__x__.._y.ics"
+    );
+}

@@ -190,3 +190,13 @@ async fn a_panic_is_logged_with_its_message_in_the_configured_format() {
     assert_eq!(record["level"], "ERROR");
     assert_eq!(record["fields"]["panic"], "a bug in the work");
 }
+
+#[test]
+fn the_defaults_are_the_flags_defaults() {
+    let config = satrack::config::Config::default();
+    assert_eq!(config.concurrency_limit, 64);
+    assert_eq!(config.limits(), satrack::config::Limits::DEFAULT);
+    assert_eq!(config.bind, std::net::SocketAddr::from(([127, 0, 0, 1], 8080)));
+    assert_eq!((config.header_read_timeout_s, config.max_connections, config.catalog_threads), (10, 1_024, 0));
+    assert!(config.cors_origins.is_empty() && config.command.is_none());
+}

@@ -278,7 +278,7 @@ pub const EVENT_STREAM: &str = "text/event-stream";
 /// Whether a media type (its essence) is text: `text/*` (CSV, iCalendar, the
 /// metrics, the page), JSON and XML under any name (`+json`, `+xml`: GeoJSON,
 /// KML) and JavaScript; not problem documents.
-fn is_text(essence: &str) -> bool {
+pub fn is_text(essence: &str) -> bool {
     let essence = essence.to_ascii_lowercase();
     // Problem documents are small; an event stream's events must go out as
     // they come, not when a compressor's buffer fills.
@@ -294,30 +294,5 @@ fn is_text(essence: &str) -> bool {
             matches!(subtype, "json" | "xml" | "javascript") || subtype.ends_with("+json") || subtype.ends_with("+xml")
         }
         _ => false,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn text_formats_are_compressible_and_problems_and_binaries_are_not() {
-        for essence in [
-            "application/json",
-            "application/geo+json",
-            "text/csv",
-            "text/calendar",
-            "application/vnd.google-earth.kml+xml",
-            "text/plain",
-            "text/html",
-            "application/javascript",
-            "Application/JSON",
-        ] {
-            assert!(is_text(essence), "{essence}");
-        }
-        for essence in ["application/problem+json", "image/png", "application/octet-stream", "application/gzip", ""] {
-            assert!(!is_text(essence), "{essence}");
-        }
     }
 }

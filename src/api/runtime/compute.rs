@@ -187,7 +187,7 @@ pub struct Job {
 
 impl Job {
     /// A job that has admitted nothing yet.
-    fn new(cancel: Cancel, limits: Limits, memory: Arc<Semaphore>) -> Self {
+    pub fn new(cancel: Cancel, limits: Limits, memory: Arc<Semaphore>) -> Self {
         Self { cancel, limits, memory, admitted: Work::default(), admitted_bytes: 0, reserved: None }
     }
 
@@ -684,37 +684,5 @@ impl HttpBody for Streamed {
 
     fn is_end_stream(&self) -> bool {
         self.done && self.first.is_none()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn job(budget_mib: u64) -> Job {
-        let limits = Limits { memory_budget_mib: budget_mib, max_work: 1_000, ..crate::config::Limits::DEFAULT };
-        let memory = Arc::new(Semaphore::new(usize::try_from(budget_mib * 1024).unwrap()));
-        Job { cancel: Cancel::new(), limits, memory, admitted: Work::default(), admitted_bytes: 0, reserved: None }
-    }
-
-    /// A step admitted after a first (a split track's Sun, a pass's tables)
-    /// adds to what is held: the first reservation is never given up.
-    #[test]
-    fn admissions_add_up_and_keep_what_was_held() {
-        let mut job = job(16);
-        let free = |job: &Job| job.memory.available_permits() as u64;
-        job.admit(Work::evaluations(600), 4 << 20, "", "").unwrap();
-        let first = 16 * 1024 - free(&job);
-        assert_eq!(first, ((4 << 20) + BASE_MEMORY_BYTES).div_ceil(1024));
-        job.admit(Work::evaluations(300), 0, "", "").unwrap();
-        assert_eq!(16 * 1024 - free(&job), first, "a later admission of no memory keeps the first's");
-        job.admit(Work::default(), 1 << 20, "", "").unwrap();
-        assert_eq!(16 * 1024 - free(&job), first + 1024);
-        // The work adds up too: 600 + 300 + 200 is past the 1,000 allowed.
-        let refused = job.admit(Work::evaluations(200), 0, "", "fit");
-        assert!(refused.is_err());
-        // And so does the memory: 5 MiB held, 12 more is past the 16.
-        assert!(job.admit(Work::default(), 12 << 20, "", "").is_err());
-        drop(job);
     }
 }

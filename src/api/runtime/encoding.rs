@@ -74,14 +74,3 @@ pub fn now() -> crate::time::Instant {
     let since_1970 = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     crate::time::Instant::from_unix_nanos(i64::try_from(since_1970.as_millis()).unwrap_or(0).saturating_mul(1_000_000))
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn file_names_are_safe_in_a_quoted_header_parameter() {
-        assert_eq!(filename("ephemeris-25544", Format::Csv), "ephemeris-25544.csv");
-        assert_eq!(filename("passes \"x\"/..\\y", Format::Ics), "passes__x__.._y.ics");
-    }
-}
