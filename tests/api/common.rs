@@ -11,9 +11,16 @@ use tower::ServiceExt;
 
 use satrack::config::Config;
 
-/// The service with the default configuration.
+thread_local! {
+    /// The service of this test (libtest runs each on a thread of its own):
+    /// its requests share one server state, as a client's do.
+    static APP: Router = satrack::api::app(&Config::default());
+}
+
+/// The service with the default configuration, the same one for every
+/// request of a test.
 pub fn app() -> Router {
-    satrack::api::app(&Config::default())
+    APP.with(Router::clone)
 }
 
 /// A response: status, content type and body.

@@ -222,22 +222,30 @@ fn a_declared_oversize_body_gets_413_at_once_and_never_100_continue() {
 #[test]
 fn past_the_connection_limit_new_connections_get_503_and_healthz_answers_again_when_they_drop() {
     let server = Server::start_quiet(&["--max-connections", "4", "--header-read-timeout-s", "30"]);
-    // Lets the server see every connection opened or closed so far (start's own
-    // probe included) before the next step counts on it.
+    // The server counts a connection once it has accepted it, a moment after
+    // the client's connect returns (longer on a loaded machine): each step
+    // asks again until the answer is the one the held connections make.
     let settle = || std::thread::sleep(Duration::from_millis(300));
+    let until = |exchange: &dyn Fn() -> Answer, status: u16| {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            let answer = exchange();
+            if answer.status == status || Instant::now() > deadline {
+                return answer;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    };
     settle();
     let mut held: Vec<TcpStream> = (0..4).map(|_| server.connect()).collect();
-    settle();
     // The reserve: one GET /healthz per connection, nothing else.
     let health = b"GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
-    assert_eq!(server.exchange(health).status, 200);
-    let problem = server.exchange(&post("/v1/elements", ELEMENTS)).problem(503);
+    let problem = until(&|| server.exchange(&post("/v1/elements", ELEMENTS)), 503).problem(503);
     assert!(problem["detail"].as_str().unwrap().contains("connections"), "{problem}");
+    assert_eq!(server.exchange(health).status, 200);
     // Past the reserve too: refused at once, without reading the request.
-    settle();
     held.extend((0..satrack::api::http::serve::HEALTH_RESERVE).map(|_| server.connect()));
-    settle();
-    let refused = server.exchange(health);
+    let refused = until(&|| server.exchange(health), 503);
     refused.problem(503);
     assert!(refused.took < Duration::from_secs(2), "{:?}", refused.took);
     assert!(refused.raw.to_ascii_lowercase().contains("retry-after: 1"), "{}", refused.raw);
