@@ -1,25 +1,16 @@
-//! The map page as its router serves it.
+//! The map page as the service serves it.
 
 use std::collections::BTreeSet;
 
-use axum::body::{Body, to_bytes};
-use axum::http::Request;
-use tower::ServiceExt;
+use axum::http::StatusCode;
+use satrack::api::http::page::JAVASCRIPT;
 
-use axum::http::{StatusCode, header};
-use satrack::api::http::page::router;
+use crate::common::{Reply, get};
 
-const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
-
-/// GETs `path` from the page's router: status, media type, body.
-async fn get(path: &str) -> (StatusCode, String, String) {
-    let request = Request::get(path).body(Body::empty()).unwrap();
-    let response = router::<()>().oneshot(request).await.unwrap();
-    let status = response.status();
-    let media_type =
-        response.headers().get(header::CONTENT_TYPE).map(|v| v.to_str().unwrap().to_owned()).unwrap_or_default();
-    let body = to_bytes(response.into_body(), usize::MAX).await.unwrap();
-    (status, media_type, String::from_utf8(body.to_vec()).unwrap())
+/// The page's `path`: status, media type, text.
+async fn page(path: &str) -> (StatusCode, String, String) {
+    let Reply { status, content_type, body, .. } = get(path).await;
+    (status, content_type, String::from_utf8(body).unwrap())
 }
 
 /// The text between each `start` and the next `end` in `text`.
@@ -33,7 +24,7 @@ fn between<'a>(text: &'a str, start: &str, end: char) -> Vec<&'a str> {
 /// nothing imports is dead).
 #[tokio::test]
 async fn the_module_graph_is_served_and_complete() {
-    let (status, _, html) = get("/").await;
+    let (status, _, html) = page("/").await;
     assert_eq!(status, StatusCode::OK);
     assert_eq!(between(&html, "<script", '>'), [r#" type="module" src="/static/app.js""#]);
 
@@ -43,7 +34,7 @@ async fn the_module_graph_is_served_and_complete() {
         if !reached.insert(name.clone()) {
             continue;
         }
-        let (status, media_type, source) = get(&format!("/static/{name}")).await;
+        let (status, media_type, source) = page(&format!("/static/{name}")).await;
         assert_eq!(status, StatusCode::OK, "{name}");
         assert_eq!(media_type, JAVASCRIPT, "{name}");
         for specifier in between(&source, " from '", '\'') {

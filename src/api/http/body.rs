@@ -527,25 +527,8 @@ pub fn numbers<'de, D: serde::Deserializer<'de>, const N: usize>(deserializer: D
 pub fn optional_numbers<'de, D: serde::Deserializer<'de>, const N: usize>(
     deserializer: D,
 ) -> Result<Option<[f64; N]>, D::Error> {
-    struct Optional<const N: usize>;
-    impl<'de, const N: usize> serde::de::Visitor<'de> for Optional<N> {
-        type Value = Option<[f64; N]>;
-
-        fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
-            write!(formatter, "an array of {N} numbers or null")
-        }
-
-        fn visit_none<E>(self) -> Result<Self::Value, E> {
-            Ok(None)
-        }
-
-        fn visit_unit<E>(self) -> Result<Self::Value, E> {
-            Ok(None)
-        }
-
-        fn visit_some<D: serde::Deserializer<'de>>(self, deserializer: D) -> Result<Self::Value, D::Error> {
-            numbers(deserializer).map(Some)
-        }
-    }
-    deserializer.deserialize_option(Optional::<N>)
+    #[derive(serde::Deserialize)]
+    struct Exactly<const N: usize>(#[serde(deserialize_with = "numbers")] [f64; N]);
+    let numbers: Option<Exactly<N>> = serde::Deserialize::deserialize(deserializer)?;
+    Ok(numbers.map(|Exactly(numbers)| numbers))
 }

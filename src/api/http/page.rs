@@ -10,7 +10,7 @@ use crate::api::http::problem::ApiError;
 
 /// Browsers run a module script only when it is served with a JavaScript media
 /// type (RFC 9239).
-const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
+pub const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
 
 /// One of the page's ES modules, embedded from `static/` under its own name.
 macro_rules! module {
