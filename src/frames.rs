@@ -195,7 +195,10 @@ impl EarthRotation {
 /// crate) and the series' celestial pole offsets. This is the ITRF chain of
 /// [`EarthRotation::at`] continued from the ITRF to the GCRS (IERS
 /// Conventions 2010, Eq. 5.1), the polar motion cancelling on the way; with
-/// [`EarthOrientation::None`], UT1 = UTC and dX = dY = 0.
+/// [`EarthOrientation::None`], UT1 = UTC and dX = dY = 0. It lands within
+/// 5 cm of the IAU-76/FK5 reduction (IAU 1976 precession, IAU 1980
+/// nutation, the equation of the equinoxes) with the IERS's IAU 1980 offsets
+/// dψ, dε, which the series does not carry.
 ///
 /// TEME turns against the GCRF with the precession in right ascension,
 /// ȧ = 7.1e-12 rad/s, which the velocity carries (0.05 mm/s at LEO); the
@@ -683,6 +686,51 @@ mod gcrf {
             assert!(spin < 1e-11, "{}: GCRF velocity off by {dv} mm/s, {spin:e} rad/s", track["id"]);
             // dX, dY are below 1 mas: 0.25 m at 50,000 km.
             assert!(dr_none > 0.0 && dr_none < 0.25, "{}: {dr_none} m", track["id"]);
+        }
+        assert_eq!(compared, 3 * 145);
+    }
+
+    /// TEME → GCRF against the IAU-76/FK5 reduction with the IERS's IAU 1980
+    /// celestial pole offsets dψ, dε (`tests/fixtures/eop/generate_fk5.py`:
+    /// the IAU 1976 precession, the 106-term IAU 1980 nutation and the
+    /// equation of the equinoxes, by ERFA and by Orekit's true-of-date frame
+    /// with the offsets), for the same three orbits over a day: within 0.1 m
+    /// of both (worst 4.6 cm at GEO, the two models' own difference). With
+    /// the equation of the equinoxes without its kinematic terms (Vallado et
+    /// al. 2006's TEME), within 0.1 m and those terms' 2.7 mas of turn. The
+    /// same chain without the offsets is metres away: what they correct.
+    #[test]
+    fn teme_to_gcrf_is_the_fk5_reduction_with_the_iers_offsets() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/eop/fk5.json");
+        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let vector =
+            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let iers = EarthOrientation::Iers(crate::eop::built_in());
+        let kinematic_terms_rad = (2.7e-3 / 3600.0f64).to_radians();
+        let mut compared = 0;
+        for track in fixture["tracks"].as_array().unwrap() {
+            let (mut erfa, mut orekit, mut vallado, mut without) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for sample in track["samples"].as_array().unwrap() {
+                let time = Instant::parse_rfc3339(sample["time"].as_str().unwrap()).unwrap();
+                let r = vector(&sample["teme_km"]);
+                let gcrf = GcrfRotation::at(time, iers).position(&r);
+                let off = |key: &str| (gcrf - vector(&sample[key])).norm() * 1e3;
+                erfa = erfa.max(off("gcrf_km"));
+                orekit = orekit.max(off("orekit_gcrf_km"));
+                let bound = 0.1 + r.norm() * 1e3 * kinematic_terms_rad;
+                let vallado_off = off("gcrf_ee_without_kinematic_terms_km");
+                assert!(vallado_off < bound, "{}: {vallado_off} m, bound {bound} m", track["id"]);
+                vallado = vallado.max(vallado_off);
+                without = without.max(off("gcrf_without_offsets_km"));
+                compared += 1;
+            }
+            eprintln!(
+                "{}: FK5 with the offsets within {erfa:.4} m (ERFA), {orekit:.4} m (Orekit), {vallado:.4} m \
+                 (Vallado's equation of the equinoxes); without them {without:.2} m",
+                track["id"]
+            );
+            assert!(erfa < 0.1 && orekit < 0.1, "{}: {erfa} m, {orekit} m", track["id"]);
+            assert!(without > 1.0, "{}: the offsets move it only {without} m", track["id"]);
         }
         assert_eq!(compared, 3 * 145);
     }

@@ -85,7 +85,8 @@ pub enum StateFrameName {
     Ecef,
     /// The Geocentric Celestial Reference Frame: TEME turned to the CIO
     /// (GMST − ERA at UT1), then by the IAU 2006/2000A precession-nutation with
-    /// the series' dX, dY (docs/conventions.md, "Frames").
+    /// the series' dX, dY: the GCRF of the IAU-76/FK5 reduction with the EOP
+    /// corrections, within 5 cm (docs/conventions.md, "Frames").
     #[serde(rename = "GCRF")]
     Gcrf,
 }
