@@ -184,6 +184,7 @@ fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
     }
 }
 
+#[ignore = "64 compressed ephemerides at once, 22 CPU-s: .ci/run runs it"]
 #[test]
 fn compressed_answers_at_the_concurrency_limit_stay_under_the_deployment_limit() {
     // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).

@@ -164,6 +164,7 @@ fn a_client_that_goes_away_stops_its_work() {
     assert_eq!(post_elements(server.port), 200, "and its slot is free");
 }
 
+#[ignore = "64 ephemerides at once, 17 CPU-s: .ci/run runs it"]
 #[test]
 fn peak_memory_at_the_concurrency_limit_stays_under_the_deployment_limit() {
     // The Deployment's memory limit (deploy/kubernetes/deployment.yaml).

@@ -232,6 +232,7 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
 /// satellite exactly (normal, flip), or hold the azimuth with the projected
 /// elevation (overhead); stops are crossed only where no mode avoids them;
 /// the wraps, slews and lags are what the geometry here gives.
+#[ignore = "a sweep of the catalog's passes, 8 CPU-s: .ci/run runs it"]
 #[tokio::test]
 async fn rotator_commands_follow_the_catalogs_passes_within_their_stops() {
     let mut observers = Vec::new();
