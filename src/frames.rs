@@ -651,6 +651,17 @@ mod tests {
 mod gcrf {
     use super::*;
 
+    /// A JSON fixture under `tests/fixtures/`.
+    fn fixture(name: &str) -> serde_json::Value {
+        let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    /// A fixture's array of three numbers.
+    fn vector(v: &serde_json::Value) -> Vector {
+        Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+    }
+
     /// TEME → GCRF against the chain of two independent tools
     /// (`tests/fixtures/eop/generate.py`): Skyfield's TEME → ITRF with
     /// Orekit's EOP, then Orekit's ITRF → GCRF (IERS 2010 conventions), for a
@@ -660,10 +671,7 @@ mod gcrf {
     /// only dX, dY are lost (UT1 − UTC turns GMST and the ERA alike): some cm.
     #[test]
     fn teme_to_gcrf_follows_skyfield_and_orekit() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/eop/gcrf.json");
-        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let vector =
-            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let fixture = fixture("eop/gcrf.json");
         let iers = EarthOrientation::Iers(crate::eop::built_in());
         let mut compared = 0;
         for track in fixture["tracks"].as_array().unwrap() {
@@ -701,10 +709,7 @@ mod gcrf {
     /// same chain without the offsets is metres away: what they correct.
     #[test]
     fn teme_to_gcrf_is_the_fk5_reduction_with_the_iers_offsets() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/eop/fk5.json");
-        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let vector =
-            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let fixture = fixture("eop/fk5.json");
         let iers = EarthOrientation::Iers(crate::eop::built_in());
         let kinematic_terms_rad = (2.7e-3 / 3600.0f64).to_radians();
         let mut compared = 0;
@@ -740,10 +745,7 @@ mod gcrf {
     /// moves a LEO position.
     #[test]
     fn the_frame_bias_is_orekits() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/fit/orekit.json");
-        let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let vector =
-            |v: &serde_json::Value| Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()));
+        let fixture = fixture("fit/orekit.json");
         let bias = eme2000_to_gcrf();
         for check in fixture["frame_bias_check"].as_array().unwrap() {
             let (gcrf, eme) = (vector(&check["gcrf_km"]), vector(&check["eme2000_km"]));
