@@ -164,6 +164,58 @@ async fn the_ground_track_follows_the_iers_series() {
     assert!((1e-4..4e-4).contains(&moved), "{moved}°");
 }
 
+/// The footprint's subpoint, the attitude's subpoint and target look
+/// angles and the overhead positions' point and look angles are the
+/// ephemeris' under either orientation, to 1e-9° (the ephemeris' ECEF is
+/// Skyfield's ITRF, above); under `iers` they move from `none`'s by the
+/// series' rotation.
+#[tokio::test]
+async fn footprints_attitude_and_overhead_follow_the_series_too() {
+    let fixture = fixture();
+    let track = &fixture["tracks"][0];
+    let station = json!({"lat_deg": 40.0, "lon_deg": 100.0, "alt_m": 0.0});
+    let mut moved = 0.0f64;
+    for hour in [3, 9, 15, 21] {
+        let time = format!("2023-07-05T{hour:02}:00:00Z");
+        let mut subpoints = Vec::new();
+        for orientation in ["iers", "none"] {
+            let set = tle(track);
+            let ephemeris = json!({"tle": set, "times": [time], "observer": station, "earth_orientation": orientation});
+            let ephemeris = post("/v1/ephemeris", &ephemeris).await.json();
+            let point = &ephemeris["points"][0];
+            let footprint = json!({"tle": set, "time": time, "earth_orientation": orientation});
+            let footprint = post("/v1/footprint", &footprint).await.json();
+            let attitude = json!({"tle": set, "time": time, "target": station, "earth_orientation": orientation});
+            let attitude = post("/v1/attitude", &attitude).await.json();
+            let overhead = json!({"tle": set, "time": time, "observer": station, "earth_orientation": orientation});
+            let overhead = post("/v1/positions", &overhead).await.json();
+            let overhead = &overhead["features"][0];
+            assert_eq!(footprint["properties"]["earth_orientation"], orientation);
+            assert_eq!(attitude["earth_orientation"], orientation);
+            let pairs = [
+                (&footprint["properties"]["subpoint"]["lon_deg"], &point["lon_deg"]),
+                (&footprint["properties"]["subpoint"]["lat_deg"], &point["lat_deg"]),
+                (&attitude["subpoint"]["lon_deg"], &point["lon_deg"]),
+                (&attitude["subpoint"]["lat_deg"], &point["lat_deg"]),
+                (&attitude["target_azimuth_deg"], &point["azimuth_deg"]),
+                (&attitude["target_elevation_deg"], &point["elevation_deg"]),
+                (&overhead["geometry"]["coordinates"][0], &point["lon_deg"]),
+                (&overhead["geometry"]["coordinates"][1], &point["lat_deg"]),
+                (&overhead["properties"]["azimuth_deg"], &point["azimuth_deg"]),
+                (&overhead["properties"]["elevation_deg"], &point["elevation_deg"]),
+            ];
+            for (k, (got, want)) in pairs.iter().enumerate() {
+                let off = angle_diff_deg(f(got), f(want));
+                assert!(off < 1e-9, "{time} {orientation}: pair {k} off by {off}°");
+            }
+            subpoints.push(f(&point["lon_deg"]));
+        }
+        moved = moved.max(angle_diff_deg(subpoints[0], subpoints[1]));
+    }
+    eprintln!("iers moves the subpoint by {moved}° of longitude at most");
+    assert!((1e-4..4e-4).contains(&moved), "{moved}°");
+}
+
 /// AOS and LOS over Porto Alegre for two days are Orekit's (an
 /// `ElevationDetector` on its TLE propagator, ITRF with the same EOP) to
 /// 5 ms; from Svalbard the ISS never rises, there as here.
