@@ -651,6 +651,34 @@ mod tests {
     use super::*;
     use crate::elements::parse_tle;
 
+    /// A fit whose token is cancelled stops before its first step and says
+    /// so: the service cancels the token when the client leaves or the
+    /// request's time runs out.
+    #[test]
+    fn a_cancelled_fit_stops() {
+        let text = "ISS\n1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+        let truth = parse_tle(text, true).unwrap();
+        let propagator = Propagator::new(&truth, Model::Sgp4).unwrap();
+        let times: Vec<Instant> =
+            (0..=60).map(|k| truth.epoch.checked_add_seconds(60.0 * f64::from(k)).unwrap()).collect();
+        let samples: Vec<Sample> = times
+            .iter()
+            .zip(propagator.states(&times).unwrap())
+            .map(|(&time, s)| Sample { time, position_km: s.position_km, velocity_km_s: Some(s.velocity_km_s) })
+            .collect();
+        let request = FitRequest {
+            data: FitData::States(&samples),
+            epoch: truth.epoch,
+            fit_bstar: false,
+            prior: None,
+            max_iterations: 30,
+        };
+        assert!(fit(&request, &Cancel::new()).is_ok());
+        let cancel = Cancel::new();
+        cancel.cancel();
+        assert!(matches!(fit(&request, &cancel), Err(FitError::Cancelled)));
+    }
+
     /// A set's own SGP4 states over a day at 60 s from its epoch fit back
     /// from the osculating state alone (no prior) to within 1 m RMS, with B*,
     /// for a LEO, a GEO and a Molniya set (SDP4).

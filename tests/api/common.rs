@@ -39,7 +39,12 @@ impl Reply {
 }
 
 pub async fn send(request: Request<Body>) -> Reply {
-    let response = app().oneshot(request).await.expect("the router is infallible");
+    send_to(app(), request).await
+}
+
+/// `request` to a service of its own configuration.
+pub async fn send_to(app: Router, request: Request<Body>) -> Reply {
+    let response = app.oneshot(request).await.expect("the router is infallible");
     let status = response.status();
     let headers = response.headers().clone();
     let content_type = headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or_default().to_owned();
@@ -53,6 +58,13 @@ pub async fn post_raw(path: &str, content_type: &str, body: impl Into<Body>) -> 
 
 pub async fn post(path: &str, body: &Value) -> Reply {
     post_raw(path, "application/json", body.to_string()).await
+}
+
+/// A JSON POST to a service of its own configuration.
+pub async fn post_to(app: Router, path: &str, body: &Value) -> Reply {
+    let request =
+        Request::post(path).header(header::CONTENT_TYPE, "application/json").body(Body::from(body.to_string()));
+    send_to(app, request.unwrap()).await
 }
 
 pub async fn get(path: &str) -> Reply {

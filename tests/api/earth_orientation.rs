@@ -216,6 +216,34 @@ async fn footprints_attitude_and_overhead_follow_the_series_too() {
     assert!((1e-4..4e-4).contains(&moved), "{moved}°");
 }
 
+/// `--earth-orientation none` is what a request without `earth_orientation`
+/// gets: its footprint is the default server's under `none`, and a request
+/// may still ask for `iers`.
+#[tokio::test]
+async fn the_servers_earth_orientation_is_the_requests_default() {
+    use satrack::config::{Config, EarthOrientationName};
+    let fixture = fixture();
+    let set = tle(&fixture["tracks"][0]);
+    let none_by_default =
+        satrack::api::app(&Config { earth_orientation: EarthOrientationName::None, ..Config::default() });
+    let at = |orientation: Option<&str>| {
+        let mut body = json!({"tle": set, "time": "2023-07-05T03:00:00Z"});
+        if let Some(orientation) = orientation {
+            body["earth_orientation"] = json!(orientation);
+        }
+        body
+    };
+    let unsaid = post_to(none_by_default.clone(), "/v1/footprint", &at(None)).await.json();
+    let asked = post_to(none_by_default, "/v1/footprint", &at(Some("iers"))).await.json();
+    let (none, iers) =
+        (post("/v1/footprint", &at(Some("none"))).await.json(), post("/v1/footprint", &at(None)).await.json());
+    assert_eq!(unsaid["properties"]["earth_orientation"], "none");
+    assert_eq!(iers["properties"]["earth_orientation"], "iers");
+    assert_eq!(unsaid, none);
+    assert_eq!(asked, iers);
+    assert_ne!(unsaid["properties"]["subpoint"], iers["properties"]["subpoint"]);
+}
+
 /// AOS and LOS over Porto Alegre for two days are Orekit's (an
 /// `ElevationDetector` on its TLE propagator, ITRF with the same EOP) to
 /// 5 ms; from Svalbard the ISS never rises, there as here.
@@ -338,16 +366,7 @@ async fn an_eop_file_replaces_the_series() {
     let app = satrack::api::app(&config);
     let send = |body: Value| {
         let app = app.clone();
-        async move {
-            use tower::ServiceExt;
-            let request = axum::http::Request::post("/v1/sky")
-                .header("content-type", "application/json")
-                .body(axum::body::Body::from(body.to_string()))
-                .unwrap();
-            let response = app.oneshot(request).await.unwrap();
-            let bytes = http_body_util::BodyExt::collect(response.into_body()).await.unwrap().to_bytes();
-            serde_json::from_slice::<Value>(&bytes).unwrap()
-        }
+        async move { post_to(app, "/v1/sky", &body).await.json() }
     };
     let at = |orientation: &str| json!({"time": "2023-07-06T00:00:00Z", "earth_orientation": orientation});
     let (iers, none) = (send(at("iers")).await, send(at("none")).await);

@@ -251,3 +251,31 @@ async fn a_numerical_truth_fits_as_well_as_orekits_own_fit() {
         assert!(ours <= orekit + 1e-9, "{id}: satrack {ours} km, Orekit {orekit} km");
     }
 }
+
+/// A fit's work (its propagations times the Jacobians of its iterations) is
+/// counted before it starts: past `--max-work` it is a 422 that says what
+/// to give less of, and the count grows with `max_iterations`.
+#[tokio::test]
+async fn a_fit_past_the_work_bound_is_refused_before_it_starts() {
+    let truth = day_of_states(json!({"tle": ISS}), &["TEME"], "iers").await;
+    let all = states(&truth, "teme");
+    let needs = |max_iterations: u32| {
+        let body = json!({"states": all[..100], "max_iterations": max_iterations});
+        async move {
+            let app = satrack::api::app(&satrack::config::Config { max_work: 1, ..satrack::config::Config::default() });
+            let reply = post_to(app, "/v1/fit", &body).await;
+            assert_eq!(reply.status, StatusCode::UNPROCESSABLE_ENTITY);
+            let message = reply.json()["errors"][0]["message"].as_str().unwrap().to_owned();
+            assert!(message.contains("max_iterations"), "{message}");
+            message
+                .split("needs about ")
+                .nth(1)
+                .and_then(|rest| rest.split(' ').next())
+                .unwrap()
+                .parse::<u64>()
+                .unwrap()
+        }
+    };
+    let (ten, twenty) = (needs(10).await, needs(20).await);
+    assert!(ten > 100 && twenty > ten, "{ten}, {twenty}");
+}
