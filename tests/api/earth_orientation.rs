@@ -166,11 +166,12 @@ async fn the_ground_track_follows_the_iers_series() {
 
 /// The footprint's subpoint, the attitude's subpoint and target look
 /// angles and the overhead positions' point and look angles are the
-/// ephemeris' under either orientation, to 1e-9° (the ephemeris' ECEF is
+/// ephemeris', and the night side's subsolar point the sky's, under either
+/// orientation, to 1e-9° (the ephemeris' ECEF is
 /// Skyfield's ITRF, above); under `iers` they move from `none`'s by the
 /// series' rotation.
 #[tokio::test]
-async fn footprints_attitude_and_overhead_follow_the_series_too() {
+async fn footprints_attitude_overhead_and_the_night_follow_the_series_too() {
     let fixture = fixture();
     let track = &fixture["tracks"][0];
     let station = json!({"lat_deg": 40.0, "lon_deg": 100.0, "alt_m": 0.0});
@@ -209,6 +210,15 @@ async fn footprints_attitude_and_overhead_follow_the_series_too() {
                 assert!(off < 1e-9, "{time} {orientation}: pair {k} off by {off}°");
             }
             subpoints.push(f(&point["lon_deg"]));
+            // The night side's Sun is the sky's, whose subsolar point follows
+            // the series' UT1 (an_eop_file_replaces_the_series).
+            let at = json!({"time": time, "earth_orientation": orientation});
+            let (sky, night) = (post("/v1/sky", &at).await.json(), post("/v1/terminator", &at).await.json());
+            assert_eq!(night["earth_orientation"], orientation);
+            for key in ["lat_deg", "lon_deg"] {
+                let off = angle_diff_deg(f(&night["subsolar"][key]), f(&sky["sun"]["subpoint"][key]));
+                assert!(off < 1e-9, "{time} {orientation}: the subsolar {key} off by {off}°");
+            }
         }
         moved = moved.max(angle_diff_deg(subpoints[0], subpoints[1]));
     }

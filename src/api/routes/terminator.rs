@@ -83,7 +83,8 @@ impl TerminatorRequest {
 /// "both"): it is then the map less the day side, one Polygon with the day as
 /// its hole (clockwise), or with the day's halves cut out of the map's east and
 /// west edges when the day crosses ±180°. The Sun is the apparent one, turned from TEME
-/// to ECEF by GMST (UT1 = UTC). Each feature's properties: time, subsolar
+/// to the Earth-fixed frame of `earth_orientation` (the ITRF with `iers`, GMST at
+/// UTC alone with `none`). Each feature's properties: time, subsolar
 /// {lat_deg, lon_deg} (geodetic: where the Sun is at the zenith),
 /// sun_elevation_below_deg, pole ("north", "south", "both" or null), vertices; the
 /// collection carries time and subsolar too.
