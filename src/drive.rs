@@ -200,10 +200,14 @@ pub async fn run(args: &DriveArgs) -> Result<(), String> {
     // A live stream's end, for what is left of it after a drop.
     let end = request["duration_s"].as_f64().map(|d| tokio::time::Instant::now() + Duration::from_secs_f64(d));
     let mut body = request.clone();
+    // One listener for the whole drive, so that a signal that comes while it
+    // waits to follow a dropped stream again stops it too.
+    let signal = crate::api::http::serve::shutdown_signal();
+    tokio::pin!(signal);
     loop {
         let ended = tokio::select! {
             ended = follow(&server, &body, &mut driver) => ended,
-            () = crate::api::http::serve::shutdown_signal() => {
+            () = &mut signal => {
                 println!("stopped by a signal");
                 return Ok(());
             }
@@ -225,7 +229,13 @@ pub async fn run(args: &DriveArgs) -> Result<(), String> {
                 }
                 println!("the stream dropped ({message}); following it again");
                 driver.in_pass = false;
-                tokio::time::sleep(RECONNECT_AFTER).await;
+                tokio::select! {
+                    () = tokio::time::sleep(RECONNECT_AFTER) => {}
+                    () = &mut signal => {
+                        println!("stopped by a signal");
+                        return Ok(());
+                    }
+                }
             }
             Ended::Dropped(message) => return Err(format!("the dry run dropped: {message}")),
         }

@@ -1,6 +1,6 @@
 //! `satrack drive` (the real binary) against a satrack server and fake Hamlib
 //! daemons that record what they are sent: a dry run through an ISS pass, a
-//! live stream followed again after its server drops, and SIGTERM.
+//! live stream followed again after its server drops, SIGTERM and SIGINT.
 
 use std::io::{BufRead, BufReader, Write};
 use std::net::TcpListener;
@@ -81,7 +81,8 @@ async fn stream_events(request: &Value) -> Vec<(String, Value)> {
 
 /// A dry run through an ISS pass: the rotator gets the stream's commands
 /// from AOS to LOS, then its park; the radio the first link's retune
-/// commands, `F` then `I`; the drive exits 0 at the stream's end.
+/// commands, `F` then `I`; the drive exits 0 at the stream's end. Without
+/// `retune_hz` the radio is tuned at every tick.
 #[tokio::test]
 async fn a_dry_run_drives_the_rotator_and_the_radio_as_the_stream_says() {
     let request = json!({
@@ -139,6 +140,35 @@ async fn a_dry_run_drives_the_rotator_and_the_radio_as_the_stream_says() {
     assert!(expected_rotator.len() > 300 && expected_radio.len() > 100);
     assert_eq!(*rotator.lock().unwrap(), expected_rotator);
     assert_eq!(*radio.lock().unwrap(), expected_radio);
+
+    // Without `retune_hz` the radio follows every tick, in or out of the pass.
+    let mut request = request;
+    request.as_object_mut().unwrap().remove("retune_hz");
+    request["duration_s"] = json!(120);
+    let (rig_port, radio) = daemon();
+    let file = request_file(&request);
+    let output = Command::new(BINARY)
+        .args(["drive", "--server", &format!("http://127.0.0.1:{}", server.port), "--request"])
+        .arg(&file.0)
+        .args(["--rigctld", &format!("127.0.0.1:{rig_port}")])
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let expected_radio: Vec<String> = stream_events(&request)
+        .await
+        .iter()
+        .filter(|(name, _)| name == "data")
+        .flat_map(|(_, data)| {
+            let tuning = &data["links"][0];
+            assert_eq!(tuning["name"], "u/v");
+            [
+                format!("F {:.0}", tuning["downlink_rx_hz"].as_f64().unwrap()),
+                format!("I {:.0}", tuning["uplink_tx_hz"].as_f64().unwrap()),
+            ]
+        })
+        .collect();
+    assert_eq!(expected_radio.len(), 2 * 121);
+    assert_eq!(*radio.lock().unwrap(), expected_radio);
 }
 
 /// The ISS's set with its epoch moved to now.
@@ -156,7 +186,7 @@ fn iss_now() -> String {
 
 /// A live stream whose server goes away is followed again once a server
 /// answers on the address, and the drive exits 0 at its end; SIGTERM stops
-/// a drive at once, exit 0.
+/// a drive at once, and SIGINT one that waits for its server, exit 0.
 #[test]
 fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
     let port = free_port();
@@ -199,4 +229,22 @@ fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
     let mut log = String::new();
     std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
     assert!(log.contains("stopped by a signal"), "{log}");
+
+    // SIGINT stops a drive that waits for its server to come back.
+    let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}});
+    let file = request_file(&request);
+    let mut drive = Command::new(BINARY)
+        .args(["drive", "--server", &format!("http://127.0.0.1:{}", free_port()), "--request"])
+        .arg(&file.0)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1_500));
+    let sent = Instant::now();
+    assert!(Command::new("kill").args(["-INT", &drive.id().to_string()]).status().unwrap().success());
+    let status = drive.wait().unwrap();
+    let mut log = String::new();
+    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    assert!(status.success() && sent.elapsed() < Duration::from_secs(2), "{status:?} {:?}", sent.elapsed());
+    assert!(log.contains("following it again") && log.contains("stopped by a signal"), "{log}");
 }

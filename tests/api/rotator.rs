@@ -1,6 +1,6 @@
 //! Rotator commands on `/v1/passes` tracks, checked against the satellite's
 //! own look angles in each answer with geometry written out here: the
-//! catalog's passes over three stations (one polar) for four rotators.
+//! catalog's passes over three stations (one polar) for five rotators.
 
 use axum::http::StatusCode;
 use serde_json::{Value, json};
@@ -10,13 +10,15 @@ use crate::common::*;
 /// Three places: Porto Alegre, Tokyo and Svalbard (polar).
 const PLACES: [(&str, f64, f64); 3] = [("poa", -30.0346, -51.2177), ("tyo", 35.68, 139.69), ("svb", 78.23, 15.39)];
 
-/// The four rotators: three az-el mounts with different stops, and a flip mount.
-fn rotators() -> [(&'static str, Value); 4] {
+/// The five rotators: three az-el mounts with different stops, and two flip
+/// mounts, one of them without rates or park.
+fn rotators() -> [(&'static str, Value); 5] {
     [
         ("360", json!({"azimuth_range_deg": [0, 360], "max_rate_deg_s": [4, 3], "park": [180, 90]})),
         ("pm180", json!({"azimuth_range_deg": [-180, 180], "max_rate_deg_s": [6, 6], "park": [0, 45]})),
         ("450", json!({"azimuth_range_deg": [0, 450], "max_rate_deg_s": [2, 2], "park": [400, 0]})),
         ("flip", json!({"azimuth_range_deg": [0, 360], "elevation_range_deg": [0, 180], "max_rate_deg_s": [5, 5]})),
+        ("flip-free", json!({"azimuth_range_deg": [-180, 180], "elevation_range_deg": [0, 180], "tolerance_deg": 5})),
     ]
 }
 
@@ -87,6 +89,44 @@ struct Seen {
     overhead: usize,
     crossing: usize,
     lagging: usize,
+    /// Overhead passes whose largest error is over 90° − the highest
+    /// elevation + 1° because no held azimuth does better.
+    beyond_the_bound: usize,
+    /// By how much, at most, degrees.
+    most_beyond: f64,
+}
+
+/// The largest pointing error over a pass's samples of an azimuth held at
+/// `held`: the angle between each direction and the vertical half-plane,
+/// asin(cos e |sin(A − held)|).
+fn largest_error_held_at(s: &[[f64; 6]], held: f64) -> f64 {
+    s.iter()
+        .map(|x| (x[2].to_radians().cos() * (x[1] - held).to_radians().sin().abs()).min(1.0).asin().to_degrees())
+        .fold(0.0, f64::max)
+}
+
+/// The least largest error of any held azimuth: a scan at 0.1°, then a
+/// golden-section search of the best cell's neighbours to 1e-9°.
+fn best_held_error(s: &[[f64; 6]]) -> f64 {
+    let (mut best, mut at) = (f64::INFINITY, 0.0);
+    for k in 0..3_600 {
+        let held = k as f64 * 0.1;
+        let error = largest_error_held_at(s, held);
+        if error < best {
+            (best, at) = (error, held);
+        }
+    }
+    let (mut a, mut b) = (at - 0.1, at + 0.1);
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    while b - a > 1e-9 {
+        let (c, d) = (b - ratio * (b - a), a + ratio * (b - a));
+        if largest_error_held_at(s, c) < largest_error_held_at(s, d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    best.min(largest_error_held_at(s, (a + b) / 2.0))
 }
 
 /// Checks one pass's commands for a rotator `rotator`, starting from
@@ -117,12 +157,26 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
             seen.overhead += 1;
             assert!(flips && highest >= 75.0, "{context}: overhead on a mount that cannot flip, or a low pass");
             let held = s[0][3];
-            // 90° − the highest elevation, 1° more, and half the sky's turn
-            // about the zenith while the pass lasts (ω sin φ t: the path's two
-            // ends are that far from a vertical plane's, 2.45° for a 20-min
-            // pass over Svalbard), taken here at its largest, ω t / 2.
+            // The held azimuth is the best there is: no azimuth held through
+            // the pass (a search written here) has a smaller largest error.
+            let largest = s.iter().map(|x| x[5]).fold(0.0, f64::max);
+            let best = best_held_error(&s);
+            assert!(largest <= best + 1e-6, "{context}: largest error {largest}, where {best} can be had");
+            // At most 90° − the highest elevation + 1°, unless no held azimuth
+            // is within that: then the best one's, above.
+            let bound = 90.0 - highest + 1.0;
+            if largest > bound {
+                assert!(best > bound, "{context}: largest error {largest} over {bound}, where {best} can be had");
+                println!("{context}: largest error {largest} over {bound}; no held azimuth is under {best}");
+                seen.beyond_the_bound += 1;
+                seen.most_beyond = seen.most_beyond.max(largest - bound);
+            }
+            // What goes past that bound is the sky's turn about the zenith
+            // while the pass lasts (ω sin φ t: the path's two ends are that far
+            // from a vertical plane's, 2.45° for a 20-min pass over Svalbard),
+            // half of it at most, taken here at its largest, ω t / 2.
             let turn_deg = 360.0 / 86_164.090_5 * s[s.len() - 1][0] / 2.0;
-            let most_error = 90.0 - highest + 1.0 + turn_deg;
+            let most_error = bound + turn_deg;
             for x in &s {
                 assert_eq!(x[3], held, "{context}: the azimuth moved");
                 let (e, a) = (x[2].to_radians(), (x[1] - held).to_radians());
@@ -198,24 +252,33 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
         }
         other => panic!("{context}: mode {other}"),
     }
-    // The slew from where the rotator starts, at the slower axis' rate.
-    let rates = pair(&rotator["max_rate_deg_s"]);
-    let slew = match from {
-        Some([az, el]) => ((s[0][3] - az).abs() / rates[0]).max((s[0][4] - el).abs() / rates[1]),
-        None => 0.0,
+    // The slew from where the rotator starts, at the slower axis' rate; none
+    // without rates.
+    let rates = rotator.get("max_rate_deg_s").map(pair);
+    let slew = match (from, rates) {
+        (Some([az, el]), Some(rates)) => ((s[0][3] - az).abs() / rates[0]).max((s[0][4] - el).abs() / rates[1]),
+        _ => 0.0,
     };
     assert!((f(&summary["slew_s"]) - slew).abs() < 1e-9, "{context}: slew {} against {slew}", summary["slew_s"]);
+    let aos = satrack::time::Instant::parse_rfc3339(pass["aos"].as_str().unwrap()).unwrap();
+    let slew_start = satrack::time::Instant::parse_rfc3339(summary["slew_start"].as_str().unwrap()).unwrap();
+    assert!((aos.seconds_since(slew_start) - slew).abs() < 1e-6, "{context}: slew from {slew_start}");
     // The lag of a rotator simulated here: from the AOS command, each axis
-    // toward the command at its rate.
+    // toward the command at its rate; without rates, the pointing error.
+    let largest_error = s.iter().map(|x| x[5]).fold(0.0, f64::max);
+    assert!((f(&summary["max_pointing_error_deg"]) - largest_error).abs() < 1e-9, "{context}");
     let mut at = [s[0][3], s[0][4]];
     let mut lag = angle(unit(s[0][1], s[0][2]), unit(at[0], at[1]));
     for w in s.windows(2) {
         let dt = w[1][0] - w[0][0];
-        for (axis, rate) in [(0, rates[0]), (1, rates[1])] {
+        for (axis, rate) in [0, 1].into_iter().zip(rates.unwrap_or([f64::INFINITY; 2])) {
             let want = w[1][3 + axis] - at[axis];
             at[axis] += want.clamp(-rate * dt, rate * dt);
         }
         lag = lag.max(angle(unit(w[1][1], w[1][2]), unit(at[0], at[1])));
+    }
+    if rates.is_none() {
+        assert!((lag - largest_error).abs() < 1e-9, "{context}: lag {lag} without rates");
     }
     assert!((f(&summary["max_lag_deg"]) - lag).abs() < 1e-9, "{context}: lag {} against {lag}", summary["max_lag_deg"]);
     let tolerance = rotator.get("tolerance_deg").map_or(2.0, f);
@@ -227,7 +290,7 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
     [last[3], last[4]]
 }
 
-/// On a sample of the catalog's LEOs over two days, each of the twelve
+/// On a sample of the catalog's LEOs over two days, each of the fifteen
 /// station-rotator pairs: the commands stay in their ranges and follow the
 /// satellite exactly (normal, flip), or hold the azimuth with the projected
 /// elevation (overhead); stops are crossed only where no mode avoids them;
@@ -265,6 +328,7 @@ async fn rotator_commands_follow_the_catalogs_passes_within_their_stops() {
         }
     }
     // Every mode, a crossed stop and a lag past the tolerance were met.
+    println!("{passes_checked} passes: {seen:?}");
     assert!(passes_checked > 1_000, "{passes_checked} passes");
     assert!(seen.normal > 0 && seen.flip > 0 && seen.overhead > 0 && seen.crossing > 0 && seen.lagging > 0, "{seen:?}");
 }

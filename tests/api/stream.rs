@@ -143,6 +143,123 @@ async fn a_dry_run_is_what_passes_and_ephemeris_give_at_the_same_times() {
     }
 }
 
+/// Where a dry run's ticks fall on a `/v1/passes` track's grid (the stream
+/// starts a whole number of steps before AOS, at the track's step), its
+/// events are that track: every tick inside the pass, AOS and LOS equal the
+/// samples at the same times in every field (look angles, rotator commands
+/// and pointing error, link tunings), and the AOS event's rotator summary is
+/// the pass's. On a flip mount, over a day's passes of the ISS, normal and
+/// overhead among them.
+#[tokio::test]
+async fn a_dry_run_on_a_tracks_grid_is_that_track() {
+    let observer = json!({
+        "lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10, "refraction": "radio",
+        "rotator": {"azimuth_range_deg": [0, 360], "elevation_range_deg": [0, 180], "max_rate_deg_s": [6, 6], "park": [0, 90]},
+    });
+    let links = json!([{"name": "u/v", "downlink_hz": 437.8e6, "uplink_hz": 145.99e6}]);
+    let day = json!({
+        "tle": ISS, "observer": observer, "min_elevation_deg": 0, "start": "2023-07-05T00:00:00Z", "duration_s": 86_400,
+        "track_step_s": 60,
+    });
+    let reply = post("/v1/passes", &day).await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+    let close = |a: &Value, b: &Value, what: &str| match (a, b) {
+        (Value::Number(_), Value::Number(_)) => assert!((f(a) - f(b)).abs() < 1e-9, "{what}: {a} against {b}"),
+        _ => assert_eq!(a, b, "{what}"),
+    };
+    let mut modes = Vec::new();
+    for pass in reply.json()["passes"].as_array().unwrap() {
+        let aos = time(&pass["aos"]);
+        let los = time(&pass["los"]);
+        if los.seconds_since(aos) < 60.0 {
+            continue;
+        }
+        // 30 steps of 2 s before AOS, to 10 s after LOS. The window's own
+        // search may put AOS a tenth of a millisecond off (it is rounded
+        // there): then again from that AOS, until it stays.
+        let mut aos = aos;
+        let mut tries = 0;
+        let (events, theirs) = loop {
+            tries += 1;
+            assert!(tries <= 5, "AOS near {aos} does not settle");
+            let start = aos.checked_add_seconds(-60.0).unwrap();
+            let window = json!({
+                "tle": ISS, "observer": observer, "min_elevation_deg": 0, "start": start.to_string(),
+                "duration_s": los.seconds_since(start) + 10.0, "links": links,
+            });
+            let mut passes_body = window.clone();
+            passes_body["track_step_s"] = json!(2);
+            let reply = post("/v1/passes", &passes_body).await;
+            assert_eq!(reply.status, StatusCode::OK);
+            let theirs = reply.json()["passes"][0].clone();
+            if time(&theirs["aos"]) != aos {
+                assert!(time(&theirs["aos"]).seconds_since(aos).abs() < 1e-3, "{} against {aos}", theirs["aos"]);
+                aos = time(&theirs["aos"]);
+                continue;
+            }
+            let mut stream_body = window;
+            stream_body["rate_hz"] = json!(0.5);
+            let reply = post("/v1/track/stream", &stream_body).await;
+            break (events(&String::from_utf8(reply.body).unwrap()), theirs);
+        };
+        let los = time(&theirs["los"]);
+        let track = theirs["track"].as_array().unwrap();
+        let at: std::collections::HashMap<Instant, &Value> = track.iter().map(|s| (time(&s["time"]), s)).collect();
+        let mut matched = 0;
+        for (name, data) in &events {
+            let t = time(&data["time"]);
+            let sample = match name.as_str() {
+                "aos" => &track[0],
+                "los" => &track[track.len() - 1],
+                "data" if aos < t && t < los => at.get(&t).unwrap_or_else(|| panic!("no track sample at {t}")),
+                _ => continue,
+            };
+            for (key, value) in sample.as_object().unwrap() {
+                match key.as_str() {
+                    "time" => assert_eq!(t, time(value)),
+                    "links" => {
+                        for (a, b) in data[key].as_array().unwrap().iter().zip(value.as_array().unwrap()) {
+                            for (k, v) in b.as_object().unwrap() {
+                                close(&a[k], v, &format!("{name} at {t}: links {k}"));
+                            }
+                        }
+                    }
+                    _ => close(&data[key], value, &format!("{name} at {t}: {key}")),
+                }
+            }
+            if name == "aos" {
+                assert_eq!(data["rotator"], theirs["rotator"], "the rotator at {t}");
+            }
+            matched += 1;
+        }
+        assert_eq!(matched, track.len(), "{} at {}", theirs["rotator"]["mode"], pass["aos"]);
+        modes.push(theirs["rotator"]["mode"].as_str().unwrap().to_owned());
+    }
+    assert!(modes.iter().any(|m| m == "overhead") && modes.iter().any(|m| m == "normal"), "{modes:?}");
+}
+
+/// Without `duration_s` a stream ends at the next LOS, and without
+/// `rate_hz` it ticks once a second.
+#[tokio::test]
+async fn a_stream_ends_at_the_next_los_and_ticks_once_a_second_by_default() {
+    let body =
+        json!({"tle": ISS, "observer": {"lat_deg": -30.0346, "lon_deg": -51.2177}, "start": "2023-07-05T13:00:00Z"});
+    let events = events(&String::from_utf8(post("/v1/track/stream", &body).await.body).unwrap());
+    let passes = json!({"tle": ISS, "observer": body["observer"], "start": body["start"], "duration_s": 86_400});
+    let next = post("/v1/passes", &passes).await.json()["passes"][0].clone();
+    let (names, ticks): (Vec<&str>, Vec<&Value>) = events.iter().map(|(n, d)| (n.as_str(), d)).unzip();
+    assert_eq!(names.iter().filter(|&&n| n == "aos").count(), 1);
+    assert_eq!(names[names.len() - 2..], ["los", "end"]);
+    assert_eq!(events[events.len() - 2].1["time"], next["los"]);
+    let start = Instant::parse_rfc3339("2023-07-05T13:00:00Z").unwrap();
+    let ticks: Vec<&&Value> = ticks.iter().zip(&names).filter(|(_, n)| **n == "data").map(|(d, _)| d).collect();
+    for (k, tick) in ticks.iter().enumerate() {
+        assert_eq!(time(&tick["time"]), start.checked_add_seconds(k as f64).unwrap());
+    }
+    let los = time(&next["los"]);
+    assert_eq!(ticks.len() as f64, los.seconds_since(start).floor() + 1.0);
+}
+
 /// A live stream's ticks come at its rate on the server's clock: each at
 /// start + k / rate, sent no earlier than that time and within 50 ms of it,
 /// over 10 s; then `end`.

@@ -743,22 +743,37 @@ async function main() {
       const [az, el] = typed[typed.length - 1].split(' ').map(Number);
       assert(typed.length === mask.length + 1 && Math.abs(az - 45) < 0.6 && Math.abs(el - 30) < 0.6, `the click added "${typed[typed.length - 1]}"`);
       await page.click('#st-horizon-pick');
+      // the clicked point is the station's once set: the passes follow the five-point mask, and the line has it
+      await page.click('#st-set');
+      const five = [...mask, [az, el]];
+      const fiveRes = await context.request.post(`${BASE}/v1/passes`, {
+        data: { ...passesBody, min_elevation_deg: 10, observer: { ...STATION, horizon: five } },
+      });
+      const fivePasses = (await fiveRes.json()).passes;
+      await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos
+        && document.querySelector('#skyplot path.sky-horizon-mask')?.dataset.points === '5', fivePasses.map((p) => p.aos).join(), { timeout: WAIT });
       await page.fill('#st-horizon', '');
       await page.click('#st-set');
       const bare = (await (await context.request.post(`${BASE}/v1/passes`, { data: { ...passesBody, min_elevation_deg: 10 } })).json()).passes;
       await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos,
         bare.map((p) => p.aos).join(), { timeout: WAIT });
-      return `${masked.length} passes over the mask; the line within ${worst.toFixed(3)}° of it; a click added ${az}°, ${el}°`;
+      return `${masked.length} passes over the mask; the line within ${worst.toFixed(3)}° of it; a click added ${az}°, ${el}°, and ${fivePasses.length} passes over the five points`;
     });
 
-    await check('with a flip-mount rotator the selected pass shows its rotator path, mode and wrap as /v1/passes gives them', async () => {
+    await check('with a flip-mount rotator a pass that flips or goes overhead shows its rotator path, mode and wrap as /v1/passes gives them', async () => {
       await page.selectOption('#st-rotator', '0,360,180');
       await page.click('#st-set');
-      const bare = (await (await context.request.post(`${BASE}/v1/passes`, { data: { ...passesBody, min_elevation_deg: 10 } })).json()).passes;
+      const flipMount = { azimuth_range_deg: [0, 360], elevation_range_deg: [0, 180] };
+      const modes = (await (await context.request.post(`${BASE}/v1/passes`, {
+        data: { ...passesBody, min_elevation_deg: 10, observer: { ...STATION, rotator: flipMount } },
+      })).json()).passes;
       await page.waitForFunction((aos) => [...document.querySelectorAll('#passes tbody tr')].map((tr) => tr.dataset.aos).join() === aos
-        && document.getElementById('rotator').dataset.state === 'drawn', bare.map((p) => p.aos).join(), { timeout: WAIT });
+        && document.getElementById('rotator').dataset.state === 'drawn', modes.map((p) => p.aos).join(), { timeout: WAIT });
       const rows = await page.$$eval('#passes tbody tr', (trs) => trs.map((tr) => ({ aos: tr.dataset.aos, los: tr.dataset.los, el: Number(tr.dataset.maxElevationDeg) })));
-      const i = rows.reduce((best, r, k) => (r.el > rows[best].el ? k : best), 0);
+      // the highest of the passes the mount does not follow plainly
+      const other = modes.map((p, k) => [p, k]).filter(([p]) => p.rotator.mode !== 'normal');
+      assert(other.length > 0, `every pass normal: ${modes.map((p) => p.rotator.mode)}`);
+      const i = other.reduce((best, [p, k]) => (p.max_elevation_deg > modes[best].max_elevation_deg ? k : best), other[0][1]);
       await page.click(`#passes tbody tr[data-index="${i}"] button`);
       await page.waitForFunction((aos) => document.getElementById('rotator').dataset.state === 'drawn'
         && document.getElementById('rotator').dataset.aos === aos
@@ -766,7 +781,7 @@ async function main() {
       const aosMs = Date.parse(rows[i].aos), losMs = Date.parse(rows[i].los);
       const res = await context.request.post(`${BASE}/v1/passes`, {
         data: {
-          ...passesBody, observer: { ...STATION, rotator: { azimuth_range_deg: [0, 360], elevation_range_deg: [0, 180] } },
+          ...passesBody, observer: { ...STATION, rotator: flipMount },
           start: new Date(aosMs - 30000).toISOString(), duration_s: (losMs - aosMs) / 1000 + 60, min_elevation_deg: 10,
           track_step_s: Math.max(1, (losMs - aosMs) / 1000 / 240),
         },
@@ -786,10 +801,22 @@ async function main() {
       assert(shown.mode === pass.rotator.mode && shown.skyMode === pass.rotator.mode && shown.wrap === pass.rotator.wrap_deg,
         `shown ${shown.mode} wrap ${shown.wrap}; API ${pass.rotator.mode} wrap ${pass.rotator.wrap_deg}`);
       assert(shown.samples === pass.track.length && shown.skySamples === pass.track.length, `${shown.samples} samples for ${pass.track.length}`);
+      // the path on the sky plot, vertex by vertex: where each command points (an elevation over 90° looks
+      // the other way), at the plot's radius 100 for the horizon and 0 for the zenith
+      const drawn = await page.evaluate(() => [...document.querySelector('#skyplot path.sky-rotator').getAttribute('d')
+        .matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [Number(m[1]), Number(m[2])]));
+      let off = 0;
+      pass.track.forEach((q, k) => {
+        const over = q.rotator_elevation_deg > 90;
+        const az = (q.rotator_azimuth_deg + (over ? 180 : 0)) * Math.PI / 180;
+        const r = 100 * (90 - (over ? 180 - q.rotator_elevation_deg : q.rotator_elevation_deg)) / 90;
+        off = Math.max(off, Math.hypot(drawn[k][0] - r * Math.sin(az), drawn[k][1] + r * Math.cos(az)));
+      });
+      assert(drawn.length === pass.track.length && off < 0.01, `the rotator path is ${off} off the commands`);
       await page.selectOption('#st-rotator', '');
       await page.click('#st-set');
       await page.waitForFunction(() => document.getElementById('rotator-fig').hidden, null, { timeout: WAIT });
-      return `pass ${i + 1} (${rows[i].el.toFixed(1)}° high): ${shown.title}`;
+      return `pass ${i + 1} (${rows[i].el.toFixed(1)}° high): ${shown.title}; the sky path within ${off.toFixed(4)} of the commands`;
     });
 
     await check('choosing the station on the map moves it there; its link reproduces the view', async () => {
