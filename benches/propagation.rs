@@ -439,13 +439,14 @@ fn ephemeris_encoding_100k(c: &mut Criterion) {
     group.bench_function("json", |b| {
         b.iter(|| {
             out.clear();
-            let dtos =
-                points.iter().map(|(p, lit)| EphemerisPointDto::new(p, lit, false, None, None, Default::default()));
+            let dtos = points.iter().map(|(p, lit)| {
+                EphemerisPointDto::new(p, lit, Default::default(), false, None, None, Default::default())
+            });
             serde_json::to_writer(&mut out, &satrack::formats::geojson::LazySeq::new(dtos)).unwrap();
             black_box(out.len())
         })
     });
-    let columns = EphemerisColumns { observer: true, magnitude: false, frequency_hz: None, frames: Default::default() };
+    let columns = EphemerisColumns { observer: true, ..Default::default() };
     group.bench_function("csv", |b| {
         b.iter(|| {
             out.clear();

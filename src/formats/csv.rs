@@ -34,8 +34,9 @@ use super::{illumination_name, push_display, push_f64, visibility_name};
 use crate::catalog::{CatalogFailure, CatalogPosition, CatalogSighting};
 use crate::doppler::Doppler;
 use crate::ephemeris::{EphemerisPoint, Lighting, StateFrames};
+use crate::frames::LookAngles;
 use crate::light::shadow::Illumination;
-use crate::passes::Pass;
+use crate::passes::{Pass, Refraction};
 use crate::propagate::StateVector;
 use crate::time::Instant;
 
@@ -149,6 +150,9 @@ pub struct EphemerisColumns {
     pub frequency_hz: Option<f64>,
     /// Which states: TEME, ECEF, GCRF.
     pub frames: StateFrames,
+    /// The observer's refraction: with one, `elevation_deg` is the apparent
+    /// elevation and `geometric_elevation_deg` follows the look angles.
+    pub refraction: Refraction,
 }
 
 /// The columns of a state in TEME, ECEF and GCRF.
@@ -163,7 +167,8 @@ const DOPPLER: [&str; 4] = ["doppler_factor", "doppler_shift_hz", "received_freq
 /// The columns are those of the JSON points: `time_utc`, the states in the
 /// frames asked (`x_teme_km` … `vz_teme_km_s`, `x_ecef_km` …, `x_gcrf_km` …;
 /// a point's GCRF state is the third of its item), `lat_deg`, `lon_deg`, `alt_km`; with
-/// an observer `azimuth_deg`, `elevation_deg`, `range_km`, `range_rate_km_s`;
+/// an observer `azimuth_deg`, `elevation_deg`, `range_km`, `range_rate_km_s`
+/// (and `geometric_elevation_deg` with refraction);
 /// `illumination`, `sunlit_fraction`; with an observer `sun_elevation_deg`,
 /// `phase_angle_deg`, then `magnitude` and the Doppler columns as `columns` asks.
 ///
@@ -182,8 +187,12 @@ pub fn ephemeris(
         }
     }
     header.extend(["lat_deg", "lon_deg", "alt_km"]);
+    let refracted = columns.refraction != Refraction::None;
     if columns.observer {
         header.extend(LOOK);
+        if refracted {
+            header.push("geometric_elevation_deg");
+        }
     }
     header.extend(["illumination", "sunlit_fraction"]);
     if columns.observer {
@@ -209,7 +218,11 @@ pub fn ephemeris(
         csv.number(point.subpoint.alt_km);
         let look = point.look.filter(|_| columns.observer);
         if let Some(look) = look {
-            look_fields(&mut csv, &look);
+            let apparent = LookAngles { elevation_deg: columns.refraction.apparent_deg(look.elevation_deg), ..look };
+            look_fields(&mut csv, &apparent);
+            if refracted {
+                csv.number(look.elevation_deg);
+            }
         }
         csv.text(illumination_name(lit.illumination));
         csv.number(lit.sunlit_fraction);
@@ -226,7 +239,7 @@ pub fn ephemeris(
     Ok(())
 }
 
-fn look_fields(csv: &mut CsvWriter<'_>, look: &crate::frames::LookAngles) {
+fn look_fields(csv: &mut CsvWriter<'_>, look: &LookAngles) {
     csv.number(look.azimuth_deg);
     csv.number(look.elevation_deg);
     csv.number(look.range_km);

@@ -130,9 +130,10 @@ impl HorizonMask {
 }
 
 /// The atmosphere's refraction of a station's elevations.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub enum Refraction {
     /// None: elevations are geometric.
+    #[default]
     None,
     /// Optical (Sæmundsson 1986, Meeus eq. 16.4), for a pressure and a
     /// temperature.

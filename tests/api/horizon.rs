@@ -1,6 +1,6 @@
 //! A station's horizon mask, refraction and pass filters over HTTP: on
 //! `/v1/passes` (`observer` and `observers`), `/v1/catalog-passes` and the
-//! overhead `/v1/positions`.
+//! overhead `/v1/positions`; refraction on `/v1/ephemeris` and `/v1/sky` too.
 
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
@@ -60,6 +60,35 @@ async fn passes(body: &Value) -> Vec<Value> {
 
 fn f(value: &Value) -> f64 {
     value.as_f64().unwrap_or_else(|| panic!("{value} is no number"))
+}
+
+/// Sæmundsson's apparent elevation of the geometric `h` at `pressure_hpa`
+/// and `temperature_c`, written out here (below −1°, the bending at −1°).
+fn optical(h: f64, pressure_hpa: f64, temperature_c: f64) -> f64 {
+    let at = h.max(-1.0);
+    let r = (pressure_hpa / 1010.0)
+        * (283.0 / (273.0 + temperature_c))
+        * (1.02 / (at + 10.3 / (at + 5.11)).to_radians().tan() + 0.0019279);
+    h + r / 60.0
+}
+
+/// ITU-R P.834's apparent elevation of the geometric `h` at a height
+/// `height_km`: θ − τ(H, θ) = h by bisection, written out here.
+fn radio(h: f64, height_km: f64) -> f64 {
+    let at = h.max(-1.0);
+    let tau = |t: f64| {
+        1.0 / (1.314
+            + 0.6437 * t
+            + 0.02869 * t * t
+            + height_km * (0.2305 + 0.09428 * t + 0.01096 * t * t)
+            + 0.008349 * height_km * height_km)
+    };
+    let (mut a, mut b) = (at, at + 2.0);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if m - tau(m) < at { a = m } else { b = m }
+    }
+    h + (0.5 * (a + b) - at)
 }
 
 /// Each masked pass starts and ends on the threshold at its azimuth, stays
@@ -126,35 +155,9 @@ async fn refraction_gives_apparent_elevations_beside_the_geometric_ones() {
     for (refraction, apparent) in [
         (
             json!({"refraction": "optical", "pressure_hpa": 950, "temperature_c": 25}),
-            Box::new(|h: f64| {
-                let at = h.max(-1.0);
-                let r = (950.0 / 1010.0)
-                    * (283.0 / 298.0)
-                    * (1.02 / (at + 10.3 / (at + 5.11)).to_radians().tan() + 0.0019279);
-                h + r / 60.0
-            }) as Box<dyn Fn(f64) -> f64>,
+            Box::new(|h: f64| optical(h, 950.0, 25.0)) as Box<dyn Fn(f64) -> f64>,
         ),
-        (
-            json!({"refraction": "radio"}),
-            Box::new(|h: f64| {
-                // θ − τ(H, θ) = h by bisection, H = 0.01 km.
-                let at = h.max(-1.0);
-                let tau = |t: f64| {
-                    let height = 0.01;
-                    1.0 / (1.314
-                        + 0.6437 * t
-                        + 0.02869 * t * t
-                        + height * (0.2305 + 0.09428 * t + 0.01096 * t * t)
-                        + 0.008349 * height * height)
-                };
-                let (mut a, mut b) = (at, at + 2.0);
-                for _ in 0..100 {
-                    let m = 0.5 * (a + b);
-                    if m - tau(m) < at { a = m } else { b = m }
-                }
-                h + (0.5 * (a + b) - at)
-            }),
-        ),
+        (json!({"refraction": "radio"}), Box::new(|h: f64| radio(h, 0.01))),
     ] {
         let bent = passes(&request(json!({"observer": observer(refraction.clone()), "track_step_s": 10}))).await;
         // Refraction may add grazing passes; every plain one is inside one of them.
@@ -178,6 +181,68 @@ async fn refraction_gives_apparent_elevations_beside_the_geometric_ones() {
             }
         }
     }
+}
+
+/// An ephemeris' observer and the Sun and Moon's take refraction too: each
+/// elevation is the formula's of the geometric one beside it, which is the
+/// answer's without refraction; in JSON and in CSV.
+#[tokio::test]
+async fn ephemeris_and_sky_observers_see_apparent_elevations() {
+    let ephemeris = |observer: Value, format: &str| {
+        json!({"tle": ISS, "start": "2023-07-05T12:00:00Z", "stop": "2023-07-05T15:00:00Z", "step_s": 30,
+               "observer": observer, "format": format})
+    };
+    let sky = |observer: Value| json!({"time": "2023-07-05T21:30:00Z", "observer": observer});
+    let plain = post("/v1/ephemeris", &ephemeris(observer(json!({})), "json")).await.json();
+    let plain = plain["points"].as_array().unwrap().clone();
+    assert!(plain[0].get("geometric_elevation_deg").is_none());
+    let plain_sky = post("/v1/sky", &sky(observer(json!({})))).await.json();
+    assert!(plain_sky["sun"].get("geometric_elevation_deg").is_none());
+    for (refraction, apparent) in [
+        (
+            json!({"refraction": "optical", "pressure_hpa": 950, "temperature_c": 25}),
+            Box::new(|h: f64| optical(h, 950.0, 25.0)) as Box<dyn Fn(f64) -> f64>,
+        ),
+        (json!({"refraction": "radio"}), Box::new(|h: f64| radio(h, 0.01))),
+    ] {
+        let reply = post("/v1/ephemeris", &ephemeris(observer(refraction.clone()), "json")).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let bent = reply.json()["points"].as_array().unwrap().clone();
+        assert_eq!(bent.len(), plain.len());
+        for (b, p) in bent.iter().zip(&plain) {
+            let h = f(&b["geometric_elevation_deg"]);
+            assert_eq!(h, f(&p["elevation_deg"]), "{refraction}");
+            assert!((f(&b["elevation_deg"]) - apparent(h)).abs() < 1e-6, "{refraction}: {b}");
+            assert_eq!(b["azimuth_deg"], p["azimuth_deg"]);
+        }
+        // The CSV's columns: the apparent elevation, and the geometric one after the look angles.
+        let reply = post("/v1/ephemeris", &ephemeris(observer(refraction.clone()), "csv")).await;
+        let text = String::from_utf8(reply.body).unwrap();
+        let mut rows = text.lines().map(|l| l.split(',').collect::<Vec<_>>());
+        let header = rows.next().unwrap();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name}"));
+        let (apparent_at, geometric_at) = (column("elevation_deg"), column("geometric_elevation_deg"));
+        assert_eq!(geometric_at, column("range_rate_km_s") + 1);
+        let rows: Vec<Vec<&str>> = rows.collect();
+        assert_eq!(rows.len(), bent.len());
+        for (row, b) in rows.iter().zip(&bent) {
+            assert_eq!(row[apparent_at].parse::<f64>().unwrap(), f(&b["elevation_deg"]));
+            assert_eq!(row[geometric_at].parse::<f64>().unwrap(), f(&b["geometric_elevation_deg"]));
+        }
+        // The Sun and the Moon.
+        let reply = post("/v1/sky", &sky(observer(refraction.clone()))).await;
+        assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
+        let seen = reply.json();
+        for body in ["sun", "moon"] {
+            let h = f(&seen[body]["geometric_elevation_deg"]);
+            assert_eq!(h, f(&plain_sky[body]["elevation_deg"]), "{refraction}: {body}");
+            assert!((f(&seen[body]["elevation_deg"]) - apparent(h)).abs() < 1e-6, "{refraction}: {body} at {h}");
+        }
+    }
+    // A bad refraction is refused at its pointer there too.
+    let bad = observer(json!({"refraction": "radio", "pressure_hpa": 2000}));
+    problem_at(&ephemeris(bad.clone(), "json"), "/v1/ephemeris", "/observer/pressure_hpa").await;
+    problem_at(&sky(bad), "/v1/sky", "/observer/pressure_hpa").await;
 }
 
 /// Each station of `observers` has its own mask, and a catalog's passes with

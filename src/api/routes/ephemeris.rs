@@ -15,7 +15,7 @@ use crate::api::shared::format::offered_formats;
 use crate::api::shared::header::SatelliteHeader;
 use crate::api::shared::lighting::IlluminationName;
 use crate::api::shared::lighting::SUN_NODE_BYTES;
-use crate::api::shared::observer::Location;
+use crate::api::shared::observer::Viewpoint;
 use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::radio::{DopplerDto, LinkTuningDto, Links, check_frequency, check_links};
 use crate::api::shared::request::request;
@@ -30,6 +30,7 @@ use crate::formats::oem::{self, OemObject};
 use crate::formats::{Data, Satellite, czml, kml};
 use crate::frames::{GcrfRotation, GcrfTrack, Site};
 use crate::light::sky::SunTrack;
+use crate::passes::Refraction;
 use crate::propagate::StateVector;
 use crate::time::{Instant, time_grid};
 use crate::work::Work;
@@ -60,7 +61,7 @@ request! {
         pub times: Option<Vec<String>>,
         /// A ground observer: adds azimuth, elevation, range and range rate.
         #[serde(default)]
-        pub observer: Option<Location>,
+        pub observer: Option<Viewpoint>,
         /// Earth model for latitude, longitude and height (and the observer's vertical).
         #[serde(default)]
         pub earth: EarthName,
@@ -167,9 +168,13 @@ pub struct EphemerisPointDto {
     /// With an observer: azimuth from north through east, degrees in [0, 360).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub azimuth_deg: Option<f64>,
-    /// With an observer: elevation above the local horizontal, degrees.
+    /// With an observer: elevation above the local horizontal, degrees; the
+    /// apparent one with the observer's `refraction`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elevation_deg: Option<f64>,
+    /// With an observer's `refraction`: the geometric elevation, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometric_elevation_deg: Option<f64>,
     /// With an observer: distance, km.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_km: Option<f64>,
@@ -205,12 +210,14 @@ pub struct EphemerisPointDto {
 }
 
 impl EphemerisPointDto {
-    /// The point, lit as `lit` says; `magnitude` whether the request gave a
-    /// standard magnitude; with `frequency_hz` its Doppler, with `links` their
-    /// tunings; its states in the frames of `states`.
+    /// The point, lit as `lit` says, its elevation bent by `refraction`;
+    /// `magnitude` whether the request gave a standard magnitude; with
+    /// `frequency_hz` its Doppler, with `links` their tunings; its states in
+    /// the frames of `states`.
     pub fn new(
         p: &EphemerisPoint,
         lit: &Lighting,
+        refraction: Refraction,
         magnitude: bool,
         frequency_hz: Option<f64>,
         links: Option<&Links>,
@@ -232,7 +239,8 @@ impl EphemerisPointDto {
             lon_deg: p.subpoint.lon_deg,
             alt_km: p.subpoint.alt_km,
             azimuth_deg: p.look.map(|l| l.azimuth_deg),
-            elevation_deg: p.look.map(|l| l.elevation_deg),
+            elevation_deg: p.look.map(|l| refraction.apparent_deg(l.elevation_deg)),
+            geometric_elevation_deg: p.look.filter(|_| refraction != Refraction::None).map(|l| l.elevation_deg),
             range_km: p.look.map(|l| l.range_km),
             range_rate_km_s: p.look.map(|l| l.range_rate_km_s),
             illumination: lit.illumination.into(),
@@ -300,6 +308,7 @@ const EPHEMERIS_SAMPLE_BYTES: u64 = 128;
 struct CheckedEphemeris {
     times: Vec<Instant>,
     site: Option<Site>,
+    refraction: Refraction,
     links: Option<Links>,
     frames: StateFrames,
 }
@@ -309,9 +318,13 @@ impl EphemerisRequest {
     fn check(&self, limits: &Limits, orientation: EarthOrientation) -> Result<CheckedEphemeris, ApiError> {
         let times = self.times(limits.max_samples)?;
         let frames = state_frames(&self.frames)?;
-        if let Some(observer) = &self.observer {
-            observer.validate("/observer")?;
-        }
+        let (site, refraction) = match &self.observer {
+            Some(observer) => {
+                let (site, refraction) = observer.site("/observer", self.earth.into(), orientation)?;
+                (Some(site), refraction)
+            }
+            None => (None, Refraction::None),
+        };
         if let Some(m) = self.standard_magnitude {
             if !STANDARD_MAGNITUDE.contains(&m) {
                 return Err(ApiError::invalid(InputError::at(
@@ -334,12 +347,7 @@ impl EphemerisRequest {
                 "the links' tunings come in the JSON answer only: drop links, or ask for json",
             )));
         }
-        Ok(CheckedEphemeris {
-            times,
-            site: self.observer.map(|o| o.site(self.earth.into()).with_orientation(orientation)),
-            links,
-            frames,
-        })
+        Ok(CheckedEphemeris { times, site, refraction, links, frames })
     }
 
     fn times(&self, max_samples: u64) -> Result<Vec<Instant>, ApiError> {
@@ -408,7 +416,8 @@ pub async fn compute_ephemeris(
     let orientation = state.orientation(request.earth_orientation);
     let shadow = state.shadow(request.earth_shadow);
     compute(&state, Pool::Own, move |job| {
-        let CheckedEphemeris { mut times, site, links, frames } = request.check(job.limits(), orientation)?;
+        let CheckedEphemeris { mut times, site, refraction, links, frames } =
+            request.check(job.limits(), orientation)?;
         let ordered = matches!(request.format, EphemerisFormat::Oem | EphemerisFormat::Kml | EphemerisFormat::Czml);
         if ordered {
             // An OEM's states come in increasing time order, each epoch once;
@@ -463,6 +472,7 @@ pub async fn compute_ephemeris(
                     EphemerisPointDto::new(
                         &point,
                         &lit,
+                        refraction,
                         standard_magnitude.is_some(),
                         frequency_hz,
                         links.as_ref(),
@@ -471,8 +481,8 @@ pub async fn compute_ephemeris(
                 })),
             }),
             EphemerisFormat::Csv => {
-                let columns =
-                    EphemerisColumns { observer, magnitude: standard_magnitude.is_some(), frequency_hz, frames };
+                let magnitude = standard_magnitude.is_some();
+                let columns = EphemerisColumns { observer, magnitude, frequency_hz, frames, refraction };
                 Encoded::file(Format::Csv, &stem, move |out| csv::ephemeris(out, columns, points(times, states)))
             }
             EphemerisFormat::Oem => {

@@ -10,14 +10,14 @@ use crate::api::AppState;
 use crate::api::http::body::ApiJson;
 use crate::api::http::problem::ApiError;
 use crate::api::runtime::compute::{Encoded, Pool, compute};
-use crate::api::shared::observer::LatLon;
-use crate::api::shared::observer::Location;
+use crate::api::shared::observer::{LatLon, Viewpoint};
 use crate::api::shared::orientation::OrientationUsed;
 use crate::api::shared::request::request;
 use crate::api::shared::time::sky_time;
 use crate::eop::EarthOrientation;
 use crate::frames::{Earth, EarthRotation, Site, Vector, ecef_to_geodetic};
 use crate::light::sky::{self, Body};
+use crate::passes::Refraction;
 use crate::time::Instant;
 use crate::work::Work;
 
@@ -32,18 +32,16 @@ request! {
         pub time: String,
         /// A ground observer (WGS84): adds each body's azimuth and elevation.
         #[serde(default)]
-        pub observer: Option<Location>,
+        pub observer: Option<Viewpoint>,
     }
 }
 
 impl SkyRequest {
     /// Checks the time and the observer.
-    fn check(&self, orientation: EarthOrientation) -> Result<(Instant, Option<Site>), ApiError> {
+    fn check(&self, orientation: EarthOrientation) -> Result<(Instant, Option<(Site, Refraction)>), ApiError> {
         let time = sky_time(&self.time, "/time")?;
-        if let Some(observer) = &self.observer {
-            observer.validate("/observer")?;
-        }
-        Ok((time, self.observer.map(|o| o.site(Earth::Wgs84).with_orientation(orientation))))
+        let seen = self.observer.map(|o| o.site("/observer", Earth::Wgs84, orientation)).transpose()?;
+        Ok((time, seen))
     }
 }
 
@@ -63,17 +61,21 @@ pub struct SkyBody {
     /// With an observer: azimuth from north through east, degrees in [0, 360).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub azimuth_deg: Option<f64>,
-    /// With an observer: elevation of the body's centre, topocentric and
-    /// geometric (WGS84 up vector, no refraction), degrees.
+    /// With an observer: elevation of the body's centre, topocentric (WGS84
+    /// up vector), degrees; the apparent one with the observer's `refraction`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elevation_deg: Option<f64>,
+    /// With an observer's `refraction`: the geometric elevation, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometric_elevation_deg: Option<f64>,
 }
 
 impl SkyBody {
-    fn new(body: &Body, rotation: &EarthRotation, site: Option<&Site>) -> Self {
+    fn new(body: &Body, rotation: &EarthRotation, seen: Option<&(Site, Refraction)>) -> Self {
         let ecef = rotation.position(&body.position_teme_km);
         let subpoint = ecef_to_geodetic(&ecef);
-        let look = site.map(|site| site.look_angles(&ecef, &Vector::zeros()));
+        let look = seen.map(|(site, _)| site.look_angles(&ecef, &Vector::zeros()));
+        let refraction = seen.map_or(Refraction::None, |&(_, refraction)| refraction);
         Self {
             position_teme_km: body.position_teme_km.into(),
             distance_km: body.distance_km,
@@ -81,7 +83,8 @@ impl SkyBody {
             declination_deg: body.declination_deg,
             subpoint: LatLon { lat_deg: subpoint.lat_deg, lon_deg: subpoint.lon_deg },
             azimuth_deg: look.map(|l| l.azimuth_deg),
-            elevation_deg: look.map(|l| l.elevation_deg),
+            elevation_deg: look.map(|l| refraction.apparent_deg(l.elevation_deg)),
+            geometric_elevation_deg: look.filter(|_| refraction != Refraction::None).map(|l| l.elevation_deg),
         }
     }
 }
@@ -119,7 +122,8 @@ pub struct SkyResponse {
 /// Geocentric apparent positions (Meeus: VSOP87 for the Sun, ELP-2000/82 for
 /// the Moon; within 0.0002° and 0.0033° of JPL DE421 over 1950–2050), in TEME
 /// and as right ascension and declination of date; the points below them; the
-/// Moon's phase; and, with an observer, azimuth and elevation.
+/// Moon's phase; and, with an observer, azimuth and elevation (apparent, with
+/// the geometric one beside it, when the observer has `refraction`).
 #[utoipa::path(post, path = "/v1/sky", tag = "sky", operation_id = "compute_sky",
     request_body = SkyRequest, responses((status = 200, description = "The Sun and the Moon", body = SkyResponse)))]
 pub async fn compute_sky(

@@ -143,11 +143,13 @@ impl RotatorDto {
     }
 }
 
-/// Declares a place's or a ground station's struct: its own fields, then
-/// where it is (and, for a station, what it sees above it), each field's doc,
-/// bounds and default written once here (written out rather than flattened,
-/// as in [`request!`](super::request::request)). A station also gets
-/// `location()` and `sky()`; `place` declares where alone.
+/// Declares a place's, a viewpoint's or a ground station's struct: its own
+/// fields, then where it is (for a viewpoint, how the air bends what it sees
+/// too, and for a station what it sees above it), each field's doc, bounds
+/// and default written once here (written out rather than flattened, as in
+/// [`request!`](super::request::request)). `place` declares where alone; a
+/// `viewpoint` gets `location()` and `refraction()`, a station `location()`,
+/// `rotator()` and `sky()`.
 macro_rules! station_struct {
     (@fields [$($extra:tt)*] $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $(#[$meta])*
@@ -165,17 +167,18 @@ macro_rules! station_struct {
             pub alt_m: f64,
             $($extra)*
         }
+
+        impl $name {
+            /// Where it is.
+            pub fn location(&self) -> $crate::api::shared::observer::Location {
+                $crate::api::shared::observer::Location { lat_deg: self.lat_deg, lon_deg: self.lon_deg, alt_m: self.alt_m }
+            }
+        }
     };
-    (place $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
-        $crate::api::shared::observer::station_struct!(@fields [] $(#[$meta])* pub struct $name { $($body)* });
-    };
-    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+    // The air's fields, between a station's mask and its rotator.
+    (@air [$($before:tt)*] [$($after:tt)*] $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $crate::api::shared::observer::station_struct!(@fields [
-            /// The horizon mask ([`horizon_schema`](crate::api::http::openapi::horizon_schema)
-            /// has its description).
-            #[serde(default, deserialize_with = "crate::api::http::body::horizon_points")]
-            #[schema(schema_with = crate::api::http::openapi::horizon_schema)]
-            pub horizon: Option<Vec<$crate::api::shared::observer::MaskPoint>>,
+            $($before)*
             /// The atmosphere's bending of the line of sight: with `optical` or
             /// `radio`, `elevation_deg` is the apparent elevation everywhere (masks,
             /// thresholds, AOS and LOS use it) and `geometric_elevation_deg` is
@@ -193,6 +196,46 @@ macro_rules! station_struct {
             #[serde(default = "crate::api::shared::observer::default_temperature")]
             #[schema(default = 10.0, minimum = -90.0, maximum = 60.0)]
             pub temperature_c: f64,
+            $($after)*
+        ] $(#[$meta])* pub struct $name { $($body)* });
+
+        impl $name {
+            /// What it sees above it (a viewpoint: no mask).
+            fn air<'a>(&'a self, horizon: Option<&'a [$crate::api::shared::observer::MaskPoint]>) -> $crate::api::shared::observer::Sky<'a> {
+                $crate::api::shared::observer::Sky {
+                    horizon,
+                    refraction: self.refraction,
+                    pressure_hpa: self.pressure_hpa,
+                    temperature_c: self.temperature_c,
+                    alt_m: self.alt_m,
+                }
+            }
+        }
+    };
+    (place $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $crate::api::shared::observer::station_struct!(@fields [] $(#[$meta])* pub struct $name { $($body)* });
+    };
+    (viewpoint $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $crate::api::shared::observer::station_struct!(@air [] [] $(#[$meta])* pub struct $name { $($body)* });
+
+        impl $name {
+            /// The place's refraction, at `pointer`.
+            ///
+            /// # Errors
+            /// 422 naming the field under `pointer`.
+            pub fn refraction(&self, pointer: &str) -> Result<$crate::passes::Refraction, $crate::api::http::problem::ApiError> {
+                self.air(None).refraction(pointer)
+            }
+        }
+    };
+    ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $crate::api::shared::observer::station_struct!(@air [
+            /// The horizon mask ([`horizon_schema`](crate::api::http::openapi::horizon_schema)
+            /// has its description).
+            #[serde(default, deserialize_with = "crate::api::http::body::horizon_points")]
+            #[schema(schema_with = crate::api::http::openapi::horizon_schema)]
+            pub horizon: Option<Vec<$crate::api::shared::observer::MaskPoint>>,
+        ] [
             /// The station's rotator: with `track_step_s`, the commands that
             /// follow each pass within its stops.
             #[serde(default)]
@@ -200,11 +243,6 @@ macro_rules! station_struct {
         ] $(#[$meta])* pub struct $name { $($body)* });
 
         impl $name {
-            /// Where the station is.
-            pub fn location(&self) -> $crate::api::shared::observer::Location {
-                $crate::api::shared::observer::Location { lat_deg: self.lat_deg, lon_deg: self.lon_deg, alt_m: self.alt_m }
-            }
-
             /// The station's rotator at `pointer`, checked.
             ///
             /// # Errors
@@ -215,13 +253,7 @@ macro_rules! station_struct {
 
             /// What the station sees above it.
             pub fn sky(&self) -> $crate::api::shared::observer::Sky<'_> {
-                $crate::api::shared::observer::Sky {
-                    horizon: self.horizon.as_deref(),
-                    refraction: self.refraction,
-                    pressure_hpa: self.pressure_hpa,
-                    temperature_c: self.temperature_c,
-                    alt_m: self.alt_m,
-                }
+                self.air(self.horizon.as_deref())
             }
         }
     };
@@ -230,12 +262,40 @@ pub(crate) use station_struct;
 
 station_struct! {
     place
-    /// A place on the ground (or above it): an attitude's target, the Sun and
-    /// Moon's observer.
+    /// A place on the ground (or above it): an attitude's target, an
+    /// observation's station.
     #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
     #[serde(deny_unknown_fields)]
     #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
     pub struct Location {}
+}
+
+station_struct! {
+    viewpoint
+    /// A place that looks at the sky: where it is, and how the air bends its
+    /// lines of sight (an ephemeris' observer, the Sun and Moon's).
+    #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"lat_deg": -30.0346, "lon_deg": -51.2177, "alt_m": 10.0}))]
+    pub struct Viewpoint {}
+}
+
+impl Viewpoint {
+    /// The place and its refraction at `pointer`, checked, as a site on
+    /// `earth` that sees through `orientation`.
+    ///
+    /// # Errors
+    /// 422 naming the field under `pointer`.
+    pub fn site(
+        &self,
+        pointer: &str,
+        earth: crate::frames::Earth,
+        orientation: crate::eop::EarthOrientation,
+    ) -> Result<(Site, Refraction), ApiError> {
+        let location = self.location();
+        location.validate(pointer)?;
+        Ok((location.site(earth).with_orientation(orientation), self.refraction(pointer)?))
+    }
 }
 
 impl Location {

@@ -58,6 +58,7 @@ from satrack_client.models import (
     TerminatorRequest,
     TrackFeature,
     TrackPointFeature,
+    Viewpoint,
 )
 
 ISS = (
@@ -71,8 +72,8 @@ MERIDIAN = (
     "2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585"
 )
 PORTO_ALEGRE = Observer(lat_deg=-30.0346, lon_deg=-51.2177, alt_m=10.0)
-# Where ephemerides, the sky and attitude targets are seen from: a place, with no horizon.
-PORTO_ALEGRE_PLACE = Location(lat_deg=-30.0346, lon_deg=-51.2177, alt_m=10.0)
+# Where ephemerides and the sky are seen from: a viewpoint, with no horizon.
+PORTO_ALEGRE_VIEW = Viewpoint(lat_deg=-30.0346, lon_deg=-51.2177, alt_m=10.0)
 UTC = datetime.timezone.utc
 START = datetime.datetime(2023, 7, 5, 0, 0, tzinfo=UTC)
 
@@ -150,7 +151,7 @@ def main(base_url: str) -> None:
         compute_ephemeris.sync(
             client=client,
             body=EphemerisRequest(
-                tle=ISS, start=START, stop=START + datetime.timedelta(minutes=10), step_s=60.0, observer=PORTO_ALEGRE_PLACE
+                tle=ISS, start=START, stop=START + datetime.timedelta(minutes=10), step_s=60.0, observer=PORTO_ALEGRE_VIEW
             ),
         ),
         EphemerisResponse,
@@ -254,7 +255,7 @@ def main(base_url: str) -> None:
     check(all(p.aos <= p.los for p in catalog_passes.passes), "catalog pass times")
 
     sky = answer(
-        compute_sky.sync(client=client, body=SkyRequest(time=START, observer=PORTO_ALEGRE_PLACE)), SkyResponse, "compute_sky"
+        compute_sky.sync(client=client, body=SkyRequest(time=START, observer=PORTO_ALEGRE_VIEW)), SkyResponse, "compute_sky"
     )
     check(sky.time == START and -90.0 <= sky.sun.subpoint.lat_deg <= 90.0, "the Sun's subpoint")
     check(isinstance(sky.moon.elevation_deg, float), "the Moon's elevation")
