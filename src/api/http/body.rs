@@ -168,44 +168,7 @@ impl<T: DeserializeOwned + Send + 'static, S: Send + Sync> FromRequest<S> for Ap
     type Rejection = ApiError;
 
     async fn from_request(request: Request, _state: &S) -> Result<Self, Self::Rejection> {
-        let headers = request.headers();
-        let json_content = headers
-            .get(header::CONTENT_TYPE)
-            .and_then(|value| value.to_str().ok())
-            .and_then(|value| value.split(';').next())
-            .map(|essence| {
-                let essence = essence.trim().to_ascii_lowercase();
-                essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
-            })
-            .unwrap_or(false);
-        if !json_content {
-            return Err(ApiError::unsupported_media_type());
-        }
-        let encoding = match headers.get(header::CONTENT_ENCODING).map(|v| v.to_str().map(str::trim)) {
-            None => Encoding::Identity,
-            Some(Ok(coding)) if coding.eq_ignore_ascii_case("identity") => Encoding::Identity,
-            Some(Ok(coding)) if coding.eq_ignore_ascii_case("gzip") || coding.eq_ignore_ascii_case("x-gzip") => {
-                Encoding::Gzip
-            }
-            Some(_) => return Err(ApiError::unsupported_encoding()),
-        };
-        let declared = headers.get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
-        let Some(bounds) = request.extensions().get::<BodyBounds>().cloned() else {
-            return Err(ApiError::internal());
-        };
-        let memory = request.extensions().get::<BodyMemory>().cloned().unwrap_or_default();
-        let limit = bounds.read_timeout;
-        let read = read_body(request.into_body(), &bounds, encoding, declared);
-        // Bounded in time as a whole, not per chunk: a body trickling in a
-        // byte at a time must not hold the request open indefinitely.
-        let body = tokio::time::timeout(limit, read).await.map_err(|_| {
-            ApiError::request_timeout(format!("the request body did not arrive within {} s", limit.as_secs()))
-        })??;
-        memory.finish();
-        // The parsed request is charged as the body's size, taken before the
-        // body is let go of: both exist while it is parsed.
-        let parsed = reserve(&bounds.memory, body.data.len())?;
-        let limits = bounds.limits;
+        let Arrived { body, parsed, memory, limits } = receive(request).await?;
         let value = if body.data.len() >= BLOCKING_PARSE_BYTES {
             tokio::task::spawn_blocking(move || parse::<T>(&body.data, limits))
                 .await
@@ -216,6 +179,58 @@ impl<T: DeserializeOwned + Send + 'static, S: Send + Sync> FromRequest<S> for Ap
         memory.hold(parsed);
         Ok(ApiJson(value))
     }
+}
+
+/// A request's body, read within its bounds, before it is parsed.
+struct Arrived {
+    body: Received,
+    /// The parsed request's memory, reserved as the body's size.
+    parsed: OwnedSemaphorePermit,
+    memory: BodyMemory,
+    limits: Limits,
+}
+
+/// Reads a JSON request's body within its bounds: the part of
+/// [`ApiJson`]'s extraction that does not depend on what it parses into.
+async fn receive(request: Request) -> Result<Arrived, ApiError> {
+    let headers = request.headers();
+    let json_content = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|value| value.to_str().ok())
+        .and_then(|value| value.split(';').next())
+        .map(|essence| {
+            let essence = essence.trim().to_ascii_lowercase();
+            essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+        })
+        .unwrap_or(false);
+    if !json_content {
+        return Err(ApiError::unsupported_media_type());
+    }
+    let encoding = match headers.get(header::CONTENT_ENCODING).map(|v| v.to_str().map(str::trim)) {
+        None => Encoding::Identity,
+        Some(Ok(coding)) if coding.eq_ignore_ascii_case("identity") => Encoding::Identity,
+        Some(Ok(coding)) if coding.eq_ignore_ascii_case("gzip") || coding.eq_ignore_ascii_case("x-gzip") => {
+            Encoding::Gzip
+        }
+        Some(_) => return Err(ApiError::unsupported_encoding()),
+    };
+    let declared = headers.get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
+    let Some(bounds) = request.extensions().get::<BodyBounds>().cloned() else {
+        return Err(ApiError::internal());
+    };
+    let memory = request.extensions().get::<BodyMemory>().cloned().unwrap_or_default();
+    let limit = bounds.read_timeout;
+    let read = read_body(request.into_body(), &bounds, encoding, declared);
+    // Bounded in time as a whole, not per chunk: a body trickling in a
+    // byte at a time must not hold the request open indefinitely.
+    let body = tokio::time::timeout(limit, read).await.map_err(|_| {
+        ApiError::request_timeout(format!("the request body did not arrive within {} s", limit.as_secs()))
+    })??;
+    memory.finish();
+    // The parsed request is charged as the body's size, taken before the
+    // body is let go of: both exist while it is parsed.
+    let parsed = reserve(&bounds.memory, body.data.len())?;
+    Ok(Arrived { body, parsed, memory, limits: bounds.limits })
 }
 
 /// The body as it arrived, with the reservation of its buffer.

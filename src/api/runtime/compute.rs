@@ -393,6 +393,14 @@ pub async fn compute(
     pool: Pool,
     work: impl FnOnce(&mut Job) -> Result<Encoded, ApiError> + Send + 'static,
 ) -> Result<Response, ApiError> {
+    run(state, pool, Box::new(work)).await
+}
+
+/// A route's work, as [`compute`] takes it.
+type RouteWork = Box<dyn FnOnce(&mut Job) -> Result<Encoded, ApiError> + Send>;
+
+/// [`compute`] for every route: one copy of its steps, not one a route.
+async fn run(state: &AppState, pool: Pool, work: RouteWork) -> Result<Response, ApiError> {
     let runner = state.runner.clone();
     let busy = |_| ApiError::unavailable("too many requests in progress; retry shortly", RETRY_AFTER_BUSY_S);
     let slot = runner.slots.clone().try_acquire_owned().map_err(busy)?;
