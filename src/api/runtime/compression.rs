@@ -22,6 +22,10 @@ use axum::extract::Request;
 use axum::http::{HeaderMap, StatusCode, Version, header};
 use axum::middleware::Next;
 use axum::response::Response;
+use compression_codecs::brotli::params::EncoderParams;
+use compression_codecs::core::Level;
+use compression_codecs::core::util::{PartialBuffer, WriteBuffer};
+use compression_codecs::{BrotliEncoder, EncodeV2};
 use tower_http::compression::{CompressionLayer, CompressionLevel, Predicate, predicate::SizeAbove};
 
 /// The brotli encoder's buffer, bytes: an answer's chunk.
@@ -165,11 +169,54 @@ pub trait Started {
 
 enum Encoder<W: Write> {
     Gzip(flate2::write::GzEncoder<W>),
-    Brotli(Box<brotli::CompressorWriter<W>>),
+    Brotli(Box<BrotliWriter<W>>),
 }
 
 /// brotli's window, log2 bytes: its default, as tower-http's encoder has it.
-const BROTLI_WINDOW_LOG2: u32 = 22;
+const BROTLI_WINDOW_LOG2: i32 = 22;
+
+/// brotli into a writer through the codec tower-http's layer runs
+/// (`compression-codecs`, which builds the encoder once for both).
+struct BrotliWriter<W> {
+    encoder: BrotliEncoder,
+    out: W,
+    buffer: Box<[u8]>,
+}
+
+impl<W: Write> BrotliWriter<W> {
+    fn new(out: W) -> Self {
+        let params = EncoderParams::default().quality(Level::Precise(LEVEL)).window_size(BROTLI_WINDOW_LOG2);
+        Self { encoder: BrotliEncoder::new(params), out, buffer: vec![0; BROTLI_BUFFER_BYTES].into_boxed_slice() }
+    }
+
+    /// The stream's end, written out, and the writer.
+    fn finish(mut self) -> std::io::Result<W> {
+        loop {
+            let mut output = WriteBuffer::new_initialized(&mut self.buffer);
+            let done = self.encoder.finish(&mut output)?;
+            self.out.write_all(output.written())?;
+            if done {
+                return Ok(self.out);
+            }
+        }
+    }
+}
+
+impl<W: Write> Write for BrotliWriter<W> {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        let mut input = PartialBuffer::new(data);
+        while !input.unwritten().is_empty() {
+            let mut output = WriteBuffer::new_initialized(&mut self.buffer);
+            self.encoder.encode(&mut input, &mut output)?;
+            self.out.write_all(output.written())?;
+        }
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
 
 impl<W: Write + Started> Compressor<W> {
     /// Compresses into `out` with `coding` (identity writes through).
@@ -183,12 +230,7 @@ impl<W: Write + Started> Compressor<W> {
         let level = u32::try_from(LEVEL).unwrap_or(1);
         let mut encoder = match self.coding {
             Coding::Gzip => Encoder::Gzip(flate2::write::GzEncoder::new(out, flate2::Compression::new(level))),
-            Coding::Brotli => Encoder::Brotli(Box::new(brotli::CompressorWriter::new(
-                out,
-                BROTLI_BUFFER_BYTES,
-                level,
-                BROTLI_WINDOW_LOG2,
-            ))),
+            Coding::Brotli => Encoder::Brotli(Box::new(BrotliWriter::new(out))),
             Coding::Identity => {
                 out.write_all(&self.first)?;
                 self.first = Vec::new();
@@ -219,10 +261,7 @@ impl<W: Write + Started> Compressor<W> {
                 Ok(out)
             }
             Some(Encoder::Gzip(gzip)) => gzip.finish(),
-            Some(Encoder::Brotli(mut brotli)) => {
-                brotli.flush()?;
-                Ok(brotli.into_inner())
-            }
+            Some(Encoder::Brotli(brotli)) => brotli.finish(),
         }
     }
 }
