@@ -184,6 +184,41 @@ fn iss_now() -> String {
     )
 }
 
+/// `satrack drive` for `request` from the server at `url`, its output
+/// piped, with the file it reads.
+fn spawn_drive(url: &str, request: &Value) -> (std::process::Child, tempfile_path::Path) {
+    let file = request_file(request);
+    let drive = Command::new(BINARY)
+        .args(["drive", "--server", url, "--request"])
+        .arg(&file.0)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (drive, file)
+}
+
+/// Waits for `drive` to exit: its status and its log.
+fn drive_ended(mut drive: std::process::Child) -> (std::process::ExitStatus, String) {
+    let status = drive.wait().unwrap();
+    let mut log = String::new();
+    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    (status, log)
+}
+
+/// Sends `signal` to `drive` once `after` has passed: its status, its log,
+/// and how long it took to exit.
+fn signal_drive(
+    drive: std::process::Child,
+    signal: &str,
+    after: Duration,
+) -> (std::process::ExitStatus, String, Duration) {
+    std::thread::sleep(after);
+    let sent = Instant::now();
+    assert!(Command::new("kill").args([signal, &drive.id().to_string()]).status().unwrap().success());
+    let (status, log) = drive_ended(drive);
+    (status, log, sent.elapsed())
+}
+
 /// A live stream whose server goes away is followed again once a server
 /// answers on the address, and the drive exits 0 at its end; SIGTERM stops
 /// a drive at once, and SIGINT one that waits for its server, exit 0.
@@ -192,21 +227,13 @@ fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
     let port = free_port();
     let server = Server::start_on(port);
     let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}, "rate_hz": 2, "duration_s": 6});
-    let file = request_file(&request);
     let started = Instant::now();
-    let mut drive = Command::new(BINARY)
-        .args(["drive", "--server", &format!("http://127.0.0.1:{port}"), "--request"])
-        .arg(&file.0)
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (drive, _file) = spawn_drive(&format!("http://127.0.0.1:{port}"), &request);
     std::thread::sleep(Duration::from_secs(1));
     drop(server);
     std::thread::sleep(Duration::from_millis(500));
     let _again = Server::start_on(port);
-    let status = drive.wait().unwrap();
-    let mut log = String::new();
-    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    let (status, log) = drive_ended(drive);
     assert!(status.success(), "{log}");
     assert!(log.contains("the stream dropped") && log.contains("the stream ended"), "{log}");
     // What was left of the six seconds, not six more.
@@ -214,37 +241,15 @@ fn a_dropped_live_stream_is_followed_again_and_sigterm_stops_the_drive() {
 
     let server = Server::start_quiet(&[]);
     let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}, "duration_s": 600});
-    let file = request_file(&request);
-    let mut drive = Command::new(BINARY)
-        .args(["drive", "--server", &format!("http://127.0.0.1:{}", server.port), "--request"])
-        .arg(&file.0)
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_secs(1));
-    let sent = Instant::now();
-    assert!(Command::new("kill").args(["-TERM", &drive.id().to_string()]).status().unwrap().success());
-    let status = drive.wait().unwrap();
-    assert!(status.success() && sent.elapsed() < Duration::from_secs(2), "{status:?}");
-    let mut log = String::new();
-    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
+    let (drive, _file) = spawn_drive(&format!("http://127.0.0.1:{}", server.port), &request);
+    let (status, log, took) = signal_drive(drive, "-TERM", Duration::from_secs(1));
+    assert!(status.success() && took < Duration::from_secs(2), "{status:?} {took:?}");
     assert!(log.contains("stopped by a signal"), "{log}");
 
     // SIGINT stops a drive that waits for its server to come back.
     let request = json!({"tle": iss_now(), "observer": {"lat_deg": 0, "lon_deg": 0}});
-    let file = request_file(&request);
-    let mut drive = Command::new(BINARY)
-        .args(["drive", "--server", &format!("http://127.0.0.1:{}", free_port()), "--request"])
-        .arg(&file.0)
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1_500));
-    let sent = Instant::now();
-    assert!(Command::new("kill").args(["-INT", &drive.id().to_string()]).status().unwrap().success());
-    let status = drive.wait().unwrap();
-    let mut log = String::new();
-    std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
-    assert!(status.success() && sent.elapsed() < Duration::from_secs(2), "{status:?} {:?}", sent.elapsed());
+    let (drive, _file) = spawn_drive(&format!("http://127.0.0.1:{}", free_port()), &request);
+    let (status, log, took) = signal_drive(drive, "-INT", Duration::from_millis(1_500));
+    assert!(status.success() && took < Duration::from_secs(2), "{status:?} {took:?}");
     assert!(log.contains("following it again") && log.contains("stopped by a signal"), "{log}");
 }
