@@ -291,15 +291,13 @@ impl<'a> Catalog<'a> {
     ) -> Result<Overhead, PropagationError> {
         let rotation = site.rotation(time);
         let sun = crate::light::sky::sun(time).position_teme_km;
-        let refracted = horizon.is_some_and(|h| h.refraction != crate::passes::Refraction::None);
         let found = self.each(|member| {
             let state = member.propagator.at(time).map_err(|e| member.failure(&e))?;
             let (r, v) = rotation.teme_to_ecef(&state.position_km, &state.velocity_km_s);
             let mut look = site.look_angles(&r, &v);
-            let geometric_elevation_deg = refracted.then_some(look.elevation_deg);
-            if let Some(h) = horizon.filter(|_| refracted) {
-                look.elevation_deg = h.refraction.apparent_deg(look.elevation_deg);
-            }
+            let (apparent, geometric_elevation_deg) =
+                horizon.map_or((look.elevation_deg, None), |h| h.refraction.reported_deg(look.elevation_deg));
+            look.elevation_deg = apparent;
             if horizon.is_some_and(|h| look.elevation_deg < h.threshold_deg(look.azimuth_deg)) {
                 return Ok(None);
             }

@@ -218,10 +218,10 @@ pub fn ephemeris(
         csv.number(point.subpoint.alt_km);
         let look = point.look.filter(|_| columns.observer);
         if let Some(look) = look {
-            let apparent = LookAngles { elevation_deg: columns.refraction.apparent_deg(look.elevation_deg), ..look };
-            look_fields(&mut csv, &apparent);
-            if refracted {
-                csv.number(look.elevation_deg);
+            let (elevation_deg, geometric) = columns.refraction.reported_deg(look.elevation_deg);
+            look_fields(&mut csv, &LookAngles { elevation_deg, ..look });
+            if let Some(geometric) = geometric {
+                csv.number(geometric);
             }
         }
         csv.text(illumination_name(lit.illumination));

@@ -160,6 +160,13 @@ impl Refraction {
         }
     }
 
+    /// The elevations reported for a geometric one, degrees: the apparent
+    /// one, and beside it the geometric one when the air bends (none
+    /// without refraction).
+    pub fn reported_deg(&self, geometric_deg: f64) -> (f64, Option<f64>) {
+        (self.apparent_deg(geometric_deg), (*self != Self::None).then_some(geometric_deg))
+    }
+
     /// The bending at the geometric elevation `h` ≥ −1°, degrees.
     fn bending_deg(&self, h: f64) -> f64 {
         match *self {

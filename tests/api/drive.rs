@@ -197,9 +197,19 @@ fn spawn_drive(url: &str, request: &Value) -> (std::process::Child, tempfile_pat
     (drive, file)
 }
 
-/// Waits for `drive` to exit: its status and its log.
+/// Waits for `drive` to exit, 15 s at most: its status and its log.
 fn drive_ended(mut drive: std::process::Child) -> (std::process::ExitStatus, String) {
-    let status = drive.wait().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let status = loop {
+        if let Some(status) = drive.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            drive.kill().unwrap();
+            panic!("the drive did not exit within 15 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
     let mut log = String::new();
     std::io::Read::read_to_string(&mut drive.stdout.take().unwrap(), &mut log).unwrap();
     (status, log)

@@ -192,7 +192,8 @@ async fn ephemeris_and_sky_observers_see_apparent_elevations() {
         json!({"tle": ISS, "start": "2023-07-05T12:00:00Z", "stop": "2023-07-05T15:00:00Z", "step_s": 30,
                "observer": observer, "format": format})
     };
-    let sky = |observer: Value| json!({"time": "2023-07-05T21:30:00Z", "observer": observer});
+    // At 15:00 UTC the Sun is up over Porto Alegre and the Moon below the horizon.
+    let sky = |observer: Value| json!({"time": "2023-07-05T15:00:00Z", "observer": observer});
     let plain = post("/v1/ephemeris", &ephemeris(observer(json!({})), "json")).await.json();
     let plain = plain["points"].as_array().unwrap().clone();
     assert!(plain[0].get("geometric_elevation_deg").is_none());
@@ -233,6 +234,7 @@ async fn ephemeris_and_sky_observers_see_apparent_elevations() {
         let reply = post("/v1/sky", &sky(observer(refraction.clone()))).await;
         assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
         let seen = reply.json();
+        assert!(f(&plain_sky["sun"]["elevation_deg"]) > 5.0 && f(&plain_sky["moon"]["elevation_deg"]) < -1.0);
         for body in ["sun", "moon"] {
             let h = f(&seen[body]["geometric_elevation_deg"]);
             assert_eq!(h, f(&plain_sky[body]["elevation_deg"]), "{refraction}: {body}");

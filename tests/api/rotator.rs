@@ -97,7 +97,8 @@ struct Seen {
 }
 
 /// The largest pointing error over a pass's samples of an azimuth held at
-/// `held`: the angle between each direction and the vertical half-plane,
+/// `held`: the angle between each direction and the vertical plane through
+/// `held` (both its halves, as a flip mount's elevation runs to 180°),
 /// asin(cos e |sin(A − held)|).
 fn largest_error_held_at(s: &[[f64; 6]], held: f64) -> f64 {
     s.iter()
@@ -271,9 +272,10 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
     let mut lag = angle(unit(s[0][1], s[0][2]), unit(at[0], at[1]));
     for w in s.windows(2) {
         let dt = w[1][0] - w[0][0];
-        for (axis, rate) in [0, 1].into_iter().zip(rates.unwrap_or([f64::INFINITY; 2])) {
+        for axis in [0, 1] {
             let want = w[1][3 + axis] - at[axis];
-            at[axis] += want.clamp(-rate * dt, rate * dt);
+            // Without rates the rotator is where it is told.
+            at[axis] += rates.map_or(want, |rates| want.clamp(-rates[axis] * dt, rates[axis] * dt));
         }
         lag = lag.max(angle(unit(w[1][1], w[1][2]), unit(at[0], at[1])));
     }

@@ -805,6 +805,7 @@ async function main() {
       // the other way), at the plot's radius 100 for the horizon and 0 for the zenith
       const drawn = await page.evaluate(() => [...document.querySelector('#skyplot path.sky-rotator').getAttribute('d')
         .matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [Number(m[1]), Number(m[2])]));
+      assert(drawn.length === pass.track.length, `the rotator path has ${drawn.length} vertices for ${pass.track.length} commands`);
       let off = 0;
       pass.track.forEach((q, k) => {
         const over = q.rotator_elevation_deg > 90;
@@ -812,7 +813,7 @@ async function main() {
         const r = 100 * (90 - (over ? 180 - q.rotator_elevation_deg : q.rotator_elevation_deg)) / 90;
         off = Math.max(off, Math.hypot(drawn[k][0] - r * Math.sin(az), drawn[k][1] + r * Math.cos(az)));
       });
-      assert(drawn.length === pass.track.length && off < 0.01, `the rotator path is ${off} off the commands`);
+      assert(off < 0.01, `the rotator path is ${off} off the commands`);
       await page.selectOption('#st-rotator', '');
       await page.click('#st-set');
       await page.waitForFunction(() => document.getElementById('rotator-fig').hidden, null, { timeout: WAIT });

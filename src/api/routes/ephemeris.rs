@@ -227,6 +227,7 @@ impl EphemerisPointDto {
         let teme = Some(p.teme).filter(|_| frames.teme);
         let ecef = Some(p.ecef).filter(|_| frames.ecef);
         let gcrf = states.gcrf.filter(|_| frames.gcrf);
+        let elevations = p.look.map(|l| refraction.reported_deg(l.elevation_deg));
         Self {
             time: p.time.to_string(),
             position_teme_km: teme.map(|s| s.position_km.into()),
@@ -239,8 +240,8 @@ impl EphemerisPointDto {
             lon_deg: p.subpoint.lon_deg,
             alt_km: p.subpoint.alt_km,
             azimuth_deg: p.look.map(|l| l.azimuth_deg),
-            elevation_deg: p.look.map(|l| refraction.apparent_deg(l.elevation_deg)),
-            geometric_elevation_deg: p.look.filter(|_| refraction != Refraction::None).map(|l| l.elevation_deg),
+            elevation_deg: elevations.map(|(apparent, _)| apparent),
+            geometric_elevation_deg: elevations.and_then(|(_, geometric)| geometric),
             range_km: p.look.map(|l| l.range_km),
             range_rate_km_s: p.look.map(|l| l.range_rate_km_s),
             illumination: lit.illumination.into(),

@@ -141,7 +141,8 @@ pub struct StationObservations {
 }
 
 /// One observation: any of its measurements, geometric (no refraction, no
-/// light time) as `/v1/ephemeris` gives them from the same observer.
+/// light time) as `/v1/ephemeris` gives them from the same observer without
+/// `refraction`.
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObservationSample {

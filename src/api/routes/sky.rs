@@ -75,7 +75,7 @@ impl SkyBody {
         let ecef = rotation.position(&body.position_teme_km);
         let subpoint = ecef_to_geodetic(&ecef);
         let look = seen.map(|(site, _)| site.look_angles(&ecef, &Vector::zeros()));
-        let refraction = seen.map_or(Refraction::None, |&(_, refraction)| refraction);
+        let elevations = seen.zip(look).map(|((_, refraction), l)| refraction.reported_deg(l.elevation_deg));
         Self {
             position_teme_km: body.position_teme_km.into(),
             distance_km: body.distance_km,
@@ -83,8 +83,8 @@ impl SkyBody {
             declination_deg: body.declination_deg,
             subpoint: LatLon { lat_deg: subpoint.lat_deg, lon_deg: subpoint.lon_deg },
             azimuth_deg: look.map(|l| l.azimuth_deg),
-            elevation_deg: look.map(|l| refraction.apparent_deg(l.elevation_deg)),
-            geometric_elevation_deg: look.filter(|_| refraction != Refraction::None).map(|l| l.elevation_deg),
+            elevation_deg: elevations.map(|(apparent, _)| apparent),
+            geometric_elevation_deg: elevations.and_then(|(_, geometric)| geometric),
         }
     }
 }

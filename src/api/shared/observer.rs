@@ -175,24 +175,26 @@ macro_rules! station_struct {
             }
         }
     };
-    // The air's fields, between a station's mask and its rotator.
-    (@air [$($before:tt)*] [$($after:tt)*] $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
+    // The air's fields, between a station's mask and its rotator; `$uses`
+    // says where the apparent elevation goes.
+    (@air $uses:literal [$($before:tt)*] [$($after:tt)*] $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $crate::api::shared::observer::station_struct!(@fields [
             $($before)*
             /// The atmosphere's bending of the line of sight: with `optical` or
-            /// `radio`, `elevation_deg` is the apparent elevation everywhere (masks,
-            /// thresholds, AOS and LOS use it) and `geometric_elevation_deg` is
+            /// `radio`, `elevation_deg` is the apparent elevation
+            #[doc = $uses]
+            /// and `geometric_elevation_deg` is
             /// added. Optical: R = (P/1010)(283/(273 + T))(1.02/tan(h + 10.3/(h +
             /// 5.11)) + 0.0019279) arcminutes (Sæmundsson, Meeus eq. 16.4). Radio:
             /// the θ that solves θ − τ(H, θ) = h (ITU-R P.834-9 §1, H the height in
             /// km, clamped to [0, 3]). Below a geometric −1° the bending at −1°.
             #[serde(default)]
             pub refraction: $crate::api::shared::observer::RefractionName,
-            /// Air pressure at the station for optical refraction, hPa in [0, 1200].
+            /// Air pressure at the observer for optical refraction, hPa in [0, 1200].
             #[serde(default = "crate::api::shared::observer::default_pressure")]
             #[schema(default = 1010.0, minimum = 0.0, maximum = 1200.0)]
             pub pressure_hpa: f64,
-            /// Air temperature at the station for optical refraction, °C in [−90, 60].
+            /// Air temperature at the observer for optical refraction, °C in [−90, 60].
             #[serde(default = "crate::api::shared::observer::default_temperature")]
             #[schema(default = 10.0, minimum = -90.0, maximum = 60.0)]
             pub temperature_c: f64,
@@ -216,7 +218,9 @@ macro_rules! station_struct {
         $crate::api::shared::observer::station_struct!(@fields [] $(#[$meta])* pub struct $name { $($body)* });
     };
     (viewpoint $(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
-        $crate::api::shared::observer::station_struct!(@air [] [] $(#[$meta])* pub struct $name { $($body)* });
+        $crate::api::shared::observer::station_struct!(@air
+            " in its look angles (an ephemeris' `sun_elevation_deg` stays geometric)"
+            [] [] $(#[$meta])* pub struct $name { $($body)* });
 
         impl $name {
             /// The place's refraction, at `pointer`.
@@ -229,7 +233,9 @@ macro_rules! station_struct {
         }
     };
     ($(#[$meta:meta])* pub struct $name:ident { $($body:tt)* }) => {
-        $crate::api::shared::observer::station_struct!(@air [
+        $crate::api::shared::observer::station_struct!(@air
+            " everywhere (masks, thresholds, AOS and LOS use it)"
+            [
             /// The horizon mask ([`horizon_schema`](crate::api::http::openapi::horizon_schema)
             /// has its description).
             #[serde(default, deserialize_with = "crate::api::http::body::horizon_points")]

@@ -231,11 +231,12 @@ impl TrackSampleDto {
         links: Option<&Links>,
         command: Option<&crate::passes::Command>,
     ) -> Self {
+        let (elevation_deg, geometric_elevation_deg) = refraction.reported_deg(look.elevation_deg);
         Self {
             time: pass_time(time),
             azimuth_deg: look.azimuth_deg,
-            elevation_deg: refraction.apparent_deg(look.elevation_deg),
-            geometric_elevation_deg: (refraction != Refraction::None).then_some(look.elevation_deg),
+            elevation_deg,
+            geometric_elevation_deg,
             range_km: look.range_km,
             range_rate_km_s: look.range_rate_km_s,
             doppler: DopplerDto::new(frequency_hz, look.range_rate_km_s),
