@@ -123,3 +123,38 @@ pub fn assert_problem(reply: &Reply, status: StatusCode) -> Value {
     assert!(problem["type"].is_string() && problem["title"].is_string() && problem["detail"].is_string(), "{problem}");
     problem
 }
+
+/// The ISS's set of 2023-07-05.
+pub const ISS_2023: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
+                            2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
+
+/// The ISS of 2023-07-05 with its epoch moved to now, so that a live
+/// stream (on the server's clock) propagates near the epoch.
+pub fn iss_now() -> String {
+    let now = satrack::api::runtime::encoding::now();
+    let year: i32 = now.to_string()[..4].parse().unwrap();
+    let new_year = satrack::time::Instant::parse_rfc3339(&format!("{year}-01-01T00:00:00Z")).unwrap();
+    let day = now.seconds_since(new_year) / 86_400.0 + 1.0;
+    let lines: Vec<&str> = ISS_2023.lines().map(str::trim).collect();
+    let line1 = format!("{}{:02}{:012.8}{}", &lines[0][..18], year % 100, day, &lines[0][32..]);
+    format!("{}\n{}", with_checksum(&line1), lines[1])
+}
+
+/// The events of a Server-Sent Events text: (event name, data).
+pub fn events(text: &str) -> Vec<(String, Value)> {
+    text.split("\n\n")
+        .filter(|block| !block.trim().is_empty())
+        .map(|block| {
+            let mut name = "data".to_owned();
+            let mut data = Value::Null;
+            for line in block.lines() {
+                if let Some(rest) = line.strip_prefix("event: ") {
+                    name = rest.to_owned();
+                } else if let Some(rest) = line.strip_prefix("data: ") {
+                    data = serde_json::from_str(rest).unwrap_or_else(|e| panic!("{e}: {rest}"));
+                }
+            }
+            (name, data)
+        })
+        .collect()
+}

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
+use crate::common::iss_now;
 use crate::process::{Server, free_port};
 
 const BINARY: &str = env!("CARGO_BIN_EXE_satrack");
@@ -66,17 +67,7 @@ mod tempfile_path {
 
 /// The stream's events for `request`, from the in-process service.
 async fn stream_events(request: &Value) -> Vec<(String, Value)> {
-    let reply = crate::common::post("/v1/track/stream", request).await;
-    String::from_utf8(reply.body)
-        .unwrap()
-        .split("\n\n")
-        .filter(|b| !b.trim().is_empty())
-        .map(|block| {
-            let name = block.lines().find_map(|l| l.strip_prefix("event: ")).unwrap_or("data").to_owned();
-            let data = block.lines().find_map(|l| l.strip_prefix("data: ")).unwrap();
-            (name, serde_json::from_str(data).unwrap())
-        })
-        .collect()
+    crate::common::events(&String::from_utf8(crate::common::post("/v1/track/stream", request).await.body).unwrap())
 }
 
 /// A dry run through an ISS pass: the rotator gets the stream's commands
@@ -169,19 +160,6 @@ async fn a_dry_run_drives_the_rotator_and_the_radio_as_the_stream_says() {
         .collect();
     assert_eq!(expected_radio.len(), 2 * 121);
     assert_eq!(*radio.lock().unwrap(), expected_radio);
-}
-
-/// The ISS's set with its epoch moved to now.
-fn iss_now() -> String {
-    let now = satrack::api::runtime::encoding::now();
-    let year: i32 = now.to_string()[..4].parse().unwrap();
-    let new_year = satrack::time::Instant::parse_rfc3339(&format!("{year}-01-01T00:00:00Z")).unwrap();
-    let day = now.seconds_since(new_year) / 86_400.0 + 1.0;
-    let line1 = format!("1 25544U 98067A   {:02}{:012.8} -.00120065  00000+0 -21640-2 0  999", year % 100, day);
-    format!(
-        "{}\n2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577",
-        crate::common::with_checksum(&line1)
-    )
 }
 
 /// `satrack drive` for `request` from the server at `url`, its output

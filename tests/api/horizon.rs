@@ -62,6 +62,22 @@ fn f(value: &Value) -> f64 {
     value.as_f64().unwrap_or_else(|| panic!("{value} is no number"))
 }
 
+/// An apparent elevation of a geometric one, degrees.
+type Apparent = Box<dyn Fn(f64) -> f64>;
+
+/// The two models as the observer here asks for them, each with its
+/// apparent elevation of a geometric one written out here: optical at
+/// 950 hPa and 25 °C, radio at the station's 10 m.
+fn models() -> [(Value, Apparent); 2] {
+    [
+        (
+            json!({"refraction": "optical", "pressure_hpa": 950, "temperature_c": 25}),
+            Box::new(|h: f64| optical(h, 950.0, 25.0)),
+        ),
+        (json!({"refraction": "radio"}), Box::new(|h: f64| radio(h, 0.01))),
+    ]
+}
+
 /// Sæmundsson's apparent elevation of the geometric `h` at `pressure_hpa`
 /// and `temperature_c`, written out here (below −1°, the bending at −1°).
 fn optical(h: f64, pressure_hpa: f64, temperature_c: f64) -> f64 {
@@ -152,13 +168,7 @@ async fn pass_filters_keep_the_high_and_the_long_passes() {
 async fn refraction_gives_apparent_elevations_beside_the_geometric_ones() {
     let plain = passes(&request(json!({"observer": observer(json!({})), "track_step_s": 10}))).await;
     assert!(plain[0]["track"][0].get("geometric_elevation_deg").is_none());
-    for (refraction, apparent) in [
-        (
-            json!({"refraction": "optical", "pressure_hpa": 950, "temperature_c": 25}),
-            Box::new(|h: f64| optical(h, 950.0, 25.0)) as Box<dyn Fn(f64) -> f64>,
-        ),
-        (json!({"refraction": "radio"}), Box::new(|h: f64| radio(h, 0.01))),
-    ] {
+    for (refraction, apparent) in models() {
         let bent = passes(&request(json!({"observer": observer(refraction.clone()), "track_step_s": 10}))).await;
         // Refraction may add grazing passes; every plain one is inside one of them.
         assert!(bent.len() >= plain.len(), "{refraction}");
@@ -199,13 +209,7 @@ async fn ephemeris_and_sky_observers_see_apparent_elevations() {
     assert!(plain[0].get("geometric_elevation_deg").is_none());
     let plain_sky = post("/v1/sky", &sky(observer(json!({})))).await.json();
     assert!(plain_sky["sun"].get("geometric_elevation_deg").is_none());
-    for (refraction, apparent) in [
-        (
-            json!({"refraction": "optical", "pressure_hpa": 950, "temperature_c": 25}),
-            Box::new(|h: f64| optical(h, 950.0, 25.0)) as Box<dyn Fn(f64) -> f64>,
-        ),
-        (json!({"refraction": "radio"}), Box::new(|h: f64| radio(h, 0.01))),
-    ] {
+    for (refraction, apparent) in models() {
         let reply = post("/v1/ephemeris", &ephemeris(observer(refraction.clone()), "json")).await;
         assert_eq!(reply.status, StatusCode::OK, "{}", String::from_utf8_lossy(&reply.body));
         let bent = reply.json()["points"].as_array().unwrap().clone();

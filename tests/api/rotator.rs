@@ -149,6 +149,7 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
         let error = angle(unit(x[1], x[2]), unit(x[3], x[4]));
         assert!((error - x[5]).abs() < 1e-9, "{context}: pointing error {} against {error}", x[5]);
     }
+    let largest_error = s.iter().map(|x| x[5]).fold(0.0, f64::max);
     let mut unwrapped = vec![s[0][1]];
     for k in 1..s.len() {
         unwrapped.push(unwrapped[k - 1] + turn(s[k - 1][1], s[k][1]));
@@ -160,17 +161,16 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
             let held = s[0][3];
             // The held azimuth is the best there is: no azimuth held through
             // the pass (a search written here) has a smaller largest error.
-            let largest = s.iter().map(|x| x[5]).fold(0.0, f64::max);
             let best = best_held_error(&s);
-            assert!(largest <= best + 1e-6, "{context}: largest error {largest}, where {best} can be had");
+            assert!(largest_error <= best + 1e-6, "{context}: largest error {largest_error}, where {best} can be had");
             // At most 90° − the highest elevation + 1°, unless no held azimuth
             // is within that: then the best one's, above.
             let bound = 90.0 - highest + 1.0;
-            if largest > bound {
-                assert!(best > bound, "{context}: largest error {largest} over {bound}, where {best} can be had");
-                println!("{context}: largest error {largest} over {bound}; no held azimuth is under {best}");
+            if largest_error > bound {
+                assert!(best > bound, "{context}: largest error {largest_error} over {bound}, where {best} can be had");
+                println!("{context}: largest error {largest_error} over {bound}; no held azimuth is under {best}");
                 seen.beyond_the_bound += 1;
-                seen.most_beyond = seen.most_beyond.max(largest - bound);
+                seen.most_beyond = seen.most_beyond.max(largest_error - bound);
             }
             // What goes past that bound is the sky's turn about the zenith
             // while the pass lasts (ω sin φ t: the path's two ends are that far
@@ -266,7 +266,6 @@ fn check_pass(pass: &Value, rotator: &Value, from: Option<[f64; 2]>, seen: &mut 
     assert!((aos.seconds_since(slew_start) - slew).abs() < 1e-6, "{context}: slew from {slew_start}");
     // The lag of a rotator simulated here: from the AOS command, each axis
     // toward the command at its rate; without rates, the pointing error.
-    let largest_error = s.iter().map(|x| x[5]).fold(0.0, f64::max);
     assert!((f(&summary["max_pointing_error_deg"]) - largest_error).abs() < 1e-9, "{context}");
     let mut at = [s[0][3], s[0][4]];
     let mut lag = angle(unit(s[0][1], s[0][2]), unit(at[0], at[1]));
