@@ -251,8 +251,14 @@ mod tests {
         found
     }
 
-    fn real_sun(time: Instant) -> Vector {
-        crate::light::sky::sun(time).position_teme_km
+    /// [`checked_against_a_scan`] with the real Sun as the service's searches
+    /// take it: a [`SunTrack`](crate::light::sky::SunTrack) over the span,
+    /// whose nodes are the series' exact positions (the track's own test
+    /// holds it to them).
+    fn checked_against_the_real_sun(tle: &str, start: &str, days: f64) -> Vec<Eclipse> {
+        let from = Instant::parse_rfc3339(start).unwrap();
+        let sun = crate::light::sky::SunTrack::new(from, from.checked_add_seconds(days * 86_400.0).unwrap());
+        checked_against_a_scan(tle, start, days, |time| sun.at(time))
     }
 
     const INTELSAT_901: &str = "1 26824U 01024A   23184.62650263 -.00000195  00000+0  00000+0 0  9991\n\
@@ -261,7 +267,7 @@ mod tests {
     #[test]
     fn a_geostationary_satellite_is_eclipsed_near_the_equinoxes_only() {
         // Around the September equinox: one eclipse a night, about 70 minutes of umbra.
-        let equinox = checked_against_a_scan(INTELSAT_901, "2023-09-22T00:00:00Z", 3.0, real_sun);
+        let equinox = checked_against_the_real_sun(INTELSAT_901, "2023-09-22T00:00:00Z", 3.0);
         assert_eq!(equinox.len(), 3);
         for eclipse in &equinox {
             let umbra = eclipse.umbra_exit.unwrap().seconds_since(eclipse.umbra_entry.unwrap());
@@ -269,14 +275,14 @@ mod tests {
         }
         // At the June solstice the anti-solar direction stands 23° from the GEO
         // ring, and the Earth seen from GEO is only 8.7° in radius.
-        assert!(checked_against_a_scan(INTELSAT_901, "2023-06-20T00:00:00Z", 3.0, real_sun).is_empty());
+        assert!(checked_against_the_real_sun(INTELSAT_901, "2023-06-20T00:00:00Z", 3.0).is_empty());
     }
 
     #[test]
     fn a_molniya_orbit_matches_the_scan() {
         let meridian_7 = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  00000+0 0  9995\n\
                           2 40296  63.6127 339.5984 7126346 273.6989  14.7283  2.00604662 63585";
-        let found = checked_against_a_scan(meridian_7, "2023-07-05T00:00:00Z", 4.0, real_sun);
+        let found = checked_against_the_real_sun(meridian_7, "2023-07-05T00:00:00Z", 4.0);
         assert!(!found.is_empty());
     }
 

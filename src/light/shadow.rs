@@ -342,9 +342,10 @@ mod tests {
                     // On the Sun's side: φ in (0, π).
                     let angle = |phi: f64| (-r).angle(&(point(phi) - r));
                     let n = 20_000;
-                    let widest = (1..n)
+                    let (widest, _) = (1..n)
                         .map(|k| std::f64::consts::PI * k as f64 / n as f64)
-                        .max_by(|&x, &y| angle(x).total_cmp(&angle(y)))
+                        .map(|phi| (phi, angle(phi)))
+                        .max_by(|a, b| a.1.total_cmp(&b.1))
                         .unwrap();
                     let step = std::f64::consts::PI / n as f64;
                     let (mut lo, mut hi) = (widest - step, widest + step);

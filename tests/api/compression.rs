@@ -159,7 +159,6 @@ fn gzip_and_brotli_answers_over_a_socket_decode_to_the_identity_bytes() {
 
 #[test]
 fn a_client_that_leaves_a_compressed_answer_midway_stops_its_work() {
-    let _serial = serial();
     let server = Server::start_quiet(&["--concurrency-limit", "1"]);
     let body = ephemeris(100_000).to_string();
     for encoding in ["gzip", "br"] {

@@ -15,9 +15,12 @@ const MERIDIAN_7: &str = "1 40296U 14069A   23185.47041009 -.00000155  00000+0  
 const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
                    2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577\n";
 
-/// These tests measure a server's CPU time: one at a time, so that they do
-/// not measure each other's load (nor that of the other tests that load a
-/// server heavily, which take it too).
+/// Tests that need their server to get CPU time within a span of wall time
+/// (work seen running, a latency, a timeout), or that load a server
+/// heavily, run one at a time, so that they do not measure each other's
+/// load. Tests that bound only what their own server spends once its
+/// clients have left, which another test's load can only lower, or whose
+/// wall-clock bound is loose (the tricklers' cut) run beside them.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 pub(crate) fn serial() -> std::sync::MutexGuard<'static, ()> {

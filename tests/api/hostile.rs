@@ -172,7 +172,6 @@ fn sixty_four_bombs_at_once_leave_the_process_alive_and_under_its_memory_limit()
 
 #[test]
 fn bombs_whose_clients_leave_stop_with_them() {
-    let _serial = serial();
     let server = Server::start_quiet(&[]);
     let (_, path, body, _) = bombs().swap_remove(0);
     let before = cpu_s(&server);
@@ -236,7 +235,6 @@ fn tricklers(port: u16, count: usize) -> Vec<std::thread::JoinHandle<(u16, Durat
 
 #[test]
 fn bodies_that_trickle_in_are_cut_and_leave_small_posts_answered() {
-    let _serial = serial();
     let server = Server::start_quiet(&[]);
     let iss = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2 0  9990\n\
                2 25544  51.6388 239.6867 0000584  94.6274 310.4783 15.49533251404577";
