@@ -14,7 +14,7 @@ use satrack::propagate::{Model, Propagator};
 use satrack::time::Instant;
 
 fn sets() -> Vec<ElementSet> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/catalog/active-2023-07-04.txt");
     parse_catalog(&std::fs::read_to_string(path).unwrap(), true).into_iter().filter_map(|e| e.result.ok()).collect()
 }
 

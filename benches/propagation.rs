@@ -203,7 +203,7 @@ fn ground_track_24h(c: &mut Criterion) {
 
 /// The 8,109-object catalog of the fixtures, parsed.
 fn catalog_entries() -> Vec<satrack::elements::CatalogEntry> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/catalog/active-2023-07-04.txt");
     parse_catalog(&std::fs::read_to_string(path).unwrap(), true)
 }
 
@@ -310,7 +310,7 @@ fn catalog_positions_requests(c: &mut Criterion) {
 
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
     let app = satrack::api::app(&satrack::config::Config::default());
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalog/active-2023-07-04.txt");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/catalog/active-2023-07-04.txt");
     let tle = std::fs::read_to_string(path).unwrap();
     let positions = serde_json::json!({"tle": tle, "time": "2023-07-05T12:00:00Z"}).to_string();
     let mut overhead: serde_json::Value = serde_json::from_str(&positions).unwrap();
@@ -381,7 +381,7 @@ fn track_14d_1s(c: &mut Criterion) {
 fn catalog_parse(c: &mut Criterion) {
     use std::io::Read;
     let fixture = |name: &str| {
-        let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+        let path = format!("{}/../tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
         let mut text = String::new();
         if name.ends_with(".gz") {
             flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap()).read_to_string(&mut text).unwrap();
@@ -540,7 +540,7 @@ fn shadow(c: &mut Criterion) {
 /// holds Orekit's own times for the same fits.
 fn fit_numerical_day(c: &mut Criterion) {
     use satrack::fit::{FitData, FitRequest, Sample, fit};
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/fit/orekit.json");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/fit/orekit.json");
     let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let vector = |v: &serde_json::Value| {
         satrack::frames::Vector::from_iterator(v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
