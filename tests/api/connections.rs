@@ -341,39 +341,44 @@ fn junk_methods_do_not_grow_metrics_and_disconnects_leave_the_gauge_and_are_coun
     assert!(text.contains(r#"method="other""#), "{text}");
     // Clients that leave while their request is computed: each leaves once
     // the server counts its request in flight (besides /metrics itself), so
-    // a loaded machine cannot have it leave before the request was read.
-    for _ in 0..3 {
-        let mut leaving = server.connect();
-        leaving.write_all(&post("/v1/ephemeris", &big_ephemeris())).unwrap();
-        let deadline = Instant::now() + Duration::from_secs(20);
-        let in_flight = |text: &str| {
-            text.lines()
-                .find_map(|l| l.strip_prefix("satrack_http_requests_in_flight ")?.parse::<f64>().ok())
-                .unwrap_or(0.0)
-        };
-        while in_flight(&server.metrics()) < 2.0 {
-            assert!(Instant::now() < deadline, "the ephemeris request never came in flight");
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        drop(leaving);
-    }
-    let deadline = Instant::now() + Duration::from_secs(20);
-    loop {
-        let text = server.metrics();
-        // The /metrics request counts itself.
-        let settled = text.lines().any(|l| l == "satrack_http_requests_in_flight 1");
-        let disconnected: f64 = text
-            .lines()
+    // a loaded machine cannot have it leave before the request was read. And
+    // each comes once the last one has left the gauge and been counted, so
+    // that what comes in flight is its own request, not the last one still
+    // being cancelled.
+    let in_flight = |text: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix("satrack_http_requests_in_flight ")?.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    let disconnected = |text: &str| -> f64 {
+        text.lines()
             .filter(|l| l.starts_with("satrack_http_requests_total{") && l.contains(r#"status="disconnected""#))
             .filter(|l| l.contains(r#"route="/v1/ephemeris""#))
             .filter_map(|l| l.rsplit(' ').next()?.parse::<f64>().ok())
-            .sum();
-        if settled && disconnected == 3.0 {
-            break;
+            .sum()
+    };
+    let wait_for = |what: &str, done: &dyn Fn(&str) -> bool| {
+        let deadline = Instant::now() + Duration::from_secs(20);
+        loop {
+            let text = server.metrics();
+            if done(&text) {
+                break;
+            }
+            assert!(Instant::now() < deadline, "{what}:\n{text}");
+            std::thread::sleep(Duration::from_millis(5));
         }
-        assert!(Instant::now() < deadline, "in flight and disconnected not settled:\n{text}");
-        std::thread::sleep(Duration::from_millis(100));
+    };
+    for left in 0..3 {
+        // The /metrics request counts itself.
+        wait_for("in flight and disconnected not settled", &|text| {
+            in_flight(text) == 1.0 && disconnected(text) == f64::from(left)
+        });
+        let mut leaving = server.connect();
+        leaving.write_all(&post("/v1/ephemeris", &big_ephemeris())).unwrap();
+        wait_for("the ephemeris request never came in flight", &|text| in_flight(text) >= 2.0);
+        drop(leaving);
     }
+    wait_for("in flight and disconnected not settled", &|text| in_flight(text) == 1.0 && disconnected(text) == 3.0);
 }
 
 #[test]

@@ -19,8 +19,9 @@ const ISS: &str = "1 25544U 98067A   23186.10968024 -.00120065  00000+0 -21640-2
 /// (work seen running, a latency, a timeout), or that load a server
 /// heavily, run one at a time, so that they do not measure each other's
 /// load. Tests that bound only what their own server spends once its
-/// clients have left, which another test's load can only lower, or whose
-/// wall-clock bound is loose (the tricklers' cut) run beside them.
+/// clients have left, which another test's load can only lower, or the
+/// CPU time of a fixed piece of work, with a margin of three times or more,
+/// or whose wall-clock bound is loose (the tricklers' cut), run beside them.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 pub(crate) fn serial() -> std::sync::MutexGuard<'static, ()> {
@@ -72,7 +73,6 @@ fn year_from_epoch(years: f64) -> String {
 
 #[test]
 fn times_alternating_about_the_epoch_cost_two_integrator_walks_not_one_each() {
-    let _serial = serial();
     let server = Server::start_quiet(&[]);
     // Before, every sample restarted the resonance integrator from the epoch:
     // 20,000 × 7,200 steps, 24 CPU-s in a release build.
@@ -88,7 +88,6 @@ fn times_alternating_about_the_epoch_cost_two_integrator_walks_not_one_each() {
 
 #[test]
 fn work_far_from_the_epoch_is_refused_before_it_starts() {
-    let _serial = serial();
     let server = Server::start_quiet(&[]);
     let observer = json!({"lat_deg": -30.0346, "lon_deg": -51.2177});
     for (path, body) in [
